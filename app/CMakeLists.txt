@@ -1,0 +1,7 @@
+# The tapeline executable: the only target that links everything.
+add_executable(tapeline
+  main.cpp
+  scene.cpp)
+target_link_libraries(tapeline PRIVATE
+  tapeline::geometry tapeline::engine tapeline::input
+  CLI11::CLI11 nlohmann_json::nlohmann_json tapeline::warnings)

@@ -1,0 +1,130 @@
+// tapeline — command-line entry point. All lengths are millimetres.
+#include "scene.hpp"
+
+#include "tapeline/engine/renderer.hpp"
+#include "tapeline/geometry/mesh_io.hpp"
+#include "tapeline/geometry/panel_generator.hpp"
+#include "tapeline/input/usb_devices.hpp"
+
+#include <CLI/CLI.hpp>
+
+#include <chrono>
+#include <cstdio>
+#include <iostream>
+
+namespace {
+
+using namespace tapeline;
+
+int fail(const std::string& message) {
+  std::cerr << "tapeline: " << message << "\n";
+  return 1;
+}
+
+struct RenderArgs {
+  std::string mesh, curves, view = "driver", size = "1600x900", out, device;
+  bool wireframe = false, validation = false;
+};
+
+int run_render(const RenderArgs& a) {
+  auto view = app::parse_view(a.view);
+  if (!view) return fail(view.error());
+  auto size = app::parse_size(a.size);
+  if (!size) return fail(size.error());
+  auto loaded = geometry::load_mesh(a.mesh);
+  if (!loaded) return fail(loaded.error());
+  std::vector<engine::CurveDraw> curves;
+  if (!a.curves.empty()) {
+    auto c = app::load_curves(a.curves);
+    if (!c) return fail(c.error());
+    curves = std::move(*c);
+  }
+  auto renderer = engine::Renderer::create({.validation = a.validation, .device_filter = a.device});
+  if (!renderer) return fail(renderer.error());
+  auto buffers = geometry::render_buffers(loaded->mesh);
+  auto id = (*renderer)->upload_mesh(buffers.positions, buffers.normals, buffers.indices);
+  if (!id) return fail(id.error());
+  const auto [w, h] = *size;
+  engine::Frame frame;
+  frame.camera = app::make_camera(*view, app::to_bounds(geometry::bounding_box(loaded->mesh)), loaded->mesh.axes,
+                                  float(w) / float(h));
+  frame.meshes.push_back({.mesh = *id, .wireframe = a.wireframe});
+  frame.curves = std::move(curves);
+  auto image = (*renderer)->render(frame, w, h);
+  if (!image) return fail(image.error());
+  if (auto ok = engine::write_png(*image, a.out); !ok) return fail(ok.error());
+  std::cout << "wrote " << a.out << " (" << w << "x" << h << ", " << loaded->mesh.n_faces() << " faces, device "
+            << (*renderer)->device().name << ")\n";
+  return 0;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App cli{"Tapeline: sketch-based configuration design of instrument panels (all lengths in mm)"};
+  cli.require_subcommand(1);
+
+  RenderArgs ra;
+  auto* render = cli.add_subcommand("render", "Render a mesh (and optional curves) offscreen to a PNG");
+  render->add_option("--mesh", ra.mesh, "Mesh file (.obj .ply .stl .off)")->required();
+  render->add_option("--curves", ra.curves, "Curves JSON ({\"curves\": [{\"type\", \"closed\", \"points\"}]})");
+  render->add_option("--view", ra.view, "driver | orbit:AZ,EL (degrees)")->capture_default_str();
+  render->add_option("--size", ra.size, "Image size WxH in pixels")->capture_default_str();
+  render->add_flag("--wireframe", ra.wireframe, "Overlay the triangle edges");
+  render->add_option("--device", ra.device, "Require a Vulkan device whose name contains this (e.g. llvmpipe)");
+  render->add_flag("--validation", ra.validation, "Enable the Khronos validation layer");
+  render->add_option("--out", ra.out, "Output PNG")->required();
+
+  std::string info_mesh;
+  bool info_repair = false, info_json = false;
+  double weld = 1e-6;
+  auto* info = cli.add_subcommand("info", "Load a mesh and print its validation report");
+  info->add_option("--mesh", info_mesh, "Mesh file")->required();
+  info->add_flag("--repair", info_repair, "Weld duplicates, drop degenerate/duplicate/NaN faces, orient consistently");
+  info->add_option("--weld-tolerance", weld, "Weld distance for --repair (mm)")->capture_default_str();
+  info->add_flag("--json", info_json, "Print the report as JSON");
+
+  geometry::GenerateOptions gen;
+  std::string gen_out, gen_tri = "cad";
+  auto* generate = cli.add_subcommand("generate-panel", "Generate an instrument panel mesh with exact ground truth");
+  generate->add_option("--faces", gen.target_faces, "Target face count")->capture_default_str();
+  generate->add_option("--seed", gen.seed, "Random seed (scan jitter, noise, holes)")->capture_default_str();
+  generate->add_option("--scan-noise", gen.scan_noise_mm, "Gaussian noise along the normal, sigma in mm (scan only)");
+  generate->add_option("--triangulation", gen_tri, "cad (regular, feature-aligned) | scan (irregular, holes)")
+      ->check(CLI::IsMember({"cad", "scan"}))->capture_default_str();
+  generate->add_option("--out", gen_out, "Output folder (panel.ply, ground_truth.json)")->required();
+
+  auto* pen = cli.add_subcommand("pen", "Pen tablets");
+  pen->require_subcommand(1);
+  auto* pen_list = pen->add_subcommand("list", "List USB pen tablets");
+
+  CLI11_PARSE(cli, argc, argv);
+
+  if (render->parsed()) return run_render(ra);
+  if (info->parsed()) {
+    auto loaded = geometry::load_mesh(info_mesh, {.repair = info_repair, .weld_tolerance_mm = weld});
+    if (!loaded) return fail(loaded.error());
+    std::cout << (info_json ? loaded->report.to_json() + "\n" : loaded->report.to_text());
+    return 0;
+  }
+  if (generate->parsed()) {
+    gen.triangulation = gen_tri == "scan" ? geometry::Triangulation::scan : geometry::Triangulation::cad;
+    const auto t0 = std::chrono::steady_clock::now();
+    auto panel = geometry::generate_panel(geometry::default_panel_design(), gen);
+    if (!panel) return fail(panel.error());
+    if (auto ok = geometry::write_generated_panel(*panel, gen, gen_out); !ok) return fail(ok.error());
+    const double ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+    std::cout << "wrote " << gen_out << "/panel.ply (" << panel->mesh.n_faces() << " faces, " << panel->mesh.n_vertices()
+              << " vertices) and ground_truth.json (" << panel->curves.size() << " curves) in " << ms << " ms\n";
+    return 0;
+  }
+  if (pen_list->parsed()) {
+    auto devices = input::list_pen_devices();
+    if (!devices) return fail(devices.error());
+    std::cout << devices->size() << " pen device(s)\n";
+    for (const auto& d : *devices)
+      std::printf("  bus %03u address %03u  %04x:%04x  %s\n", d.bus, d.address, d.vendor_id, d.product_id, d.name.c_str());
+    return 0;
+  }
+  return 0;
+}

@@ -1,0 +1,95 @@
+// tapeline_bench — Google Benchmark harness. Run: cmake --build build --target bench
+// Panels of 1M faces are generated into the build tree on first use (not committed).
+#include "tapeline/engine/renderer.hpp"
+#include "tapeline/geometry/mesh_io.hpp"
+#include "tapeline/geometry/panel_generator.hpp"
+
+#include <benchmark/benchmark.h>
+
+#include <filesystem>
+#include <map>
+
+namespace fs = std::filesystem;
+using namespace tapeline;
+
+namespace {
+
+fs::path bench_dir() {
+  fs::path d = fs::path(TAPELINE_BENCH_DATA_DIR);
+  fs::create_directories(d);
+  return d;
+}
+
+// Generated panel meshes, cached per (faces, triangulation) for the process.
+const geometry::PanelMesh& panel(size_t faces, geometry::Triangulation tri = geometry::Triangulation::cad) {
+  static std::map<std::pair<size_t, int>, geometry::PanelMesh> cache;
+  auto key = std::pair{faces, int(tri)};
+  auto it = cache.find(key);
+  if (it == cache.end()) {
+    auto g = geometry::generate_panel(geometry::default_panel_design(), {.target_faces = faces, .triangulation = tri});
+    if (!g) throw std::runtime_error(g.error());
+    it = cache.emplace(key, std::move(g->mesh)).first;
+  }
+  return it->second;
+}
+
+// A file of the 1M-face panel in the given format, written once.
+std::string panel_file(const std::string& ext, bool binary) {
+  const fs::path p = bench_dir() / ("panel_1m" + std::string(binary ? "_bin" : "_ascii") + ext);
+  if (!fs::exists(p)) {
+    auto ok = geometry::save_mesh(panel(1'000'000), p.string(), {.binary = binary});
+    if (!ok) throw std::runtime_error(ok.error());
+  }
+  return p.string();
+}
+
+void BM_RenderFrame1080p(benchmark::State& state) {
+  const auto& mesh = panel(size_t(state.range(0)));
+  static std::unique_ptr<engine::Renderer> renderer;
+  if (!renderer) {
+    auto r = engine::Renderer::create({});
+    if (!r) { state.SkipWithError(r.error().c_str()); return; }
+    renderer = std::move(*r);
+  }
+  auto b = geometry::render_buffers(mesh);
+  auto id = renderer->upload_mesh(b.positions, b.normals, b.indices);
+  if (!id) { state.SkipWithError(id.error().c_str()); return; }
+  auto bb = geometry::bounding_box(mesh);
+  engine::Frame f;
+  f.camera = engine::orbit_camera({glm::vec3(bb.min), glm::vec3(bb.max)}, -35, 20, {0, 1, 0}, {0, 0, -1}, 1920.0f / 1080.0f);
+  f.meshes.push_back({.mesh = *id});
+  for (auto _ : state) {
+    auto img = renderer->render(f, 1920, 1080);
+    if (!img) { state.SkipWithError(img.error().c_str()); break; }
+    benchmark::DoNotOptimize(img->rgba.data());
+  }
+  renderer->release_mesh(*id);
+  state.counters["faces"] = double(mesh.n_faces());
+  state.SetLabel(renderer->device().name);
+}
+BENCHMARK(BM_RenderFrame1080p)->Arg(60'000)->Arg(1'000'000)->Unit(benchmark::kMillisecond)->UseRealTime();
+
+void BM_LoadMesh1M(benchmark::State& state, const std::string& ext, bool binary) {
+  const std::string path = panel_file(ext, binary);
+  for (auto _ : state) {
+    auto m = geometry::load_mesh(path);
+    if (!m) { state.SkipWithError(m.error().c_str()); break; }
+    benchmark::DoNotOptimize(m->mesh.n_faces());
+  }
+  state.counters["MB"] = double(fs::file_size(path)) / 1e6;
+}
+BENCHMARK_CAPTURE(BM_LoadMesh1M, stl_binary, std::string(".stl"), true)->Unit(benchmark::kMillisecond)->Iterations(3);
+BENCHMARK_CAPTURE(BM_LoadMesh1M, ply_binary, std::string(".ply"), true)->Unit(benchmark::kMillisecond)->Iterations(3);
+
+void BM_GeneratePanel(benchmark::State& state) {
+  for (auto _ : state) {
+    auto g = geometry::generate_panel(geometry::default_panel_design(), {.target_faces = size_t(state.range(0))});
+    if (!g) { state.SkipWithError(g.error().c_str()); break; }
+    benchmark::DoNotOptimize(g->mesh.n_faces());
+  }
+}
+BENCHMARK(BM_GeneratePanel)->Arg(60'000)->Arg(1'000'000)->Unit(benchmark::kMillisecond)->Iterations(1);
+
+}  // namespace
+
+BENCHMARK_MAIN();

@@ -1,0 +1,428 @@
+#include "tapeline/engine/renderer.hpp"
+
+#include "vk_context.hpp"
+
+#include <cstdint>  // the generated SPIR-V headers use uint32_t without including it
+#include "tapeline/shaders/curve_frag.h"
+#include "tapeline/shaders/curve_vert.h"
+#include "tapeline/shaders/mesh_frag.h"
+#include "tapeline/shaders/mesh_vert.h"
+
+#include <algorithm>
+#include <cstring>
+#include <map>
+
+namespace tapeline::engine {
+
+namespace {
+constexpr vk::Format kColorFormat = vk::Format::eR8G8B8A8Unorm;
+constexpr vk::Format kDepthFormat = vk::Format::eD32Sfloat;
+// Pulls curves towards the eye in NDC depth so a curve lying on the surface wins the depth test.
+constexpr float kCurveDepthPull = 2e-4f;
+// Pushes filled triangles back when the wireframe overlay is drawn, so the lines win.
+constexpr float kWireDepthBiasConstant = 1.0f;
+constexpr float kWireDepthBiasSlope = 1.0f;
+
+struct MeshPush {
+  glm::mat4 mvp;
+  glm::vec4 albedo;
+  glm::vec4 offset;
+  glm::vec4 key_dir;
+  glm::vec4 to_viewer;
+};
+static_assert(sizeof(MeshPush) == 128);
+
+struct CurvePush {
+  glm::mat4 mvp;
+  glm::vec4 viewport;
+};
+
+struct CurveVertex {
+  glm::vec3 a;
+  glm::vec3 b;
+  glm::vec4 corner;
+  glm::vec4 color;
+};
+
+struct GpuMesh {
+  detail::Buffer positions;
+  detail::Buffer normals;
+  detail::Buffer indices;
+  uint32_t index_count = 0;
+};
+
+struct Target {
+  uint32_t width = 0, height = 0;
+  vk::raii::Image color{nullptr}, depth{nullptr}, resolve{nullptr};
+  vk::raii::DeviceMemory color_mem{nullptr}, depth_mem{nullptr}, resolve_mem{nullptr};
+  vk::raii::ImageView color_view{nullptr}, depth_view{nullptr}, resolve_view{nullptr};
+  vk::raii::Framebuffer framebuffer{nullptr};
+  detail::Buffer readback;
+};
+}  // namespace
+
+struct Renderer::Impl {
+  std::unique_ptr<detail::Context> ctx;
+  DeviceInfo info;
+  vk::SampleCountFlagBits samples = vk::SampleCountFlagBits::e1;
+  vk::raii::RenderPass render_pass{nullptr};
+  vk::raii::PipelineLayout mesh_layout{nullptr}, curve_layout{nullptr};
+  vk::raii::Pipeline mesh_fill{nullptr}, mesh_fill_biased{nullptr}, mesh_wire{nullptr}, curve{nullptr};
+  std::map<MeshId, GpuMesh> meshes;
+  MeshId next_id = 1;
+  Target target;
+  vk::raii::CommandBuffer cmd{nullptr};
+  vk::raii::Fence fence{nullptr};
+
+  void create_render_pass();
+  void create_pipelines();
+  tl::expected<void, std::string> ensure_target(uint32_t w, uint32_t h);
+  vk::raii::DeviceMemory bind_image_memory(vk::raii::Image& image);
+};
+
+namespace {
+vk::raii::ShaderModule make_module(const vk::raii::Device& device, const uint32_t* code, size_t bytes) {
+  return vk::raii::ShaderModule(device, vk::ShaderModuleCreateInfo{{}, bytes, code});
+}
+}  // namespace
+
+void Renderer::Impl::create_render_pass() {
+  const bool msaa = samples != vk::SampleCountFlagBits::e1;
+  std::vector<vk::AttachmentDescription> attachments;
+  attachments.push_back({{}, kColorFormat, samples, vk::AttachmentLoadOp::eClear,
+                         msaa ? vk::AttachmentStoreOp::eDontCare : vk::AttachmentStoreOp::eStore,
+                         vk::AttachmentLoadOp::eDontCare, vk::AttachmentStoreOp::eDontCare, vk::ImageLayout::eUndefined,
+                         msaa ? vk::ImageLayout::eColorAttachmentOptimal : vk::ImageLayout::eTransferSrcOptimal});
+  attachments.push_back({{}, kDepthFormat, samples, vk::AttachmentLoadOp::eClear, vk::AttachmentStoreOp::eDontCare,
+                         vk::AttachmentLoadOp::eDontCare, vk::AttachmentStoreOp::eDontCare, vk::ImageLayout::eUndefined,
+                         vk::ImageLayout::eDepthStencilAttachmentOptimal});
+  if (msaa)
+    attachments.push_back({{}, kColorFormat, vk::SampleCountFlagBits::e1, vk::AttachmentLoadOp::eDontCare,
+                           vk::AttachmentStoreOp::eStore, vk::AttachmentLoadOp::eDontCare,
+                           vk::AttachmentStoreOp::eDontCare, vk::ImageLayout::eUndefined,
+                           vk::ImageLayout::eTransferSrcOptimal});
+  vk::AttachmentReference color_ref{0, vk::ImageLayout::eColorAttachmentOptimal};
+  vk::AttachmentReference depth_ref{1, vk::ImageLayout::eDepthStencilAttachmentOptimal};
+  vk::AttachmentReference resolve_ref{2, vk::ImageLayout::eColorAttachmentOptimal};
+  vk::SubpassDescription subpass{{}, vk::PipelineBindPoint::eGraphics, {}, color_ref, msaa ? resolve_ref : vk::ArrayProxyNoTemporaries<const vk::AttachmentReference>{}, &depth_ref};
+  std::array<vk::SubpassDependency, 2> deps{
+      vk::SubpassDependency{VK_SUBPASS_EXTERNAL, 0,
+                            vk::PipelineStageFlagBits::eTransfer,
+                            vk::PipelineStageFlagBits::eColorAttachmentOutput | vk::PipelineStageFlagBits::eEarlyFragmentTests,
+                            vk::AccessFlagBits::eTransferRead,
+                            vk::AccessFlagBits::eColorAttachmentWrite | vk::AccessFlagBits::eDepthStencilAttachmentWrite},
+      vk::SubpassDependency{0, VK_SUBPASS_EXTERNAL, vk::PipelineStageFlagBits::eColorAttachmentOutput,
+                            vk::PipelineStageFlagBits::eTransfer, vk::AccessFlagBits::eColorAttachmentWrite,
+                            vk::AccessFlagBits::eTransferRead}};
+  render_pass = vk::raii::RenderPass(ctx->device, vk::RenderPassCreateInfo{{}, attachments, subpass, deps});
+}
+
+void Renderer::Impl::create_pipelines() {
+  auto& device = ctx->device;
+  vk::PushConstantRange mesh_range{vk::ShaderStageFlagBits::eVertex | vk::ShaderStageFlagBits::eFragment, 0,
+                                   sizeof(MeshPush)};
+  mesh_layout = vk::raii::PipelineLayout(device, vk::PipelineLayoutCreateInfo{{}, {}, mesh_range});
+  vk::PushConstantRange curve_range{vk::ShaderStageFlagBits::eVertex, 0, sizeof(CurvePush)};
+  curve_layout = vk::raii::PipelineLayout(device, vk::PipelineLayoutCreateInfo{{}, {}, curve_range});
+
+  auto mesh_vs = make_module(device, spv_mesh_vert, sizeof(spv_mesh_vert));
+  auto mesh_fs = make_module(device, spv_mesh_frag, sizeof(spv_mesh_frag));
+  auto curve_vs = make_module(device, spv_curve_vert, sizeof(spv_curve_vert));
+  auto curve_fs = make_module(device, spv_curve_frag, sizeof(spv_curve_frag));
+
+  vk::PipelineInputAssemblyStateCreateInfo assembly{{}, vk::PrimitiveTopology::eTriangleList};
+  vk::PipelineViewportStateCreateInfo viewport{{}, 1, nullptr, 1, nullptr};
+  std::array<vk::DynamicState, 2> dyn{vk::DynamicState::eViewport, vk::DynamicState::eScissor};
+  vk::PipelineDynamicStateCreateInfo dynamic{{}, dyn};
+  vk::PipelineMultisampleStateCreateInfo multisample{{}, samples};
+  vk::PipelineColorBlendAttachmentState opaque{};
+  opaque.colorWriteMask = vk::ColorComponentFlagBits::eR | vk::ColorComponentFlagBits::eG |
+                          vk::ColorComponentFlagBits::eB | vk::ColorComponentFlagBits::eA;
+  vk::PipelineColorBlendStateCreateInfo blend_opaque{{}, VK_FALSE, vk::LogicOp::eCopy, opaque};
+  vk::PipelineColorBlendAttachmentState alpha = opaque;
+  alpha.blendEnable = VK_TRUE;
+  alpha.srcColorBlendFactor = vk::BlendFactor::eSrcAlpha;
+  alpha.dstColorBlendFactor = vk::BlendFactor::eOneMinusSrcAlpha;
+  alpha.colorBlendOp = vk::BlendOp::eAdd;
+  alpha.srcAlphaBlendFactor = vk::BlendFactor::eOne;
+  alpha.dstAlphaBlendFactor = vk::BlendFactor::eOneMinusSrcAlpha;
+  alpha.alphaBlendOp = vk::BlendOp::eAdd;
+  vk::PipelineColorBlendStateCreateInfo blend_alpha{{}, VK_FALSE, vk::LogicOp::eCopy, alpha};
+
+  // Mesh pipelines: two vertex bindings (positions, normals).
+  std::array<vk::VertexInputBindingDescription, 2> mesh_bindings{
+      vk::VertexInputBindingDescription{0, sizeof(float) * 3, vk::VertexInputRate::eVertex},
+      vk::VertexInputBindingDescription{1, sizeof(float) * 3, vk::VertexInputRate::eVertex}};
+  std::array<vk::VertexInputAttributeDescription, 2> mesh_attrs{
+      vk::VertexInputAttributeDescription{0, 0, vk::Format::eR32G32B32Sfloat, 0},
+      vk::VertexInputAttributeDescription{1, 1, vk::Format::eR32G32B32Sfloat, 0}};
+  vk::PipelineVertexInputStateCreateInfo mesh_input{{}, mesh_bindings, mesh_attrs};
+  std::array<vk::PipelineShaderStageCreateInfo, 2> mesh_stages{
+      vk::PipelineShaderStageCreateInfo{{}, vk::ShaderStageFlagBits::eVertex, *mesh_vs, "main"},
+      vk::PipelineShaderStageCreateInfo{{}, vk::ShaderStageFlagBits::eFragment, *mesh_fs, "main"}};
+  vk::PipelineDepthStencilStateCreateInfo depth_less{{}, VK_TRUE, VK_TRUE, vk::CompareOp::eLess};
+  vk::PipelineDepthStencilStateCreateInfo depth_lequal{{}, VK_TRUE, VK_FALSE, vk::CompareOp::eLessOrEqual};
+
+  auto make_mesh = [&](vk::PolygonMode mode, bool bias) {
+    vk::PipelineRasterizationStateCreateInfo raster{{}, VK_FALSE, VK_FALSE, mode, vk::CullModeFlagBits::eNone,
+                                                    vk::FrontFace::eCounterClockwise, bias ? VK_TRUE : VK_FALSE,
+                                                    bias ? kWireDepthBiasConstant : 0.0f, 0.0f,
+                                                    bias ? kWireDepthBiasSlope : 0.0f, 1.0f};
+    vk::GraphicsPipelineCreateInfo pipeline_info{{}, mesh_stages, &mesh_input, &assembly, nullptr, &viewport, &raster,
+                                        &multisample, mode == vk::PolygonMode::eFill ? &depth_less : &depth_lequal,
+                                        &blend_opaque, &dynamic, *mesh_layout, *render_pass, 0};
+    return vk::raii::Pipeline(device, nullptr, pipeline_info);
+  };
+  mesh_fill = make_mesh(vk::PolygonMode::eFill, false);
+  mesh_fill_biased = make_mesh(vk::PolygonMode::eFill, true);
+  if (ctx->fill_mode_non_solid) mesh_wire = make_mesh(vk::PolygonMode::eLine, false);
+
+  vk::VertexInputBindingDescription curve_binding{0, sizeof(CurveVertex), vk::VertexInputRate::eVertex};
+  std::array<vk::VertexInputAttributeDescription, 4> curve_attrs{
+      vk::VertexInputAttributeDescription{0, 0, vk::Format::eR32G32B32Sfloat, offsetof(CurveVertex, a)},
+      vk::VertexInputAttributeDescription{1, 0, vk::Format::eR32G32B32Sfloat, offsetof(CurveVertex, b)},
+      vk::VertexInputAttributeDescription{2, 0, vk::Format::eR32G32B32A32Sfloat, offsetof(CurveVertex, corner)},
+      vk::VertexInputAttributeDescription{3, 0, vk::Format::eR32G32B32A32Sfloat, offsetof(CurveVertex, color)}};
+  vk::PipelineVertexInputStateCreateInfo curve_input{{}, curve_binding, curve_attrs};
+  std::array<vk::PipelineShaderStageCreateInfo, 2> curve_stages{
+      vk::PipelineShaderStageCreateInfo{{}, vk::ShaderStageFlagBits::eVertex, *curve_vs, "main"},
+      vk::PipelineShaderStageCreateInfo{{}, vk::ShaderStageFlagBits::eFragment, *curve_fs, "main"}};
+  vk::PipelineRasterizationStateCreateInfo curve_raster{{}, VK_FALSE, VK_FALSE, vk::PolygonMode::eFill,
+                                                        vk::CullModeFlagBits::eNone, vk::FrontFace::eCounterClockwise,
+                                                        VK_FALSE, 0.0f, 0.0f, 0.0f, 1.0f};
+  vk::GraphicsPipelineCreateInfo curve_info{{}, curve_stages, &curve_input, &assembly, nullptr, &viewport,
+                                            &curve_raster, &multisample, &depth_lequal, &blend_alpha, &dynamic,
+                                            *curve_layout, *render_pass, 0};
+  curve = vk::raii::Pipeline(device, nullptr, curve_info);
+}
+
+vk::raii::DeviceMemory Renderer::Impl::bind_image_memory(vk::raii::Image& image) {
+  auto req = image.getMemoryRequirements();
+  auto type = ctx->find_memory(req.memoryTypeBits, vk::MemoryPropertyFlagBits::eDeviceLocal);
+  if (!type) type = ctx->find_memory(req.memoryTypeBits, {});
+  vk::raii::DeviceMemory mem(ctx->device, vk::MemoryAllocateInfo{req.size, type.value_or(0)});
+  image.bindMemory(*mem, 0);
+  return mem;
+}
+
+tl::expected<void, std::string> Renderer::Impl::ensure_target(uint32_t w, uint32_t h) {
+  if (target.width == w && target.height == h && *target.framebuffer) return {};
+  const auto& limits = ctx->properties.limits;
+  if (w == 0 || h == 0 || w > limits.maxFramebufferWidth || h > limits.maxFramebufferHeight)
+    return tl::unexpected("image size " + std::to_string(w) + "x" + std::to_string(h) + " is outside what " +
+                          info.name + " supports (max " + std::to_string(limits.maxFramebufferWidth) + "x" +
+                          std::to_string(limits.maxFramebufferHeight) + ")");
+  target = Target{};
+  const bool msaa = samples != vk::SampleCountFlagBits::e1;
+  auto make_image = [&](vk::Format format, vk::SampleCountFlagBits s, vk::ImageUsageFlags usage) {
+    return vk::raii::Image(ctx->device, vk::ImageCreateInfo{{}, vk::ImageType::e2D, format, vk::Extent3D{w, h, 1}, 1, 1,
+                                                            s, vk::ImageTiling::eOptimal, usage});
+  };
+  auto make_view = [&](vk::raii::Image& img, vk::Format format, vk::ImageAspectFlags aspect) {
+    return vk::raii::ImageView(ctx->device, vk::ImageViewCreateInfo{{}, *img, vk::ImageViewType::e2D, format, {},
+                                                                     vk::ImageSubresourceRange{aspect, 0, 1, 0, 1}});
+  };
+  target.color = make_image(kColorFormat, samples,
+                            msaa ? vk::ImageUsageFlagBits::eColorAttachment | vk::ImageUsageFlagBits::eTransientAttachment
+                                 : vk::ImageUsageFlagBits::eColorAttachment | vk::ImageUsageFlagBits::eTransferSrc);
+  target.color_mem = bind_image_memory(target.color);
+  target.color_view = make_view(target.color, kColorFormat, vk::ImageAspectFlagBits::eColor);
+  target.depth = make_image(kDepthFormat, samples, vk::ImageUsageFlagBits::eDepthStencilAttachment);
+  target.depth_mem = bind_image_memory(target.depth);
+  target.depth_view = make_view(target.depth, kDepthFormat, vk::ImageAspectFlagBits::eDepth);
+  std::vector<vk::ImageView> views{*target.color_view, *target.depth_view};
+  if (msaa) {
+    target.resolve = make_image(kColorFormat, vk::SampleCountFlagBits::e1,
+                                vk::ImageUsageFlagBits::eColorAttachment | vk::ImageUsageFlagBits::eTransferSrc);
+    target.resolve_mem = bind_image_memory(target.resolve);
+    target.resolve_view = make_view(target.resolve, kColorFormat, vk::ImageAspectFlagBits::eColor);
+    views.push_back(*target.resolve_view);
+  }
+  target.framebuffer = vk::raii::Framebuffer(ctx->device, vk::FramebufferCreateInfo{{}, *render_pass, views, w, h, 1});
+  auto rb = ctx->make_host_buffer(vk::DeviceSize(w) * h * 4, vk::BufferUsageFlagBits::eTransferDst);
+  if (!rb) return tl::unexpected(rb.error());
+  target.readback = std::move(*rb);
+  target.width = w;
+  target.height = h;
+  return {};
+}
+
+Renderer::Renderer(std::unique_ptr<Impl> impl) : m_impl(std::move(impl)) {}
+Renderer::~Renderer() {
+  if (m_impl && m_impl->ctx && *m_impl->ctx->device) m_impl->ctx->device.waitIdle();
+}
+
+tl::expected<std::unique_ptr<Renderer>, std::string> Renderer::create(const RendererOptions& options) try {
+  auto ctx = detail::create_context({.validation = options.validation, .device_filter = options.device_filter});
+  if (!ctx) return tl::unexpected(ctx.error());
+  auto impl = std::make_unique<Impl>();
+  impl->ctx = std::move(*ctx);
+  const auto& props = impl->ctx->properties;
+  impl->info.name = props.deviceName.data();
+  impl->info.is_cpu = props.deviceType == vk::PhysicalDeviceType::eCpu;
+  impl->info.api_version = props.apiVersion;
+  impl->info.validation_enabled = options.validation;
+  impl->info.wireframe_supported = impl->ctx->fill_mode_non_solid;
+  auto counts = props.limits.framebufferColorSampleCounts & props.limits.framebufferDepthSampleCounts;
+  uint32_t s = 1;
+  for (uint32_t want : {8u, 4u, 2u}) {
+    if (want <= options.msaa_samples && (counts & static_cast<vk::SampleCountFlagBits>(want))) {
+      s = want;
+      break;
+    }
+  }
+  impl->samples = static_cast<vk::SampleCountFlagBits>(s);
+  impl->info.msaa_samples = s;
+  impl->create_render_pass();
+  impl->create_pipelines();
+  vk::raii::CommandBuffers cmds(impl->ctx->device,
+                                vk::CommandBufferAllocateInfo{*impl->ctx->pool, vk::CommandBufferLevel::ePrimary, 1});
+  impl->cmd = std::move(cmds.front());
+  impl->fence = vk::raii::Fence(impl->ctx->device, vk::FenceCreateInfo{});
+  return std::unique_ptr<Renderer>(new Renderer(std::move(impl)));
+} catch (const vk::SystemError& e) {
+  return tl::unexpected(std::string("Vulkan: ") + e.what());
+}
+
+const DeviceInfo& Renderer::device() const { return m_impl->info; }
+
+std::vector<std::string> Renderer::validation_messages() const {
+  std::lock_guard lock(m_impl->ctx->log->mutex);
+  return m_impl->ctx->log->messages;
+}
+
+tl::expected<MeshId, std::string> Renderer::upload_mesh(std::span<const float> positions,
+                                                        std::span<const float> normals,
+                                                        std::span<const uint32_t> indices) try {
+  if (positions.size() % 3 != 0 || normals.size() != positions.size() || indices.size() % 3 != 0)
+    return tl::unexpected(std::string("upload_mesh: positions/normals must be 3 floats a vertex and match; indices 3 a triangle"));
+  const auto vertex_count = positions.size() / 3;
+  for (uint32_t i : indices)
+    if (i >= vertex_count) return tl::unexpected("upload_mesh: index " + std::to_string(i) + " >= vertex count " + std::to_string(vertex_count));
+  GpuMesh m;
+  auto p = m_impl->ctx->make_device_buffer(positions.data(), positions.size_bytes(), vk::BufferUsageFlagBits::eVertexBuffer);
+  if (!p) return tl::unexpected(p.error());
+  auto n = m_impl->ctx->make_device_buffer(normals.data(), normals.size_bytes(), vk::BufferUsageFlagBits::eVertexBuffer);
+  if (!n) return tl::unexpected(n.error());
+  auto ix = m_impl->ctx->make_device_buffer(indices.data(), indices.size_bytes(), vk::BufferUsageFlagBits::eIndexBuffer);
+  if (!ix) return tl::unexpected(ix.error());
+  m.positions = std::move(*p);
+  m.normals = std::move(*n);
+  m.indices = std::move(*ix);
+  m.index_count = static_cast<uint32_t>(indices.size());
+  MeshId id = m_impl->next_id++;
+  m_impl->meshes.emplace(id, std::move(m));
+  return id;
+} catch (const vk::SystemError& e) {
+  return tl::unexpected(std::string("Vulkan: upload_mesh: ") + e.what());
+}
+
+void Renderer::release_mesh(MeshId id) {
+  m_impl->ctx->device.waitIdle();
+  m_impl->meshes.erase(id);
+}
+
+tl::expected<Image, std::string> Renderer::render(const Frame& frame, uint32_t width, uint32_t height) try {
+  auto& I = *m_impl;
+  if (auto ok = I.ensure_target(width, height); !ok) return tl::unexpected(ok.error());
+  for (const auto& d : frame.meshes)
+    if (!I.meshes.count(d.mesh)) return tl::unexpected("render: unknown mesh id " + std::to_string(d.mesh));
+
+  // Curves: 6 vertices a segment, built on the CPU each frame (they are small).
+  std::vector<CurveVertex> curve_vertices;
+  for (const auto& c : frame.curves) {
+    const size_t n = c.points.size();
+    if (n < 2) continue;
+    const size_t segments = c.closed ? n : n - 1;
+    for (size_t i = 0; i < segments; ++i) {
+      const glm::vec3 a = c.points[i], b = c.points[(i + 1) % n];
+      const glm::vec2 corners[6] = {{-1, 0}, {1, 0}, {1, 1}, {-1, 0}, {1, 1}, {-1, 1}};
+      for (const auto& k : corners) curve_vertices.push_back({a, b, glm::vec4(k.x, k.y, c.width_px, 0), c.color});
+    }
+  }
+  detail::Buffer curve_buffer;
+  if (!curve_vertices.empty()) {
+    auto cb = I.ctx->make_host_buffer(curve_vertices.size() * sizeof(CurveVertex), vk::BufferUsageFlagBits::eVertexBuffer);
+    if (!cb) return tl::unexpected(cb.error());
+    curve_buffer = std::move(*cb);
+    void* p = curve_buffer.memory.mapMemory(0, curve_vertices.size() * sizeof(CurveVertex));
+    std::memcpy(p, curve_vertices.data(), curve_vertices.size() * sizeof(CurveVertex));
+    curve_buffer.memory.unmapMemory();
+  }
+
+  const glm::mat4 vp = frame.camera.proj * frame.camera.view;
+  const glm::vec3 v = glm::normalize(frame.camera.to_viewer);
+  const glm::vec3 up = glm::normalize(frame.camera.up);
+  const glm::vec3 side = glm::normalize(glm::cross(up, v));
+  // Key light: above and to the left of the eye, as in a design studio.
+  const glm::vec3 key = glm::normalize(0.55f * v + 0.70f * up - 0.45f * side);
+
+  auto& cmd = I.cmd;
+  cmd.reset();
+  cmd.begin(vk::CommandBufferBeginInfo{vk::CommandBufferUsageFlagBits::eOneTimeSubmit});
+  std::array<vk::ClearValue, 3> clears;
+  clears[0].color = vk::ClearColorValue(std::array<float, 4>{frame.background.r, frame.background.g, frame.background.b,
+                                                             frame.background.a});
+  clears[1].depthStencil = vk::ClearDepthStencilValue{1.0f, 0};
+  clears[2].color = clears[0].color;
+  const uint32_t clear_count = I.samples == vk::SampleCountFlagBits::e1 ? 2u : 3u;
+  cmd.beginRenderPass(vk::RenderPassBeginInfo{*I.render_pass, *I.target.framebuffer, vk::Rect2D{{0, 0}, {width, height}},
+                                              clear_count, clears.data()},
+                      vk::SubpassContents::eInline);
+  cmd.setViewport(0, vk::Viewport{0, 0, float(width), float(height), 0, 1});
+  cmd.setScissor(0, vk::Rect2D{{0, 0}, {width, height}});
+
+  for (const auto& d : frame.meshes) {
+    const auto& m = I.meshes.at(d.mesh);
+    const bool wire = d.wireframe && *I.mesh_wire;
+    MeshPush push{vp, glm::vec4(d.albedo, 0), glm::vec4(d.offset, 0), glm::vec4(key, 0), glm::vec4(v, 0)};
+    cmd.bindPipeline(vk::PipelineBindPoint::eGraphics, wire ? *I.mesh_fill_biased : *I.mesh_fill);
+    cmd.bindVertexBuffers(0, {*m.positions.buffer, *m.normals.buffer}, {vk::DeviceSize{0}, vk::DeviceSize{0}});
+    cmd.bindIndexBuffer(*m.indices.buffer, 0, vk::IndexType::eUint32);
+    cmd.pushConstants<MeshPush>(*I.mesh_layout, vk::ShaderStageFlagBits::eVertex | vk::ShaderStageFlagBits::eFragment, 0, push);
+    cmd.drawIndexed(m.index_count, 1, 0, 0, 0);
+    if (wire) {
+      push.to_viewer.w = 1.0f;
+      cmd.bindPipeline(vk::PipelineBindPoint::eGraphics, *I.mesh_wire);
+      cmd.pushConstants<MeshPush>(*I.mesh_layout, vk::ShaderStageFlagBits::eVertex | vk::ShaderStageFlagBits::eFragment, 0, push);
+      cmd.drawIndexed(m.index_count, 1, 0, 0, 0);
+    }
+  }
+  if (!curve_vertices.empty()) {
+    CurvePush push{vp, glm::vec4(float(width), float(height), kCurveDepthPull, 0)};
+    cmd.bindPipeline(vk::PipelineBindPoint::eGraphics, *I.curve);
+    cmd.bindVertexBuffers(0, {*curve_buffer.buffer}, {vk::DeviceSize{0}});
+    cmd.pushConstants<CurvePush>(*I.curve_layout, vk::ShaderStageFlagBits::eVertex, 0, push);
+    cmd.draw(static_cast<uint32_t>(curve_vertices.size()), 1, 0, 0);
+  }
+  cmd.endRenderPass();
+
+  const vk::Image src = I.samples == vk::SampleCountFlagBits::e1 ? *I.target.color : *I.target.resolve;
+  cmd.copyImageToBuffer(src, vk::ImageLayout::eTransferSrcOptimal, *I.target.readback.buffer,
+                        vk::BufferImageCopy{0, 0, 0, vk::ImageSubresourceLayers{vk::ImageAspectFlagBits::eColor, 0, 0, 1},
+                                            vk::Offset3D{0, 0, 0}, vk::Extent3D{width, height, 1}});
+  vk::BufferMemoryBarrier to_host{vk::AccessFlagBits::eTransferWrite, vk::AccessFlagBits::eHostRead,
+                                  VK_QUEUE_FAMILY_IGNORED, VK_QUEUE_FAMILY_IGNORED, *I.target.readback.buffer, 0,
+                                  VK_WHOLE_SIZE};
+  cmd.pipelineBarrier(vk::PipelineStageFlagBits::eTransfer, vk::PipelineStageFlagBits::eHost, {}, {}, to_host, {});
+  cmd.end();
+
+  I.ctx->device.resetFences({*I.fence});
+  vk::CommandBuffer raw = *cmd;
+  I.ctx->queue.submit(vk::SubmitInfo{{}, {}, raw}, *I.fence);
+  if (I.ctx->device.waitForFences({*I.fence}, VK_TRUE, UINT64_MAX) != vk::Result::eSuccess)
+    return tl::unexpected(std::string("Vulkan: render did not finish"));
+
+  Image image;
+  image.width = width;
+  image.height = height;
+  image.rgba.resize(size_t(width) * height * 4);
+  const void* p = I.target.readback.memory.mapMemory(0, image.rgba.size());
+  std::memcpy(image.rgba.data(), p, image.rgba.size());
+  I.target.readback.memory.unmapMemory();
+  return image;
+} catch (const vk::SystemError& e) {
+  return tl::unexpected(std::string("Vulkan: render: ") + e.what());
+}
+
+}  // namespace tapeline::engine

@@ -1,0 +1,104 @@
+#include "tapeline/geometry/mesh.hpp"
+
+#include <algorithm>
+#include <cassert>
+#include <limits>
+
+namespace tapeline::geometry {
+
+PanelMesh::PanelMesh() {
+  add_property(m_region, "tapeline:region");
+  add_property(m_feature, "tapeline:feature");
+}
+
+// OpenMesh copies properties with the kernel; the handles are indices into the same property lists.
+PanelMesh::PanelMesh(const PanelMesh& other)
+    : TriMesh(other), axes(other.axes), m_region(other.m_region), m_feature(other.m_feature) {}
+
+PanelMesh& PanelMesh::operator=(const PanelMesh& other) {
+  if (this != &other) {
+    TriMesh::operator=(other);
+    axes = other.axes;
+    m_region = other.m_region;
+    m_feature = other.m_feature;
+  }
+  return *this;
+}
+
+glm::dvec3 to_glm(const OpenMesh::Vec3d& p) { return {p[0], p[1], p[2]}; }
+OpenMesh::Vec3d to_om(const glm::dvec3& p) { return {p.x, p.y, p.z}; }
+
+BoundingBox bounding_box(const PanelMesh& mesh) {
+  BoundingBox b{glm::dvec3(std::numeric_limits<double>::max()), glm::dvec3(-std::numeric_limits<double>::max())};
+  bool any = false;
+  for (auto v : mesh.vertices()) {
+    if (mesh.status(v).deleted()) continue;
+    const glm::dvec3 p = to_glm(mesh.point(v));
+    b.min = glm::min(b.min, p);
+    b.max = glm::max(b.max, p);
+    any = true;
+  }
+  if (!any) return BoundingBox{};
+  return b;
+}
+
+double surface_area(const PanelMesh& mesh) {
+  double area = 0.0;
+  for (auto f : mesh.faces()) {
+    if (mesh.status(f).deleted()) continue;
+    auto it = mesh.cfv_iter(f);
+    const auto a = mesh.point(*it);
+    const auto b = mesh.point(*++it);
+    const auto c = mesh.point(*++it);
+    area += 0.5 * OpenMesh::cross(b - a, c - a).norm();
+  }
+  return area;
+}
+
+void update_normals(PanelMesh& mesh) {
+  for (auto f : mesh.faces()) {
+    auto it = mesh.cfv_iter(f);
+    const auto a = mesh.point(*it);
+    const auto b = mesh.point(*++it);
+    const auto c = mesh.point(*++it);
+    auto n = OpenMesh::cross(b - a, c - a);  // length = 2 * area: area weighting for the vertex normals
+    mesh.set_normal(f, n);
+  }
+  for (auto v : mesh.vertices()) {
+    OpenMesh::Vec3d n(0, 0, 0);
+    for (auto f : mesh.vf_range(v)) n += mesh.normal(f);
+    const double len = n.norm();
+    mesh.set_normal(v, len > 0 ? n / len : OpenMesh::Vec3d(0, 0, 0));
+  }
+  for (auto f : mesh.faces()) {
+    auto n = mesh.normal(f);
+    const double len = n.norm();
+    mesh.set_normal(f, len > 0 ? n / len : OpenMesh::Vec3d(0, 0, 0));
+  }
+}
+
+RenderBuffers render_buffers(const PanelMesh& mesh, int only_region) {
+  RenderBuffers out;
+  const size_t nv = mesh.n_vertices();
+  std::vector<uint32_t> remap(nv, std::numeric_limits<uint32_t>::max());
+  out.indices.reserve(mesh.n_faces() * 3);
+  for (auto f : mesh.faces()) {
+    if (mesh.status(f).deleted()) continue;
+    if (only_region >= 0 && mesh.region(f) != only_region) continue;
+    for (auto v : mesh.fv_range(f)) {
+      auto& r = remap[size_t(v.idx())];
+      if (r == std::numeric_limits<uint32_t>::max()) {
+        r = static_cast<uint32_t>(out.positions.size() / 3);
+        const auto p = mesh.point(v);
+        const auto n = mesh.normal(v);
+        out.positions.insert(out.positions.end(), {float(p[0]), float(p[1]), float(p[2])});
+        out.normals.insert(out.normals.end(), {float(n[0]), float(n[1]), float(n[2])});
+      }
+      out.indices.push_back(r);
+    }
+  }
+  assert(out.indices.size() % 3 == 0);
+  return out;
+}
+
+}  // namespace tapeline::geometry

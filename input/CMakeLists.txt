@@ -1,0 +1,6 @@
+# tapeline::input — pen devices over libusb/HID, mouse fallback, record/replay. No Vulkan.
+add_library(tapeline_input
+  src/usb_devices.cpp)
+add_library(tapeline::input ALIAS tapeline_input)
+target_include_directories(tapeline_input PUBLIC include)
+target_link_libraries(tapeline_input PUBLIC tl::expected PRIVATE PkgConfig::LIBUSB tapeline::warnings)

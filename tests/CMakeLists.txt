@@ -1,0 +1,42 @@
+set(TAPELINE_TEST_OUTPUT_DIR ${CMAKE_BINARY_DIR}/test-output)
+file(MAKE_DIRECTORY ${TAPELINE_TEST_OUTPUT_DIR})
+configure_file(support/test_paths.hpp.in ${CMAKE_CURRENT_BINARY_DIR}/include/test_paths.hpp @ONLY)
+
+# One test executable per library; the files mirror the public headers.
+add_executable(geometry_tests
+  geometry/imaging_plane_test.cpp
+  geometry/mesh_io_test.cpp
+  geometry/panel_generator_test.cpp)
+target_include_directories(geometry_tests PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/include)
+target_link_libraries(geometry_tests PRIVATE tapeline::geometry GTest::gtest_main tapeline::warnings)
+gtest_discover_tests(geometry_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
+
+add_executable(render_tests
+  engine/golden.cpp
+  engine/render_test.cpp)
+target_include_directories(render_tests PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/include)
+target_link_libraries(render_tests PRIVATE tapeline::engine tapeline::geometry nlohmann_json::nlohmann_json
+  GTest::gtest_main tapeline::warnings)
+# Mesa's lavapipe keeps allocations alive until process exit; LeakSanitizer would report them as ours.
+gtest_discover_tests(render_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600 ENVIRONMENT "ASAN_OPTIONS=detect_leaks=0")
+
+# The command line, as a user meets it.
+set(cli $<TARGET_FILE:tapeline>)
+add_test(NAME cli.help COMMAND ${cli} --help)
+set_tests_properties(cli.help PROPERTIES PASS_REGULAR_EXPRESSION "render.*info.*generate-panel")
+add_test(NAME cli.render_missing_mesh COMMAND ${cli} render --mesh ${CMAKE_BINARY_DIR}/nope.ply --out ${TAPELINE_TEST_OUTPUT_DIR}/x.png)
+set_tests_properties(cli.render_missing_mesh PROPERTIES WILL_FAIL TRUE)
+add_test(NAME cli.render_missing_mesh_message COMMAND ${cli} render --mesh ${CMAKE_BINARY_DIR}/nope.ply --out ${TAPELINE_TEST_OUTPUT_DIR}/x.png)
+set_tests_properties(cli.render_missing_mesh_message PROPERTIES PASS_REGULAR_EXPRESSION "nope.ply: no such file")
+add_test(NAME cli.render_no_device COMMAND ${cli} render --mesh ${CMAKE_SOURCE_DIR}/assets/panel/panel.ply --device no-such-gpu --out ${TAPELINE_TEST_OUTPUT_DIR}/x.png)
+set_tests_properties(cli.render_no_device PROPERTIES PASS_REGULAR_EXPRESSION "no device with a graphics queue matching 'no-such-gpu'")
+add_test(NAME cli.render_default_panel COMMAND ${cli} render --mesh ${CMAKE_SOURCE_DIR}/assets/panel/panel.ply
+  --curves ${CMAKE_SOURCE_DIR}/assets/panel/ground_truth.json --view orbit:-30,20 --size 400x300 --wireframe --validation
+  --out ${TAPELINE_TEST_OUTPUT_DIR}/cli_render.png)
+set_tests_properties(cli.render_default_panel PROPERTIES PASS_REGULAR_EXPRESSION "wrote .*cli_render.png" ENVIRONMENT "ASAN_OPTIONS=detect_leaks=0")
+add_test(NAME cli.info_bunny COMMAND ${cli} info --mesh /usr/share/glmark2/models/bunny.obj)
+set_tests_properties(cli.info_bunny PROPERTIES PASS_REGULAR_EXPRESSION "boundary loops")
+add_test(NAME cli.generate_panel COMMAND ${cli} generate-panel --faces 5000 --triangulation scan --scan-noise 0.05 --out ${TAPELINE_TEST_OUTPUT_DIR}/gen)
+set_tests_properties(cli.generate_panel PROPERTIES PASS_REGULAR_EXPRESSION "ground_truth.json")
+add_test(NAME cli.bad_view COMMAND ${cli} render --mesh ${CMAKE_SOURCE_DIR}/assets/panel/panel.ply --view sideways --out ${TAPELINE_TEST_OUTPUT_DIR}/x.png)
+set_tests_properties(cli.bad_view PROPERTIES PASS_REGULAR_EXPRESSION "expected 'driver' or 'orbit:AZ,EL'")

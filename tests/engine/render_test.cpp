@@ -1,0 +1,196 @@
+// Screenshot tests: render offscreen through lavapipe with the validation layer on; any validation
+// message fails the test.
+#include "golden.hpp"
+#include "test_paths.hpp"
+
+#include "tapeline/engine/renderer.hpp"
+#include "tapeline/geometry/mesh_io.hpp"
+
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <set>
+
+namespace fs = std::filesystem;
+using namespace tapeline;
+
+namespace {
+
+// lavapipe renders deterministically on one machine; these tolerances absorb a different LLVM/Mesa build
+// re-rounding edge pixels (MSAA coverage), not a change in shading: at most 0.5% of pixels may differ by
+// more than 8 levels of 255.
+constexpr test::GoldenTolerance kShaded{.max_channel_diff = 8, .max_differing_fraction = 0.005};
+// Thin lines (wireframe, curves) move more under re-rounding: allow 1.5% of pixels.
+constexpr test::GoldenTolerance kLines{.max_channel_diff = 8, .max_differing_fraction = 0.015};
+
+class Render : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() {
+    auto r = engine::Renderer::create({.validation = true, .device_filter = "llvmpipe"});
+    ASSERT_TRUE(r.has_value()) << r.error();
+    s_renderer = std::move(*r);
+    auto panel = geometry::load_mesh((fs::path(test::kSourceDir) / "assets/panel/panel.ply").string());
+    ASSERT_TRUE(panel.has_value()) << panel.error();
+    s_panel = std::make_unique<geometry::PanelMesh>(std::move(panel->mesh));
+    auto b = geometry::render_buffers(*s_panel);
+    auto id = s_renderer->upload_mesh(b.positions, b.normals, b.indices);
+    ASSERT_TRUE(id.has_value()) << id.error();
+    s_panel_id = *id;
+  }
+  static void TearDownTestSuite() {
+    s_renderer.reset();
+    s_panel.reset();
+  }
+  void SetUp() override {
+    ASSERT_TRUE(s_renderer);
+    const auto& dev = s_renderer->device();
+    ASSERT_NE(dev.name.find("llvmpipe"), std::string::npos) << "render tests must run on lavapipe, got " << dev.name;
+    ASSERT_TRUE(dev.validation_enabled);
+    m_messages_before = s_renderer->validation_messages().size();
+  }
+  void TearDown() override {
+    const auto msgs = s_renderer->validation_messages();
+    EXPECT_EQ(msgs.size(), m_messages_before) << "validation: " << (msgs.empty() ? "" : msgs.back());
+  }
+
+  static engine::Bounds panel_bounds() {
+    auto b = geometry::bounding_box(*s_panel);
+    return {glm::vec3(b.min), glm::vec3(b.max)};
+  }
+  static engine::Camera driver(float aspect) {
+    return engine::imaging_plane_camera(panel_bounds(), {1, 0, 0}, {0, 1, 0}, {0, 0, -1}, aspect);
+  }
+  static engine::Image render(const engine::Frame& f, uint32_t w, uint32_t h) {
+    auto img = s_renderer->render(f, w, h);
+    EXPECT_TRUE(img.has_value()) << img.error();
+    return img ? *img : engine::Image{};
+  }
+
+  static inline std::unique_ptr<engine::Renderer> s_renderer;
+  static inline std::unique_ptr<geometry::PanelMesh> s_panel;
+  static inline engine::MeshId s_panel_id = 0;
+  size_t m_messages_before = 0;
+};
+
+double luminance(const engine::Image& img, size_t i) {
+  return 0.2126 * img.rgba[i * 4] + 0.7152 * img.rgba[i * 4 + 1] + 0.0722 * img.rgba[i * 4 + 2];
+}
+
+}  // namespace
+
+TEST_F(Render, DriverViewIsShadedNotASilhouette) {
+  engine::Frame f;
+  f.camera = driver(640.0f / 260.0f);
+  f.meshes.push_back({.mesh = s_panel_id});
+  const auto img = render(f, 640, 260);
+  ASSERT_EQ(img.rgba.size(), 640u * 260u * 4u);
+  // Pixel statistics over the panel (pixels that are not the background colour).
+  const uint8_t bg[3] = {uint8_t(std::lround(f.background.r * 255)), uint8_t(std::lround(f.background.g * 255)),
+                         uint8_t(std::lround(f.background.b * 255))};
+  std::set<int> levels;
+  double sum = 0, sum2 = 0;
+  size_t n = 0;
+  for (size_t i = 0; i < size_t(img.width) * img.height; ++i) {
+    if (std::abs(img.rgba[i * 4] - bg[0]) <= 1 && std::abs(img.rgba[i * 4 + 1] - bg[1]) <= 1 && std::abs(img.rgba[i * 4 + 2] - bg[2]) <= 1)
+      continue;
+    const double l = luminance(img, i);
+    levels.insert(int(l));
+    sum += l;
+    sum2 += l * l;
+    ++n;
+  }
+  ASSERT_GT(n, size_t(img.width) * img.height / 2) << "the panel should fill most of the driver view";
+  const double mean = sum / double(n), sd = std::sqrt(std::max(sum2 / double(n) - mean * mean, 0.0));
+  EXPECT_GE(levels.size(), 40u) << "a shaded panel has many grey levels";
+  EXPECT_GT(sd, 8.0) << "luminance barely varies: flat silhouette?";
+  EXPECT_GT(mean, 80.0);
+  EXPECT_LT(mean, 250.0);
+  auto g = test::compare_golden(img, "panel_driver", kShaded);
+  EXPECT_TRUE(g.ok) << g.message;
+}
+
+TEST_F(Render, OrbitView) {
+  engine::Frame f;
+  f.camera = engine::orbit_camera(panel_bounds(), -35.0f, 20.0f, {0, 1, 0}, {0, 0, -1}, 640.0f / 400.0f);
+  f.meshes.push_back({.mesh = s_panel_id});
+  const auto img = render(f, 640, 400);
+  auto g = test::compare_golden(img, "panel_orbit", kShaded);
+  EXPECT_TRUE(g.ok) << g.message;
+}
+
+TEST_F(Render, WireframeCloseUpOfTheClusterHoodCorner) {
+  ASSERT_TRUE(s_renderer->device().wireframe_supported);
+  engine::Frame f;
+  const engine::Bounds corner{{-600, 120, -60}, {-520, 170, 10}};
+  f.camera = engine::imaging_plane_camera(corner, {1, 0, 0}, {0, 1, 0}, {0, 0, -1}, 640.0f / 400.0f);
+  f.meshes.push_back({.mesh = s_panel_id, .wireframe = true});
+  const auto img = render(f, 640, 400);
+  // Wire pixels are dark: a wireframe shows plenty of them.
+  size_t dark = 0;
+  for (size_t i = 0; i < size_t(img.width) * img.height; ++i) dark += luminance(img, i) < 80;
+  EXPECT_GT(dark, size_t(img.width) * img.height / 50);
+  auto g = test::compare_golden(img, "panel_wireframe_closeup", kLines);
+  EXPECT_TRUE(g.ok) << g.message;
+}
+
+TEST_F(Render, FeatureCurvesOverlay) {
+  std::ifstream in(fs::path(test::kSourceDir) / "assets/panel/ground_truth.json");
+  auto j = nlohmann::json::parse(in);
+  engine::Frame f;
+  f.camera = driver(640.0f / 260.0f);
+  f.meshes.push_back({.mesh = s_panel_id});
+  for (const auto& c : j["curves"]) {
+    engine::CurveDraw d;
+    d.closed = c["closed"];
+    d.color = c["type"] == "sharp" ? glm::vec4(0.85f, 0.16f, 0.12f, 1) : c["type"] == "outline" ? glm::vec4(0.1f, 0.1f, 0.1f, 1) : glm::vec4(0.1f, 0.4f, 0.85f, 1);
+    d.width_px = 2.0f;
+    for (const auto& p : c["points"]) d.points.emplace_back(float(p[0]), float(p[1]), float(p[2]));
+    f.curves.push_back(std::move(d));
+  }
+  const auto img = render(f, 640, 260);
+  size_t red = 0, blue = 0;
+  for (size_t i = 0; i < size_t(img.width) * img.height; ++i) {
+    const int r = img.rgba[i * 4], g = img.rgba[i * 4 + 1], b = img.rgba[i * 4 + 2];
+    red += r > 170 && g < 90 && b < 90;
+    blue += b > 170 && r < 90;
+  }
+  EXPECT_GT(red, 300u) << "the sharp crease line (red) spans the panel";
+  EXPECT_GT(blue, 1000u) << "fillet boundaries (blue)";
+  auto g = test::compare_golden(img, "panel_curves", kLines);
+  EXPECT_TRUE(g.ok) << g.message;
+}
+
+TEST_F(Render, StanfordBunnyScan) {
+  auto bunny = geometry::load_mesh(test::kBunny);
+  ASSERT_TRUE(bunny.has_value()) << bunny.error();
+  auto b = geometry::render_buffers(bunny->mesh);
+  auto id = s_renderer->upload_mesh(b.positions, b.normals, b.indices);
+  ASSERT_TRUE(id.has_value());
+  auto bb = geometry::bounding_box(bunny->mesh);
+  engine::Frame f;
+  f.camera = engine::orbit_camera({glm::vec3(bb.min), glm::vec3(bb.max)}, 20.0f, 10.0f, {0, 1, 0}, {0, 0, -1}, 1.0f);
+  f.meshes.push_back({.mesh = *id});
+  const auto img = render(f, 320, 320);
+  s_renderer->release_mesh(*id);
+  auto g = test::compare_golden(img, "bunny_orbit", kShaded);
+  EXPECT_TRUE(g.ok) << g.message;
+}
+
+TEST_F(Render, RejectsBadInput) {
+  EXPECT_FALSE(s_renderer->render({}, 0, 10).has_value());
+  engine::Frame f;
+  f.meshes.push_back({.mesh = 9999});
+  EXPECT_FALSE(s_renderer->render(f, 64, 64).has_value());
+  const std::vector<float> p{0, 0, 0, 1, 0, 0, 0, 1, 0};
+  const std::vector<uint32_t> bad{0, 1, 3};
+  EXPECT_FALSE(s_renderer->upload_mesh(p, p, bad).has_value());
+}
+
+TEST(RenderDevice, MissingDeviceIsAClearError) {
+  auto r = engine::Renderer::create({.device_filter = "no-such-gpu-xyz"});
+  ASSERT_FALSE(r.has_value());
+  EXPECT_NE(r.error().find("no-such-gpu-xyz"), std::string::npos) << r.error();
+  EXPECT_NE(r.error().find("llvmpipe"), std::string::npos) << "lists what it found: " << r.error();
+}

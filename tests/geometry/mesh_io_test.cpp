@@ -1,0 +1,254 @@
+#include "tapeline/geometry/mesh_io.hpp"
+#include "tapeline/geometry/panel_generator.hpp"
+
+#include "test_paths.hpp"
+
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+#include <cstring>
+#include <random>
+
+namespace fs = std::filesystem;
+using namespace tapeline::geometry;
+
+namespace {
+
+// Positions are stored as 32-bit floats by the PLY/STL/OBJ/OFF writers: a round trip is exact to
+// float precision, i.e. a relative error of 2^-24 of the coordinate magnitude (≤ 700 mm here).
+constexpr double kFloatRoundTrip = 700.0 * 6e-8;
+
+fs::path scratch(const std::string& name) {
+  fs::path dir = fs::path(tapeline::test::kOutputDir) / "mesh_io";
+  fs::create_directories(dir);
+  return dir / name;
+}
+
+void write_text(const fs::path& p, const std::string& text) {
+  std::ofstream(p, std::ios::binary) << text;
+}
+
+PanelMesh small_panel() {
+  auto g = generate_panel(default_panel_design(), {.target_faces = 3000, .triangulation = Triangulation::scan});
+  EXPECT_TRUE(g.has_value());
+  return std::move(g->mesh);
+}
+
+// Corner positions of face f, in its own order.
+std::array<glm::dvec3, 3> corners(const PanelMesh& m, PanelMesh::FaceHandle f) {
+  std::array<glm::dvec3, 3> c;
+  int k = 0;
+  for (auto v : m.fv_range(f)) c[size_t(k++)] = to_glm(m.point(v));
+  return c;
+}
+
+// Same faces, in the same order, with the same corners (up to rotation of the corner list), within tol;
+// and the same edge/vertex counts so the connectivity is the same.
+void expect_same_mesh(const PanelMesh& a, const PanelMesh& b, double tol) {
+  ASSERT_EQ(a.n_faces(), b.n_faces());
+  ASSERT_EQ(a.n_vertices(), b.n_vertices());
+  ASSERT_EQ(a.n_edges(), b.n_edges());
+  double worst = 0;
+  for (size_t i = 0; i < a.n_faces(); ++i) {
+    auto ca = corners(a, PanelMesh::FaceHandle(int(i)));
+    auto cb = corners(b, PanelMesh::FaceHandle(int(i)));
+    double best = 1e300;
+    for (int r = 0; r < 3; ++r) {
+      double d = 0;
+      for (int k = 0; k < 3; ++k) d = std::max(d, glm::length(ca[size_t(k)] - cb[size_t((k + r) % 3)]));
+      best = std::min(best, d);
+    }
+    worst = std::max(worst, best);
+  }
+  EXPECT_LE(worst, tol);
+}
+
+}  // namespace
+
+class RoundTrip : public ::testing::TestWithParam<std::pair<std::string, bool>> {};
+
+TEST_P(RoundTrip, LoadSaveLoadKeepsTopologyAndPositions) {
+  const auto [ext, binary] = GetParam();
+  const PanelMesh original = small_panel();
+  const fs::path path = scratch(std::string("roundtrip_") + (binary ? "bin" : "ascii") + ext);
+  ASSERT_TRUE(save_mesh(original, path.string(), {.binary = binary}).has_value());
+  auto first = load_mesh(path.string());
+  ASSERT_TRUE(first.has_value()) << first.error();
+  expect_same_mesh(original, first->mesh, kFloatRoundTrip);
+  EXPECT_GE(first->report.boundary_loops, 1u);  // the outline and the scan's holes
+  EXPECT_EQ(first->report.components, 1u);
+  EXPECT_TRUE(first->report.warnings.empty()) << first->report.to_text();
+  // A second round trip from the loaded mesh is bit-stable.
+  const fs::path again = scratch(std::string("roundtrip2_") + (binary ? "bin" : "ascii") + ext);
+  ASSERT_TRUE(save_mesh(first->mesh, again.string(), {.binary = binary}).has_value());
+  auto second = load_mesh(again.string());
+  ASSERT_TRUE(second.has_value());
+  expect_same_mesh(first->mesh, second->mesh, 0.0);
+  EXPECT_EQ(first->report.boundary_loops, second->report.boundary_loops);
+}
+
+INSTANTIATE_TEST_SUITE_P(AllFormats, RoundTrip,
+                         ::testing::Values(std::pair{".ply", true}, std::pair{".ply", false}, std::pair{".stl", true},
+                                           std::pair{".stl", false}, std::pair{".obj", false}, std::pair{".off", false}));
+
+TEST(MeshIo, LoadsTheStanfordBunnyAndReportsIt) {
+  auto bunny = load_mesh(tapeline::test::kBunny);
+  ASSERT_TRUE(bunny.has_value()) << bunny.error();
+  const auto& r = bunny->report;
+  EXPECT_EQ(r.file_vertices, 34835u);
+  EXPECT_EQ(r.file_faces, 69666u);
+  EXPECT_GE(r.faces, 69000u);
+  EXPECT_EQ(r.nonfinite_vertices, 0u);
+  // glmark2's bunny is the watertight version: closed, one component, genus 0 (V - E + F = 2).
+  EXPECT_EQ(r.boundary_loops, 0u);
+  EXPECT_EQ(r.components, 1u);
+  EXPECT_EQ(r.non_manifold_edges, 0u);
+  const auto& m = bunny->mesh;
+  EXPECT_EQ(int64_t(m.n_vertices()) - int64_t(m.n_edges()) + int64_t(m.n_faces()), 2);
+  EXPECT_GT(r.area_mm2, 0.0);
+  EXPECT_FALSE(r.to_text().empty());
+  EXPECT_NE(r.to_json().find("\"boundary_loops\""), std::string::npos);
+}
+
+TEST(MeshIo, ClearErrorsForBadFiles) {
+  auto expect_error = [](const fs::path& p, const std::string& needle) {
+    auto r = load_mesh(p.string());
+    ASSERT_FALSE(r.has_value()) << p;
+    EXPECT_NE(r.error().find(p.string()), std::string::npos) << r.error();
+    EXPECT_NE(r.error().find(needle), std::string::npos) << r.error();
+    EXPECT_EQ(r.error().find('\n'), std::string::npos) << "one line: " << r.error();
+  };
+  expect_error(scratch("does_not_exist.ply"), "no such file");
+  write_text(scratch("empty.obj"), "");
+  expect_error(scratch("empty.obj"), "empty");
+  write_text(scratch("unknown.xyz"), "1 2 3");
+  expect_error(scratch("unknown.xyz"), "unknown mesh format");
+  write_text(scratch("huge.off"), "OFF\n4000000000 4000000000 0\n0 0 0\n");
+  expect_error(scratch("huge.off"), "more than");
+  write_text(scratch("huge.ply"), "ply\nformat binary_little_endian 1.0\nelement vertex 3000000000\nproperty float x\n"
+                                 "property float y\nproperty float z\nelement face 1\nproperty list uchar int vertex_indices\n"
+                                 "end_header\n\x01\x02");
+  expect_error(scratch("huge.ply"), "truncated");
+  {
+    std::string stl(84, '\0');
+    const uint32_t n = 1000000;
+    std::memcpy(stl.data() + 80, &n, 4);
+    write_text(scratch("truncated.stl"), stl + std::string(100, '\0'));
+    expect_error(scratch("truncated.stl"), "binary STL declares 1000000 triangles");
+  }
+  {
+    // Binary STL with a NaN coordinate (OpenMesh's text readers drop unparsable numbers themselves).
+    std::string stl(84, '\0');
+    const uint32_t n = 1;
+    std::memcpy(stl.data() + 80, &n, 4);
+    float tri[12] = {0, 0, 1, 0, 0, 0, 1, 0, 0, std::nanf(""), 1, 0};
+    stl.append(reinterpret_cast<const char*>(tri), sizeof tri);
+    stl.append(2, '\0');
+    write_text(scratch("nan.stl"), stl);
+    expect_error(scratch("nan.stl"), "NaN");
+  }
+  // Text readers would skip an unparsable coordinate and shift every later vertex index: refuse instead.
+  write_text(scratch("nan.obj"), "v 0 0 0\nv 1 0 0\nv nan 1 0\nv 0 1 0\nf 1 2 4\n");
+  expect_error(scratch("nan.obj"), "line 3");
+  write_text(scratch("inf.off"), "OFF\n3 1 0\n0 0 0\n1 -inf 0\n0 1 0\n3 0 1 2\n");
+  expect_error(scratch("inf.off"), "non-finite");
+  write_text(scratch("garbage.ply"), std::string("ply\n\xff\xfe garbage \x00\x01", 20));
+  expect_error(scratch("garbage.ply"), "PLY");
+  write_text(scratch("noface.obj"), "v 0 0 0\nv 1 0 0\n");
+  expect_error(scratch("noface.obj"), "no faces");
+}
+
+TEST(MeshIo, HugeOrMalformedIndicesAreRefusedWithTheLine) {
+  write_text(scratch("bad_index.obj"), "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\nf 1 2 999999999\n");
+  auto r = load_mesh(scratch("bad_index.obj").string());
+  ASSERT_FALSE(r.has_value());
+  EXPECT_NE(r.error().find("line 5"), std::string::npos) << r.error();
+  write_text(scratch("bad_corner.obj"), "v 0 0 0\nv 1 0 0\nv 0 1 0\nf /1 2 3\n");
+  EXPECT_FALSE(load_mesh(scratch("bad_corner.obj").string()).has_value());
+  write_text(scratch("bad_face.off"), "OFF\n3 1 0\n0 0 0\n1 0 0\n0 1 0\n3 0 1 7\n");
+  auto off = load_mesh(scratch("bad_face.off").string());
+  ASSERT_FALSE(off.has_value());
+  EXPECT_NE(off.error().find("line 6"), std::string::npos) << off.error();
+  // Negative (relative) OBJ indices are valid.
+  write_text(scratch("relative.obj"), "v 0 0 0\nv 1 0 0\nv 0 1 0\nf -3 -2 -1\n");
+  auto rel = load_mesh(scratch("relative.obj").string());
+  ASSERT_TRUE(rel.has_value()) << rel.error();
+  EXPECT_EQ(rel->report.faces, 1u);
+}
+
+TEST(MeshIo, NonManifoldFanIsKeptAndReported) {
+  // Three triangles share the edge (0,1): a non-manifold edge. All three faces must survive.
+  write_text(scratch("nonmanifold.obj"), "v 0 0 0\nv 1 0 0\nv 0 1 0\nv 0 -1 0\nv 0 0 1\nf 1 2 3\nf 2 1 4\nf 1 2 5\n");
+  auto r = load_mesh(scratch("nonmanifold.obj").string());
+  ASSERT_TRUE(r.has_value()) << r.error();
+  EXPECT_EQ(r->report.non_manifold_edges, 1u);
+  EXPECT_EQ(r->report.faces, 3u);
+  EXPECT_EQ(r->report.faces_on_duplicated_vertices, 1u);
+  EXPECT_FALSE(r->report.warnings.empty());
+}
+
+TEST(MeshIo, BowTieVertexIsNonManifold) {
+  write_text(scratch("bowtie.obj"), "v 0 0 0\nv 1 0 0\nv 1 1 0\nv -1 0 0\nv -1 -1 0\nf 1 2 3\nf 1 4 5\n");
+  auto r = load_mesh(scratch("bowtie.obj").string());
+  ASSERT_TRUE(r.has_value());
+  EXPECT_EQ(r->report.non_manifold_vertices, 1u);
+  EXPECT_EQ(r->report.non_manifold_edges, 0u);
+}
+
+TEST(MeshIo, RepairWeldsDropsAndOrients) {
+  // Two triangles of a square with duplicated corner vertices, the second flipped; plus a degenerate face,
+  // a duplicate face, and a NaN vertex with a face on it.
+  const double nan = std::nan("");
+  TriangleSoup soup{{{0, 0, 0}, {1, 0, 0}, {1, 1, 0},   // 0 1 2
+                     {0, 0, 0}, {1, 1, 0}, {0, 1, 0},   // 3 4 5 (3, 4 duplicate 0, 2)
+                     {2, 0, 0}, {nan, 0, 0}},           // 6 7
+                    {{0, 1, 2}, {3, 5, 4}, {0, 1, 6}, {0, 1, 2}, {1, 6, 7}}};
+  auto plain = build_mesh(soup, {}, "dirty");
+  ASSERT_FALSE(plain.has_value());  // NaN without repair is an error
+  EXPECT_NE(plain.error().find("--repair"), std::string::npos);
+  auto r = build_mesh(soup, {.repair = true, .weld_tolerance_mm = 1e-9}, "dirty");
+  ASSERT_TRUE(r.has_value()) << r.error();
+  const auto& rep = r->report;
+  EXPECT_EQ(rep.duplicate_vertices, 2u);
+  EXPECT_EQ(rep.degenerate_faces, 2u);  // collinear (0,1,6) and the face on the NaN vertex
+  EXPECT_EQ(rep.duplicate_faces, 1u);
+  EXPECT_EQ(rep.nonfinite_vertices, 1u);
+  // The duplicate face repeats edges (1,2), (2,0) in the same direction; (0,1,6) and (1,6,7) both run 1->6.
+  EXPECT_EQ(rep.inconsistent_edges, 3u);
+  EXPECT_EQ(rep.faces, 2u);
+  EXPECT_EQ(rep.components, 1u);
+  EXPECT_EQ(rep.boundary_loops, 1u);
+  EXPECT_EQ(rep.faces_on_duplicated_vertices, 0u);
+  EXPECT_GE(rep.repairs.size(), 4u) << rep.to_text();
+  // Both faces now point the same way.
+  auto n0 = r->mesh.normal(PanelMesh::FaceHandle(0)), n1 = r->mesh.normal(PanelMesh::FaceHandle(1));
+  EXPECT_GT(OpenMesh::dot(n0, n1), 0.99);
+}
+
+TEST(MeshIo, InconsistentOrientationIsReportedAndKept) {
+  TriangleSoup soup{{{0, 0, 0}, {1, 0, 0}, {1, 1, 0}, {0, 1, 0}}, {{0, 1, 2}, {0, 2, 3}, }};
+  soup.triangles[1] = {0, 3, 2};  // flipped: shares edge (0,2) in the same direction
+  auto r = build_mesh(soup);
+  ASSERT_TRUE(r.has_value());
+  EXPECT_EQ(r->report.inconsistent_edges, 1u);
+  EXPECT_EQ(r->report.faces, 2u);  // both kept, the second on duplicated vertices
+  EXPECT_EQ(r->report.faces_on_duplicated_vertices, 1u);
+  auto fixed = build_mesh(soup, {.repair = true});
+  ASSERT_TRUE(fixed.has_value());
+  EXPECT_EQ(fixed->report.components, 1u);
+  EXPECT_EQ(fixed->report.faces_on_duplicated_vertices, 0u);
+}
+
+TEST(MeshIo, FailedSaveLeavesTheOldFile) {
+  const PanelMesh m = small_panel();
+  const fs::path p = scratch("keep.ply");
+  write_text(p, "previous contents");
+  auto bad = save_mesh(m, (scratch("no_such_dir") / "x.ply").string());
+  EXPECT_FALSE(bad.has_value());
+  auto bad_ext = save_mesh(m, scratch("keep.xyz").string());
+  EXPECT_FALSE(bad_ext.has_value());
+  std::ifstream in(p);
+  std::string s((std::istreambuf_iterator<char>(in)), {});
+  EXPECT_EQ(s, "previous contents");
+}
