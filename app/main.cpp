@@ -4,11 +4,16 @@
 #include "tapeline/engine/renderer.hpp"
 #include "tapeline/geometry/mesh_io.hpp"
 #include "tapeline/geometry/panel_generator.hpp"
+#include "tapeline/geometry/scissor.hpp"
 #include "tapeline/input/usb_devices.hpp"
 
 #include <CLI/CLI.hpp>
 
 #include <chrono>
+#include <filesystem>
+#include <fstream>
+
+#include <nlohmann/json.hpp>
 #include <cstdio>
 #include <iostream>
 
@@ -58,6 +63,69 @@ int run_render(const RenderArgs& a) {
   return 0;
 }
 
+struct CutArgs {
+  std::string mesh, loop, out;
+  double move_out = 0.0;
+  bool has_move_out = false;
+  double snap = 0.05;
+};
+
+int run_cut(const CutArgs& a) {
+  namespace fs = std::filesystem;
+  auto loaded = geometry::load_mesh(a.mesh);
+  if (!loaded) return fail(loaded.error());
+  auto loop = geometry::read_loop_json(a.loop);
+  if (!loop) return fail(loop.error());
+  std::error_code ec;
+  fs::create_directories(a.out, ec);
+  if (ec) return fail(a.out + ": cannot create folder (" + ec.message() + ")");
+  auto& mesh = loaded->mesh;
+  geometry::VisibilityIndex index(mesh, loop->plane);
+  auto cut = geometry::scissor(mesh, index, *loop, {.snap_fraction = a.snap});
+  if (!cut) return fail(a.loop + ": " + cut.error().message);
+  const auto& r = *cut;
+  auto save = [&](const geometry::PanelMesh& m, const std::string& name) -> bool {
+    auto ok = geometry::save_mesh(m, (fs::path(a.out) / name).string());
+    if (!ok) fail(ok.error());
+    return ok.has_value();
+  };
+  const auto panel = geometry::extract_region(mesh, r.subpanel_region, /*invert=*/true);
+  const auto sub = geometry::extract_region(mesh, r.subpanel_region);
+  if (!save(panel, "panel.ply") || !save(sub, "subpanel.ply")) return 1;
+  if (a.has_move_out) {
+    geometry::move_region(mesh, &index, r.subpanel_region, r.average_normal * a.move_out);
+    if (!save(geometry::extract_region(mesh, r.subpanel_region), "subpanel_moved.ply")) return 1;
+  }
+  nlohmann::ordered_json j;
+  j["mesh"] = a.mesh;
+  j["loop"] = a.loop;
+  j["before"] = {{"faces", r.faces_before}, {"vertices", r.vertices_before}, {"area_mm2", r.area_before}};
+  j["panel"] = {{"faces", panel.n_faces()}, {"vertices", panel.n_vertices()}, {"area_mm2", r.area_panel}};
+  j["subpanel"] = {{"faces", sub.n_faces()}, {"vertices", sub.n_vertices()}, {"area_mm2", r.area_subpanel},
+                   {"boundary_loops", r.subpanel_boundary_loops}, {"region", r.subpanel_region}};
+  j["average_normal"] = {r.average_normal.x, r.average_normal.y, r.average_normal.z};
+  j["move_out_mm"] = a.has_move_out ? a.move_out : 0.0;
+  j["seam_vertices"] = r.loop_vertices;
+  j["new_vertices"] = r.new_vertices;
+  j["smallest_new_angle_deg"] = r.smallest_new_angle_deg;
+  j["largest_snap_mm"] = r.largest_snap_mm;
+  j["snapped_points"] = r.snapped_points;
+  j["cut_ms"] = r.cut_ms;
+  j["index_build_ms"] = index.build_ms();
+  const fs::path report = fs::path(a.out) / "report.json";
+  {
+    std::ofstream out(fs::path(a.out) / ".report.json.tmp");
+    out << j.dump(2) << "\n";
+    if (!out) return fail(report.string() + ": write failed");
+  }
+  fs::rename(fs::path(a.out) / ".report.json.tmp", report, ec);
+  if (ec) return fail(report.string() + ": " + ec.message());
+  std::cout << "cut " << sub.n_faces() << " faces (" << r.area_subpanel << " mm^2) out of " << r.faces_before
+            << " in " << r.cut_ms << " ms; smallest new angle " << r.smallest_new_angle_deg << " deg; wrote "
+            << a.out << "/{panel,subpanel" << (a.has_move_out ? ",subpanel_moved" : "") << "}.ply and report.json\n";
+  return 0;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -94,6 +162,14 @@ int main(int argc, char** argv) {
       ->check(CLI::IsMember({"cad", "scan"}))->capture_default_str();
   generate->add_option("--out", gen_out, "Output folder (panel.ply, ground_truth.json)")->required();
 
+  CutArgs ca;
+  auto* cut = cli.add_subcommand("cut", "Scissor a mesh along a loop drawn on the imaging plane");
+  cut->add_option("--mesh", ca.mesh, "Mesh file")->required();
+  cut->add_option("--loop", ca.loop, "Loop JSON ({units, plane: {origin, right, up, forward}, points: [[u, v], ...]})")->required();
+  auto* move_opt = cut->add_option("--move-out", ca.move_out, "Move the sub-panel out along its average normal (mm)");
+  cut->add_option("--snap", ca.snap, "Snap tolerance, fraction of the local edge length")->capture_default_str();
+  cut->add_option("--out", ca.out, "Output folder")->required();
+
   auto* pen = cli.add_subcommand("pen", "Pen tablets");
   pen->require_subcommand(1);
   auto* pen_list = pen->add_subcommand("list", "List USB pen tablets");
@@ -101,6 +177,10 @@ int main(int argc, char** argv) {
   CLI11_PARSE(cli, argc, argv);
 
   if (render->parsed()) return run_render(ra);
+  if (cut->parsed()) {
+    ca.has_move_out = move_opt->count() > 0;
+    return run_cut(ca);
+  }
   if (info->parsed()) {
     auto loaded = geometry::load_mesh(info_mesh, {.repair = info_repair, .weld_tolerance_mm = weld});
     if (!loaded) return fail(loaded.error());

@@ -4,7 +4,8 @@ add_library(tapeline_geometry
   src/imaging_plane.cpp
   src/mesh.cpp
   src/mesh_io.cpp
-  src/panel_generator.cpp)
+  src/panel_generator.cpp
+  src/scissor.cpp)
 add_library(tapeline::geometry ALIAS tapeline_geometry)
 target_include_directories(tapeline_geometry PUBLIC include)
 target_compile_definitions(tapeline_geometry PUBLIC _USE_MATH_DEFINES)

@@ -153,7 +153,10 @@ TEST(MeshIo, ClearErrorsForBadFiles) {
   expect_error(scratch("nan.obj"), "line 3");
   write_text(scratch("inf.off"), "OFF\n3 1 0\n0 0 0\n1 -inf 0\n0 1 0\n3 0 1 2\n");
   expect_error(scratch("inf.off"), "non-finite");
-  write_text(scratch("garbage.ply"), std::string("ply\n\xff\xfe garbage \x00\x01", 20));
+  {
+    static const char kGarbage[] = "ply\n\xff\xfe garbage \x00\x01";
+    write_text(scratch("garbage.ply"), std::string(kGarbage, sizeof kGarbage - 1));
+  }
   expect_error(scratch("garbage.ply"), "PLY");
   write_text(scratch("noface.obj"), "v 0 0 0\nv 1 0 0\n");
   expect_error(scratch("noface.obj"), "no faces");
