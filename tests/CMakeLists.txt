@@ -6,7 +6,8 @@ configure_file(support/test_paths.hpp.in ${CMAKE_CURRENT_BINARY_DIR}/include/tes
 add_executable(geometry_tests
   geometry/imaging_plane_test.cpp
   geometry/mesh_io_test.cpp
-  geometry/panel_generator_test.cpp)
+  geometry/panel_generator_test.cpp
+  geometry/scissor_test.cpp)
 target_include_directories(geometry_tests PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/include)
 target_link_libraries(geometry_tests PRIVATE tapeline::geometry GTest::gtest_main tapeline::warnings)
 gtest_discover_tests(geometry_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)

@@ -18,6 +18,7 @@
 #include <cmath>
 #include <deque>
 #include <fstream>
+#include <functional>
 #include <map>
 #include <numbers>
 #include <sstream>
@@ -37,6 +38,9 @@ namespace {
 constexpr double kCollinearRelative = 1e-12;
 // Barycentric slack when deciding that a point is inside a triangle.
 constexpr double kInsideSlack = 1e-12;
+// Snapping never moves the loop by more than this fraction of its own local point spacing, so a densely
+// drawn loop keeps its shape on coarse triangles (refinement takes care of the angles there).
+constexpr double kLoopSpacingSnapFraction = 0.25;
 // Upper bound on walk steps per loop segment, relative to the mesh size (guards against a cycling walk).
 constexpr size_t kWalkStepsPerFace = 4;
 constexpr double kPi = std::numbers::pi;
@@ -209,6 +213,10 @@ class Planner {
   tl::expected<std::vector<Location>, ScissorError> plan(const std::vector<glm::dvec2>& pts) {
     const auto hit = m_index.first_hit(m_mesh, pts[0]);
     if (!hit) return err(0, "loop point 0 " + fmt_uv(pts[0]) + " is off the panel");
+    {
+      const size_t n = pts.size();
+      m_cap = kLoopSpacingSnapFraction * std::min(glm::length(pts[1] - pts[0]), glm::length(pts[0] - pts[n - 1]));
+    }
     auto start = classify(hit->face, pts[0], 0);
     if (!start) return tl::unexpected(start.error());
     m_out.push_back(*start);
@@ -216,20 +224,15 @@ class Planner {
     const size_t n = pts.size();
     for (size_t i = 0; i < n; ++i) {
       const glm::dvec2 target = pts[(i + 1) % n];
+      const double before = glm::length(pts[i] - pts[(i + n - 1) % n]), here = glm::length(target - pts[i]),
+                   after = glm::length(pts[(i + 2) % n] - target);
+      m_cap = kLoopSpacingSnapFraction * std::min({before, here, after});
       auto end = walk(cur, target, int(i));
       if (!end) return tl::unexpected(end.error());
       cur = *end;
     }
-    // The walk of the last segment ends where it started (or within the snap tolerance of it).
-    while (m_out.size() > 1) {
-      const Location& a = m_out.front();
-      const Location& b = m_out.back();
-      const double tol = m_opt.snap_fraction * std::min(local_length(a), local_length(b));
-      if (!same_location(m_mesh, a, b) && glm::length(a.uv - b.uv) > tol) break;
-      if (!same_location(m_mesh, a, b)) note_snap(b.uv, a.uv);
-      if (b.kind == Location::kVertex && a.kind != Location::kVertex) m_out.front() = b;
-      m_out.pop_back();
-    }
+    // The walk of the last segment ends where it started.
+    if (m_out.size() > 1 && same_location(m_mesh, m_out.front(), m_out.back())) m_out.pop_back();
     if (m_out.size() < 3) return err(0, "the loop collapses to fewer than three points on the mesh (too small?)");
     // A seam vertex may appear only once: the embedded loop must stay simple.
     std::unordered_set<int> seen_vertices;
@@ -304,17 +307,26 @@ class Planner {
     return best;
   }
 
-  // Appends a seam location; one closer to the previous than the snap tolerance merges with it (an
-  // existing vertex wins), so the seam never gets a sliver-making stub.
+  // Appends a seam location. Three cases merge with the previous one when closer than the snap tolerance,
+  // each keeping consecutive seam points on a common face: two points on the same original edge (the
+  // new one is dropped), an edge point followed by a vertex of that edge (the vertex replaces it), and a
+  // vertex followed by a point on one of its edges (the point is dropped). Interior points never merge:
+  // the drawn loop stays exact.
   void emit(const Location& l) {
     if (!m_out.empty()) {
       Location& last = m_out.back();
       if (same_location(m_mesh, last, l)) return;
-      const double tol = m_opt.snap_fraction * std::min(local_length(last), local_length(l));
       const double gap = glm::length(l.uv - last.uv);
-      if (gap <= tol && m_out.size() > 1) {
+      auto same_edge = [](const Location& a, const Location& b) {
+        return (a.ea == b.ea && a.eb == b.eb) || (a.ea == b.eb && a.eb == b.ea);
+      };
+      auto incident = [](const Location& e, VH v) { return e.ea == v || e.eb == v; };
+      const bool a = last.kind == Location::kEdge && l.kind == Location::kEdge && same_edge(last, l);
+      const bool b = last.kind == Location::kEdge && l.kind == Location::kVertex && incident(last, l.v);
+      const bool c = last.kind == Location::kVertex && l.kind == Location::kEdge && incident(l, last.v);
+      if ((a || b || c) && m_out.size() > 1 && gap <= snap_radius(std::min(local_length(last), local_length(l)))) {
         note_snap(l.uv, last.uv);
-        if (l.kind == Location::kVertex && last.kind != Location::kVertex) last = l;
+        if (b) last = l;
         return;
       }
     }
@@ -328,7 +340,7 @@ class Planner {
     for (auto h : m_mesh.fh_range(f)) {
       const VH v = m_mesh.to_vertex_handle(h);
       const double local = std::min(edge_len(h), edge_len(m_mesh.next_halfedge_handle(h)));
-      if (glm::length(q - uv(v)) <= m_opt.snap_fraction * local) {
+      if (glm::length(q - uv(v)) <= snap_radius(local)) {
         Location l = vertex_location(v, lp);
         if (q != l.uv) note_snap(q, l.uv);
         return l;
@@ -338,7 +350,7 @@ class Planner {
       const glm::dvec2 a = uv(m_mesh.from_vertex_handle(h)), b = uv(m_mesh.to_vertex_handle(h));
       const double len = glm::length(b - a);
       const double dist = orient(a, b, q) / len;  // >= 0 inside (CCW face)
-      if (dist <= m_opt.snap_fraction * len) {
+      if (dist <= snap_radius(len)) {
         const double lambda = std::clamp(glm::dot(q - a, b - a) / (len * len), 0.0, 1.0);
         Location l = edge_location(h, lambda, lp);
         if (glm::length(l.uv - q) > 0) note_snap(q, l.uv);
@@ -410,17 +422,17 @@ class Planner {
             const VH w = m_mesh.to_vertex_handle(fan.along);
             const glm::dvec2 W = uv(w);
             const double len = glm::length(W - A), t = glm::length(target - A);
-            if (t < len * (1.0 - m_opt.snap_fraction)) {
+            if (len - t > snap_radius(len)) {
               Location l = edge_location(fan.along, t / len, seg);
               if (auto ok = visible(l); !ok) return tl::unexpected(ok.error());
               emit(l);
               return l;
             }
             Location l = vertex_location(w, seg);
-            if (t <= len * (1.0 + m_opt.snap_fraction) && t != len) note_snap(target, W);
+            if (std::abs(t - len) <= snap_radius(len) && t != len) note_snap(target, W);
             if (auto ok = visible(l); !ok) return tl::unexpected(ok.error());
             emit(l);
-            if (t <= len * (1.0 + m_opt.snap_fraction)) return l;
+            if (std::abs(t - len) <= snap_radius(len)) return l;
             from = l;
             A = l.uv;
             continue;
@@ -437,8 +449,8 @@ class Planner {
             const bool forward = glm::dot(target - A, b - a) > 0;
             const VH w = forward ? m_mesh.to_vertex_handle(h) : m_mesh.from_vertex_handle(h);
             const double len = glm::length(uv(w) - A), t = glm::length(target - A);
-            if (t < len * (1.0 - m_opt.snap_fraction) ||
-                (len > 0 && t < len && glm::length(uv(w) - target) > m_opt.snap_fraction * edge_len(h))) {
+            if (len - t > snap_radius(len) ||
+                (len > 0 && t < len && glm::length(uv(w) - target) > snap_radius(edge_len(h)))) {
               const double lam = glm::dot(target - a, b - a) / glm::dot(b - a, b - a);
               Location l = edge_location(h, std::clamp(lam, 0.0, 1.0), seg);
               emit(l);
@@ -447,7 +459,7 @@ class Planner {
             Location l = vertex_location(w, seg);
             if (auto ok = visible(l); !ok) return tl::unexpected(ok.error());
             emit(l);
-            if (t <= len * (1.0 + m_opt.snap_fraction)) {
+            if (std::abs(t - len) <= snap_radius(len)) {
               if (t != len) note_snap(target, l.uv);
               return l;
             }
@@ -495,9 +507,9 @@ class Planner {
       const double len = edge_len(best_h);
       const glm::dvec2 X = (1 - best_lambda) * uv(m_mesh.from_vertex_handle(best_h)) + best_lambda * uv(m_mesh.to_vertex_handle(best_h));
       Location next;
-      if (best_lambda * len <= m_opt.snap_fraction * len || best_lambda <= 1e-12) {
+      if (best_lambda * len <= snap_radius(len) || best_lambda <= 1e-12) {
         next = vertex_location(m_mesh.from_vertex_handle(best_h), seg);
-      } else if ((1 - best_lambda) * len <= m_opt.snap_fraction * len || best_lambda >= 1 - 1e-12) {
+      } else if ((1 - best_lambda) * len <= snap_radius(len) || best_lambda >= 1 - 1e-12) {
         next = vertex_location(m_mesh.to_vertex_handle(best_h), seg);
       } else {
         next = edge_location(best_h, best_lambda, seg);
@@ -530,6 +542,8 @@ class Planner {
   const ImagingPlane& m_plane;
   const ScissorOptions& m_opt;
   std::vector<Location> m_out;
+  double m_cap = 1e300;  // snap radius cap from the loop's own spacing around the current segment
+  double snap_radius(double local) const { return std::min(m_opt.snap_fraction * local, m_cap); }
 };
 
 bool segments_cross(glm::dvec2 a, glm::dvec2 b, glm::dvec2 c, glm::dvec2 d) {
@@ -553,9 +567,6 @@ tl::expected<std::vector<glm::dvec2>, ScissorError> prepare_loop(const Loop& loo
   }
   while (pts.size() > 1 && pts.front() == pts.back()) pts.pop_back();
   if (pts.size() < 3) return tl::unexpected(ScissorError{"a loop needs at least three distinct points", -1});
-  double area2 = 0;
-  for (size_t i = 0; i < pts.size(); ++i) area2 += orient({0, 0}, pts[i], pts[(i + 1) % pts.size()]);
-  if (area2 == 0.0) return tl::unexpected(ScissorError{"the loop encloses no area", 0});
   // Simple polygon: segments sorted by min x, each compared with those overlapping it in x.
   const size_t n = pts.size();
   std::vector<size_t> order(n);
@@ -581,8 +592,18 @@ tl::expected<std::vector<glm::dvec2>, ScissorError> prepare_loop(const Loop& loo
   if (first_bad < n)
     return tl::unexpected(ScissorError{"the loop intersects itself (first at segment " + std::to_string(first_bad) + ", from " +
                                            fmt_uv(pts[first_bad]) + ")", int(first_bad)});
+  double area2 = 0;
+  for (size_t i = 0; i < pts.size(); ++i) area2 += orient({0, 0}, pts[i], pts[(i + 1) % pts.size()]);
+  if (area2 == 0.0) return tl::unexpected(ScissorError{"the loop encloses no area", 0});
   if (area2 < 0) std::reverse(pts.begin(), pts.end());
   return pts;
+}
+
+// The halfedge of face f that does not touch vertex v (O(1); find_halfedge is O(valence)).
+HH opposite_halfedge_in(const PanelMesh& m, FH f, VH v) {
+  for (auto h : m.fh_range(f))
+    if (m.from_vertex_handle(h) != v && m.to_vertex_handle(h) != v) return h;
+  return HH();
 }
 
 double min_angle_deg(const PanelMesh& m, FH f) {
@@ -631,21 +652,95 @@ tl::expected<ScissorResult, ScissorError> scissor(PanelMesh& mesh, VisibilityInd
   OpenMesh::FPropHandleT<int> origin;
   mesh.add_property(origin, "tapeline:scissor_origin");
   for (auto f : mesh.faces()) mesh.property(origin, f) = -1;
-  std::unordered_map<int, std::vector<FH>> subfaces;  // original face -> its current pieces
+  // Every face that is a piece of a touched original face. An original face's own handle always stays one
+  // of its pieces (OpenMesh's splits and flips keep face handles), so FH(o) is where walks start.
+  std::unordered_set<int> pieces;
+  std::unordered_map<int, std::array<glm::dvec2, 3>> original_uv;  // original face -> its corners on the plane
   auto touch = [&](FH f) {
     if (mesh.property(origin, f) < 0) {
       mesh.property(origin, f) = f.idx();
-      subfaces[f.idx()].push_back(f);
+      pieces.insert(f.idx());
+      const auto vs = face_vertices(mesh, f);
+      original_uv[f.idx()] = {ip.to_plane(pos(mesh, vs[0])), ip.to_plane(pos(mesh, vs[1])), ip.to_plane(pos(mesh, vs[2]))};
     }
   };
   auto register_new_faces = [&](VH v) {
-    for (auto f : mesh.vf_range(v)) {
-      auto& list = subfaces[mesh.property(origin, f)];
-      if (std::find(list.begin(), list.end(), f) == list.end()) list.push_back(f);
-    }
+    for (auto f : mesh.vf_range(v)) pieces.insert(f.idx());
   };
   const ImagingPlane& plane = ip;
   auto uv = [&](VH v) { return plane.to_plane(pos(mesh, v)); };
+  // Walks from `start` towards q through faces of the same origin. Returns the face holding q, or the
+  // first edge in the way that leaves the origin or is a seam edge (when `stop_at` says so).
+  struct Located { FH face; EH blocked; };
+  auto locate = [&](FH start, glm::dvec2 q, const std::function<bool(EH)>& stop_at) -> Located {
+    FH cur = start;
+    HH came;
+    for (int step = 0; step < 1000000; ++step) {
+      const auto vs = face_vertices(mesh, cur);
+      const glm::dvec2 P[3] = {uv(vs[0]), uv(vs[1]), uv(vs[2])};
+      const double area = orient(P[0], P[1], P[2]);
+      const double w[3] = {orient(P[1], P[2], q) / area, orient(P[2], P[0], q) / area, orient(P[0], P[1], q) / area};
+      int worst = -1;
+      for (int k = 0; k < 3; ++k)
+        if (w[k] < -kInsideSlack && (worst < 0 || w[k] < w[worst])) worst = k;
+      if (worst < 0) return {cur, EH()};
+      const HH h = opposite_halfedge_in(mesh, cur, vs[size_t(worst)]);
+      const EH e = mesh.edge_handle(h);
+      const FH next = mesh.face_handle(mesh.opposite_halfedge_handle(h));
+      if (!next.is_valid() || stop_at(e) || mesh.property(origin, next) != mesh.property(origin, cur)) return {FH(), e};
+      (void)came;
+      cur = next;
+    }
+    return {FH(), EH()};
+  };
+  std::unordered_set<int> constrained;  // seam edges (never flipped)
+  // Constrained Delaunay (in 3D, inside each original triangle): Lawson flips.
+  auto flippable = [&](EH e) {
+    if (constrained.count(e.idx()) || mesh.is_boundary(e)) return false;
+    const FH f0 = mesh.face_handle(mesh.halfedge_handle(e, 0)), f1 = mesh.face_handle(mesh.halfedge_handle(e, 1));
+    return mesh.property(origin, f0) >= 0 && mesh.property(origin, f0) == mesh.property(origin, f1);
+  };
+  std::deque<EH> queue;
+  std::unordered_set<int> queued;
+  auto push_edges = [&](FH f) {
+    for (auto e2 : mesh.fe_range(f))
+      if (flippable(e2) && queued.insert(e2.idx()).second) queue.push_back(e2);
+  };
+  auto angle_at = [&](VH apex, VH x, VH y) {
+    const glm::dvec3 u = pos(mesh, x) - pos(mesh, apex), w = pos(mesh, y) - pos(mesh, apex);
+    return std::atan2(glm::length(glm::cross(u, w)), glm::dot(u, w));
+  };
+  auto lawson = [&]() {
+    size_t flips = 0;
+    const size_t max_flips = 50 * queue.size() + 1000;
+    while (!queue.empty() && flips < max_flips) {
+      const EH e = queue.front();
+      queue.pop_front();
+      queued.erase(e.idx());
+      if (!flippable(e)) continue;
+      const HH h0 = mesh.halfedge_handle(e, 0), h1 = mesh.halfedge_handle(e, 1);
+      const VH p = mesh.to_vertex_handle(h0), q = mesh.to_vertex_handle(h1);
+      const VH r = mesh.to_vertex_handle(mesh.next_halfedge_handle(h0)), s2 = mesh.to_vertex_handle(mesh.next_halfedge_handle(h1));
+      if (angle_at(r, p, q) + angle_at(s2, p, q) <= kPi + 1e-12) continue;  // locally Delaunay
+      if (orient(uv(r), uv(s2), uv(p)) * orient(uv(r), uv(s2), uv(q)) >= 0) continue;  // not convex
+      // Both faces are pieces of one planar original triangle and the quad is strictly convex, so the new
+      // diagonal cannot already exist (OpenMesh's is_flip_ok would check that in O(valence)).
+      if (r == s2) continue;
+      mesh.flip(e);
+      ++flips;
+      push_edges(mesh.face_handle(h0));
+      push_edges(mesh.face_handle(h1));
+    }
+    queue.clear();
+    queued.clear();
+  };
+  // After each inserted point the triangulation is made Delaunay again around it (incremental Delaunay), so
+  // consecutive loop points are almost always neighbours already and seam recovery needs few flips.
+  auto settle = [&](VH v) {
+    if (!opt.make_delaunay) return;
+    for (auto f : mesh.vf_range(v)) push_edges(f);
+    lawson();
+  };
   // original edge (its two end vertices, lower index first) -> lambda from the lower end -> vertex
   std::map<std::pair<int, int>, std::map<double, VH>> edge_points;
   std::vector<VH> seam;
@@ -671,42 +766,40 @@ tl::expected<ScissorResult, ScissorError> scissor(PanelMesh& mesh, VisibilityInd
       const VH v = mesh.add_vertex(to_om(l.p));
       mesh.split_copy(mesh.edge_handle(sub), v);
       register_new_faces(v);
+      settle(v);
       pts_on.emplace(lam, v);
       seam.push_back(v);
       continue;
     }
     // Inside an original face: locate the piece containing it.
     touch(l.f);
+    const Located at = locate(l.f, l.uv, [](EH) { return false; });
+    assert(at.face.is_valid());
     const VH v = mesh.add_vertex(to_om(l.p));
-    bool done = false;
-    for (FH piece : subfaces[l.f.idx()]) {
+    {
+      const FH piece = at.face;
       const auto vs = face_vertices(mesh, piece);
       const glm::dvec2 a = uv(vs[0]), b = uv(vs[1]), c = uv(vs[2]);
       const double area = orient(a, b, c);
       const double w[3] = {orient(b, c, l.uv) / area, orient(c, a, l.uv) / area, orient(a, b, l.uv) / area};
-      if (w[0] < -kInsideSlack || w[1] < -kInsideSlack || w[2] < -kInsideSlack) continue;
       // On an inner edge of the piece (from an earlier split)? Split that edge instead.
       int on_edge = -1;
       for (int k = 0; k < 3; ++k)
         if (w[k] <= 1e-9) on_edge = k;
       if (on_edge >= 0) {
-        const HH he = mesh.find_halfedge(vs[size_t((on_edge + 1) % 3)], vs[size_t((on_edge + 2) % 3)]);
+        const HH he = opposite_halfedge_in(mesh, piece, vs[size_t(on_edge)]);
         mesh.split_copy(mesh.edge_handle(he), v);
       } else {
         mesh.split_copy(piece, v);
       }
       register_new_faces(v);
-      done = true;
-      break;
+      settle(v);
     }
-    assert(done);
-    (void)done;
     seam.push_back(v);
   }
   R.new_vertices = mesh.n_vertices() - R.vertices_before;
 
   // Recover every seam edge (Sloan): flip edges crossing it until it exists.
-  std::unordered_set<int> constrained;  // seam edges (never flipped)
   const size_t n = seam.size();
   for (size_t k = 0; k < n; ++k) {
     const VH a = seam[k], b = seam[(k + 1) % n];
@@ -772,43 +865,129 @@ tl::expected<ScissorResult, ScissorError> scissor(PanelMesh& mesh, VisibilityInd
     mesh.set_feature(mesh.edge_handle(h), uint8_t(mesh.feature(mesh.edge_handle(h)) | kEdgeSeam));
   }
 
-  // Constrained Delaunay (in 3D, inside each original triangle): Lawson flips.
-  auto flippable = [&](EH e) {
-    if (constrained.count(e.idx()) || mesh.is_boundary(e)) return false;
-    const FH f0 = mesh.face_handle(mesh.halfedge_handle(e, 0)), f1 = mesh.face_handle(mesh.halfedge_handle(e, 1));
-    return mesh.property(origin, f0) >= 0 && mesh.property(origin, f0) == mesh.property(origin, f1);
-  };
+
   if (opt.make_delaunay) {
-    std::deque<EH> queue;
-    std::unordered_set<int> queued;
-    for (auto& [o, list] : subfaces)
-      for (FH f : list)
-        for (auto e : mesh.fe_range(f))
-          if (flippable(e) && queued.insert(e.idx()).second) queue.push_back(e);
-    size_t flips = 0;
-    const size_t max_flips = 50 * queue.size() + 100;
-    while (!queue.empty() && flips < max_flips) {
-      const EH e = queue.front();
-      queue.pop_front();
-      queued.erase(e.idx());
-      if (!flippable(e)) continue;
-      const HH h0 = mesh.halfedge_handle(e, 0), h1 = mesh.halfedge_handle(e, 1);
-      const VH p = mesh.to_vertex_handle(h0), q = mesh.to_vertex_handle(h1);
-      const VH r = mesh.to_vertex_handle(mesh.next_halfedge_handle(h0)), s = mesh.to_vertex_handle(mesh.next_halfedge_handle(h1));
-      auto angle_at = [&](VH apex, VH x, VH y) {
-        const glm::dvec3 u = pos(mesh, x) - pos(mesh, apex), w = pos(mesh, y) - pos(mesh, apex);
-        return std::atan2(glm::length(glm::cross(u, w)), glm::dot(u, w));
+    for (int fi : pieces) push_edges(FH(fi));
+    lawson();
+  }
+
+  // Refinement: a triangle with an angle under the target gets its circumcentre inserted when that lies in
+  // its original face (a Steiner point on the face's plane: the surface does not change); a circumcentre
+  // that would encroach a seam edge splits that seam edge at its midpoint instead (a point on the loop).
+  size_t steiner = 0;
+  if (opt.make_delaunay && opt.refine_min_angle_deg > 0) {
+    const size_t budget = opt.max_steiner_per_seam_vertex * seam.size() + 1000;
+    std::deque<FH> bad;
+    {
+      std::vector<int> sorted(pieces.begin(), pieces.end());
+      std::sort(sorted.begin(), sorted.end());  // deterministic
+      for (int fi : sorted)
+        if (min_angle_deg(mesh, FH(fi)) < opt.refine_min_angle_deg) bad.push_back(FH(fi));
+    }
+    auto in_original = [&](int o, glm::dvec2 q) {
+      const auto& t = original_uv.at(o);
+      const double area = orient(t[0], t[1], t[2]);
+      const double w0 = orient(t[1], t[2], q) / area, w1 = orient(t[2], t[0], q) / area, w2 = 1.0 - w0 - w1;
+      constexpr double kMargin = 1e-6;  // keep Steiner points off the original edges
+      return w0 > kMargin && w1 > kMargin && w2 > kMargin;
+    };
+    auto after_insert = [&](VH v) {
+      register_new_faces(v);
+      for (auto f : mesh.vf_range(v)) push_edges(f);
+      lawson();
+      for (auto f : mesh.vf_range(v))
+        if (min_angle_deg(mesh, f) < opt.refine_min_angle_deg) bad.push_back(f);
+      ++steiner;
+    };
+    auto split_seam_edge = [&](EH e) {
+      const HH h = mesh.halfedge_handle(e, 0);
+      const VH p = mesh.from_vertex_handle(h), q = mesh.to_vertex_handle(h);
+      const glm::dvec3 mid = 0.5 * (pos(mesh, p) + pos(mesh, q));
+      const VH v = mesh.add_vertex(to_om(mid));
+      mesh.split_copy(e, v);
+      constrained.insert(mesh.edge_handle(mesh.find_halfedge(v, p)).idx());  // from v: its valence is small
+      constrained.insert(mesh.edge_handle(mesh.find_halfedge(v, q)).idx());
+      // Keep the seam list in loop order.
+      for (size_t k = 0; k < seam.size(); ++k) {
+        const size_t k1 = (k + 1) % seam.size();
+        if ((seam[k] == p && seam[k1] == q) || (seam[k] == q && seam[k1] == p)) {
+          seam.insert(seam.begin() + std::ptrdiff_t(k + 1), v);
+          break;
+        }
+      }
+      after_insert(v);
+    };
+    while (!bad.empty() && steiner < budget) {
+      const FH f = bad.front();
+      bad.pop_front();
+      if (mesh.status(f).deleted() || min_angle_deg(mesh, f) >= opt.refine_min_angle_deg) continue;
+      const int o = mesh.property(origin, f);
+      if (o < 0) continue;
+      const auto vs = face_vertices(mesh, f);
+      const glm::dvec3 A = pos(mesh, vs[0]), ab = pos(mesh, vs[1]) - A, ac = pos(mesh, vs[2]) - A;
+      const glm::dvec3 nrm = glm::cross(ab, ac);
+      const double n2 = glm::dot(nrm, nrm);
+      if (n2 == 0.0) continue;
+      const glm::dvec3 cc = A + (glm::dot(ac, ac) * glm::cross(nrm, ab) + glm::dot(ab, ab) * glm::cross(ac, nrm)) / (2.0 * n2);
+      const glm::dvec2 cuv = ip.to_plane(cc);
+      // Encroached seam edge among the pieces of this original face?
+      // Walk from the bad triangle to its circumcentre inside the original face. A segment in the way, or
+      // one whose diametral circle holds the circumcentre, is split at its midpoint instead (Ruppert): a
+      // seam edge at a point on the loop, a piece of an original edge at a point on that edge (its
+      // neighbour is split with it, so the mesh stays conformal).
+      auto segment = [&](EH e) { return constrained.count(e.idx()) > 0 || !flippable(e); };
+      auto encroaches = [&](EH e) {
+        const HH h = mesh.halfedge_handle(e, 0);
+        const glm::dvec3 p = pos(mesh, mesh.from_vertex_handle(h)), q = pos(mesh, mesh.to_vertex_handle(h));
+        return glm::length(cc - 0.5 * (p + q)) < 0.5 * glm::length(q - p);
       };
-      if (angle_at(r, p, q) + angle_at(s, p, q) <= kPi + 1e-12) continue;  // locally Delaunay
-      if (orient(uv(r), uv(s), uv(p)) * orient(uv(r), uv(s), uv(q)) >= 0) continue;  // not convex
-      if (!mesh.is_flip_ok(e)) continue;
-      mesh.flip(e);
-      ++flips;
-      for (auto f : {mesh.face_handle(h0), mesh.face_handle(h1)})
-        for (auto e2 : mesh.fe_range(f))
-          if (e2 != e && flippable(e2) && queued.insert(e2.idx()).second) queue.push_back(e2);
+      const Located at = locate(f, cuv, segment);
+      EH split_me;
+      if (!at.face.is_valid()) {
+        if (at.blocked.is_valid() && encroaches(at.blocked)) split_me = at.blocked;
+        else continue;
+      } else {
+        for (auto e : mesh.fe_range(at.face))
+          if (segment(e) && encroaches(e)) { split_me = e; break; }
+      }
+      if (split_me.is_valid()) {
+        if (constrained.count(split_me.idx())) {
+          split_seam_edge(split_me);
+        } else {
+          for (int side = 0; side < 2; ++side) {
+            const FH g = mesh.face_handle(mesh.halfedge_handle(split_me, static_cast<unsigned>(side)));
+            if (g.is_valid()) touch(g);
+          }
+          const HH h = mesh.halfedge_handle(split_me, 0);
+          const glm::dvec3 mid = 0.5 * (pos(mesh, mesh.from_vertex_handle(h)) + pos(mesh, mesh.to_vertex_handle(h)));
+          const VH v = mesh.add_vertex(to_om(mid));
+          mesh.split_copy(split_me, v);
+          after_insert(v);
+        }
+        continue;
+      }
+      if (!in_original(o, cuv)) continue;
+      {
+        const FH piece = at.face;
+        const auto ps = face_vertices(mesh, piece);
+        const glm::dvec2 a = uv(ps[0]), b = uv(ps[1]), c = uv(ps[2]);
+        const double area = orient(a, b, c);
+        const double w[3] = {orient(b, c, cuv) / area, orient(c, a, cuv) / area, orient(a, b, cuv) / area};
+        int on_edge = -1;
+        for (int k = 0; k < 3; ++k)
+          if (w[k] <= 1e-9) on_edge = k;
+        const VH v = mesh.add_vertex(to_om(cc));
+        if (on_edge >= 0) {
+          const EH e = mesh.edge_handle(opposite_halfedge_in(mesh, piece, ps[size_t(on_edge)]));
+          mesh.split_copy(e, v);  // an inner edge: segments were handled above
+        } else {
+          mesh.split_copy(piece, v);
+        }
+        after_insert(v);
+      }
     }
   }
+  R.steiner_points = steiner;
 
   // Inside: flood fill from the left of the seam (the loop runs counter-clockwise on the plane).
   std::vector<FH> inside;
@@ -834,8 +1013,7 @@ tl::expected<ScissorResult, ScissorError> scissor(PanelMesh& mesh, VisibilityInd
     (void)f;
   }
   double smallest = 180.0;
-  for (auto& [o, list] : subfaces)
-    for (FH f : list) smallest = std::min(smallest, min_angle_deg(mesh, f));
+  for (int fi : pieces) smallest = std::min(smallest, min_angle_deg(mesh, FH(fi)));
   R.smallest_new_angle_deg = smallest;
 
   // Separate: re-attach the inside faces on copies of the seam vertices.
@@ -873,9 +1051,8 @@ tl::expected<ScissorResult, ScissorError> scissor(PanelMesh& mesh, VisibilityInd
     ++added;
   }
   // New faces on the panel side (the split pieces outside) go into the index too.
-  for (auto& [o, list] : subfaces)
-    for (FH f : list)
-      if (!mesh.status(f).deleted()) index.insert(mesh, f);
+  for (int fi : pieces)
+    if (!mesh.status(FH(fi)).deleted()) index.insert(mesh, FH(fi));
   for (auto v : seam) {
     for (VH w : {v, copy_of[v.idx()]}) {
       OpenMesh::Vec3d nsum(0, 0, 0);
@@ -883,9 +1060,8 @@ tl::expected<ScissorResult, ScissorError> scissor(PanelMesh& mesh, VisibilityInd
       mesh.set_normal(w, nsum.norm() > 0 ? nsum / nsum.norm() : nsum);
     }
   }
-  for (auto& [o, list] : subfaces)
-    for (FH f : list)
-      if (!mesh.status(f).deleted()) mesh.set_normal(f, mesh.calc_face_normal(f));
+  for (int fi : pieces)
+    if (!mesh.status(FH(fi)).deleted()) mesh.set_normal(FH(fi), mesh.calc_face_normal(FH(fi)));
   mesh.remove_property(origin);
   R.subpanel_region = region;
   R.loop_vertices = seam.size();

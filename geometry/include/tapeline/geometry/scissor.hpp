@@ -64,6 +64,8 @@ struct ScissorOptions {
   double snap_fraction = 0.05;        // snap to a vertex/edge closer than this × the local edge length (≈ 2° worst new angle)
   double occlusion_tolerance_mm = 0.05;  // the walked surface may be this far behind the first hit (mm)
   bool make_delaunay = true;          // flip re-triangulated faces to constrained Delaunay
+  double refine_min_angle_deg = 10.0; // refine (Steiner points) triangles with a smaller angle, degrees; 0 = off
+  size_t max_steiner_per_seam_vertex = 8;  // refinement budget, relative to the seam length
 };
 
 struct ScissorResult {
@@ -77,7 +79,8 @@ struct ScissorResult {
   double largest_snap_mm = 0.0;         // how far the embedded loop strays from the drawn one
   size_t snapped_points = 0;            // loop points / crossings moved onto an existing vertex or edge
   size_t loop_vertices = 0;             // vertices of the embedded seam
-  size_t new_vertices = 0;
+  size_t new_vertices = 0;              // on the seam (loop crossings and corners)
+  size_t steiner_points = 0;            // quality points: inside original faces, or seam midpoints
   size_t subpanel_boundary_loops = 0;
   double cut_ms = 0.0;                  // time in scissor(), milliseconds
   std::vector<PanelMesh::VertexHandle> seam;  // the panel-side seam vertices, in loop order

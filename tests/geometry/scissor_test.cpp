@@ -1,0 +1,417 @@
+#include "tapeline/geometry/mesh_io.hpp"
+#include "tapeline/geometry/scissor.hpp"
+
+#include "test_paths.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <filesystem>
+#include <numbers>
+#include <unordered_set>
+
+using namespace tapeline::geometry;
+namespace fs = std::filesystem;
+
+namespace {
+
+constexpr double kPi = std::numbers::pi;
+// Area bookkeeping: panel + sub-panel equals the mesh before, in double precision (issue acceptance).
+constexpr double kAreaRelative = 1e-9;
+// No face under this angle may be created along the seam (issue acceptance).
+constexpr double kMinNewAngleDeg = 1.0;
+// Unsnapped seam vertices lie on the drawn polygon within this fraction of the loop's size.
+constexpr double kOnLoopRelative = 1e-9;
+
+// Flat square [0, size]² at z = 0 with n×n cells, alternating diagonals, facing +z (the driver).
+PanelMesh flat_grid(double size, int n, double z = 0.0) {
+  TriangleSoup s;
+  for (int j = 0; j <= n; ++j)
+    for (int i = 0; i <= n; ++i) s.points.push_back({size * i / n, size * j / n, z});
+  auto id = [&](int i, int j) { return uint32_t(j * (n + 1) + i); };
+  for (int j = 0; j < n; ++j)
+    for (int i = 0; i < n; ++i) {
+      if ((i + j) % 2 == 0) {
+        s.triangles.push_back({id(i, j), id(i + 1, j), id(i + 1, j + 1)});
+        s.triangles.push_back({id(i, j), id(i + 1, j + 1), id(i, j + 1)});
+      } else {
+        s.triangles.push_back({id(i, j), id(i + 1, j), id(i, j + 1)});
+        s.triangles.push_back({id(i + 1, j), id(i + 1, j + 1), id(i, j + 1)});
+      }
+    }
+  auto m = build_mesh(std::move(s));
+  EXPECT_TRUE(m.has_value());
+  return std::move(m->mesh);
+}
+
+Loop circle(glm::dvec2 c, double r, int n, double phase = 0.1) {
+  Loop l;
+  for (int k = 0; k < n; ++k) {
+    const double a = phase + 2 * kPi * k / n;
+    l.points.push_back(c + r * glm::dvec2(std::cos(a), std::sin(a)));
+  }
+  return l;
+}
+
+double polygon_area(const std::vector<glm::dvec2>& p) {
+  double a = 0;
+  for (size_t i = 0; i < p.size(); ++i) a += p[i].x * p[(i + 1) % p.size()].y - p[(i + 1) % p.size()].x * p[i].y;
+  return 0.5 * std::abs(a);
+}
+
+double distance_to_polygon(glm::dvec2 q, const std::vector<glm::dvec2>& p) {
+  double best = 1e300;
+  for (size_t i = 0; i < p.size(); ++i) {
+    const glm::dvec2 a = p[i], b = p[(i + 1) % p.size()], ab = b - a;
+    const double t = std::clamp(glm::dot(q - a, ab) / glm::dot(ab, ab), 0.0, 1.0);
+    best = std::min(best, glm::length(q - (a + t * ab)));
+  }
+  return best;
+}
+
+struct Snapshot {
+  size_t nv, nf, ne;
+  std::vector<OpenMesh::Vec3d> points;
+  std::vector<std::array<int, 3>> faces;
+  std::vector<int> regions;
+};
+Snapshot snapshot(const PanelMesh& m) {
+  Snapshot s{m.n_vertices(), m.n_faces(), m.n_edges(), {}, {}, {}};
+  for (auto v : m.vertices()) s.points.push_back(m.point(v));
+  for (auto f : m.faces()) {
+    std::array<int, 3> t{-1, -1, -1};
+    int k = 0;
+    if (!m.status(f).deleted())
+      for (auto v : m.fv_range(f)) t[size_t(k++)] = v.idx();
+    s.faces.push_back(t);
+    s.regions.push_back(m.region(f));
+  }
+  return s;
+}
+void expect_identical(const Snapshot& a, const Snapshot& b) {
+  ASSERT_EQ(a.nv, b.nv);
+  ASSERT_EQ(a.nf, b.nf);
+  ASSERT_EQ(a.ne, b.ne);
+  for (size_t i = 0; i < a.points.size(); ++i) ASSERT_EQ(a.points[i], b.points[i]) << "vertex " << i;
+  EXPECT_EQ(a.faces, b.faces);
+  EXPECT_EQ(a.regions, b.regions);
+}
+
+size_t boundary_loops(const PanelMesh& m) {
+  std::unordered_set<int> seen;
+  size_t loops = 0;
+  for (auto h : m.halfedges()) {
+    if (m.status(m.edge_handle(h)).deleted() || !m.is_boundary(h) || seen.count(h.idx())) continue;
+    ++loops;
+    auto c = h;
+    do { seen.insert(c.idx()); c = m.next_halfedge_handle(c); } while (c != h);
+  }
+  return loops;
+}
+
+int64_t euler(const PanelMesh& m) { return int64_t(m.n_vertices()) - int64_t(m.n_edges()) + int64_t(m.n_faces()); }
+
+// Every invariant the issue asks of a cut, on a loop fully covered by the panel.
+void check_cut(const Snapshot& before, double area_before, size_t loops_before, int64_t euler_before,
+               const PanelMesh& mesh, const ScissorResult& r, const Loop& loop) {
+  // Original vertices survive at their exact positions.
+  for (size_t i = 0; i < before.nv; ++i) {
+    const PanelMesh::VertexHandle v{static_cast<int>(i)};
+    ASSERT_FALSE(mesh.status(v).deleted());
+    ASSERT_EQ(mesh.point(v), before.points[i]) << "original vertex " << i << " moved";
+  }
+  const PanelMesh panel = extract_region(mesh, r.subpanel_region, true);
+  const PanelMesh sub = extract_region(mesh, r.subpanel_region);
+  const double ap = surface_area(panel), as = surface_area(sub);
+  EXPECT_NEAR(ap + as, area_before, kAreaRelative * area_before);
+  EXPECT_NEAR(r.area_panel + r.area_subpanel, area_before, kAreaRelative * area_before);
+  // Topology: one boundary loop on the sub-panel, one more on the panel; glued back, the Euler
+  // characteristic is unchanged (seam vertices and edges are shared once).
+  EXPECT_EQ(boundary_loops(sub), 1u);
+  EXPECT_EQ(r.subpanel_boundary_loops, 1u);
+  EXPECT_EQ(boundary_loops(panel), loops_before + 1);
+  const int64_t seam = int64_t(r.seam.size());
+  EXPECT_EQ(euler(panel) + euler(sub) - (seam - seam), euler_before);
+  // The seam copies share positions bit for bit with the panel's seam.
+  std::unordered_set<int> seam_ids;
+  for (auto v : r.seam) seam_ids.insert(v.idx());
+  size_t matched = 0;
+  for (auto v : mesh.vertices()) {
+    if (seam_ids.count(v.idx())) continue;
+    bool on_sub_boundary = false;
+    for (auto f : mesh.vf_range(v)) on_sub_boundary |= mesh.region(f) == r.subpanel_region;
+    if (!on_sub_boundary || !mesh.is_boundary(v)) continue;
+    for (auto s : r.seam)
+      if (mesh.point(s) == mesh.point(v)) { ++matched; break; }
+  }
+  EXPECT_EQ(matched, r.seam.size());
+  // The seam lies on the drawn polygon: within rounding, or within the reported snap distance.
+  const auto& plane = loop.plane;
+  double size = 0;
+  for (const auto& p : loop.points) size = std::max(size, glm::length(p - loop.points[0]));
+  double worst = 0;
+  for (auto v : r.seam) worst = std::max(worst, distance_to_polygon(plane.to_plane(to_glm(mesh.point(v))), loop.points));
+  EXPECT_LE(worst, std::max(kOnLoopRelative * size, r.largest_snap_mm * (1 + 1e-9)));
+  // Projected area of the sub-panel equals the polygon's, up to the snapping along the perimeter.
+  double proj = 0, perimeter = 0;
+  for (auto f : sub.faces()) {
+    auto it = sub.cfv_iter(f);
+    const glm::dvec2 a = plane.to_plane(to_glm(sub.point(*it))), b = plane.to_plane(to_glm(sub.point(*++it))),
+                     c = plane.to_plane(to_glm(sub.point(*++it)));
+    proj += 0.5 * ((b.x - a.x) * (c.y - a.y) - (b.y - a.y) * (c.x - a.x));
+  }
+  for (size_t i = 0; i < loop.points.size(); ++i) perimeter += glm::length(loop.points[(i + 1) % loop.points.size()] - loop.points[i]);
+  const double poly = polygon_area(loop.points);
+  EXPECT_NEAR(proj, poly, perimeter * r.largest_snap_mm + 1e-9 * poly);
+  if (r.largest_snap_mm == 0.0) {
+    EXPECT_NEAR(proj, poly, 1e-9 * poly);
+  }
+  EXPECT_GE(r.smallest_new_angle_deg, kMinNewAngleDeg);
+  EXPECT_NEAR(glm::length(r.average_normal), 1.0, 1e-9);
+}
+
+struct CutCase {
+  PanelMesh mesh;
+  Snapshot before;
+  double area = 0;
+  size_t loops = 0;
+  int64_t chi = 0;
+  explicit CutCase(PanelMesh m) : mesh(std::move(m)) {
+    before = snapshot(mesh);
+    area = surface_area(mesh);
+    loops = boundary_loops(mesh);
+    chi = euler(mesh);
+  }
+  ScissorResult cut(const Loop& loop, const ScissorOptions& opt = {}) {
+    VisibilityIndex index(mesh, loop.plane);
+    auto r = scissor(mesh, index, loop, opt);
+    EXPECT_TRUE(r.has_value()) << (r ? "" : r.error().message);
+    if (!r) return {};
+    check_cut(before, area, loops, chi, mesh, *r, loop);
+    return *r;
+  }
+};
+
+}  // namespace
+
+TEST(Scissor, CircleOnAGrid) {
+  CutCase c(flat_grid(100, 20));
+  const auto r = c.cut(circle({50.3, 49.1}, 31.7, 90));
+  EXPECT_GT(r.subpanel_faces, 100u);
+  EXPECT_NEAR(r.average_normal.z, 1.0, 1e-12);
+}
+
+TEST(Scissor, LoopThroughVerticesAndAlongEdges) {
+  CutCase c(flat_grid(100, 10));
+  Loop square;
+  square.points = {{20, 20}, {60, 20}, {60, 60}, {20, 60}};  // grid lines: the seam is existing edges
+  const auto r = c.cut(square);
+  EXPECT_EQ(r.new_vertices, 0u);
+  EXPECT_EQ(r.subpanel_faces, 32u);
+  EXPECT_DOUBLE_EQ(r.area_subpanel, 1600.0);
+  CutCase d(flat_grid(100, 10));
+  Loop diamond;  // corners on vertices, sides cross cells diagonally through vertices
+  diamond.points = {{50, 10}, {90, 50}, {50, 90}, {10, 50}};
+  d.cut(diamond);
+}
+
+TEST(Scissor, TangentialTouchAndNearVertexSnapping) {
+  CutCase c(flat_grid(100, 10));
+  Loop l;  // bottom side runs 0.01 mm above the grid line y = 30 and touches it at x = 50
+  l.points = {{25.3, 30.01}, {50, 30}, {74.7, 30.01}, {74.7, 70.2}, {25.3, 70.2}};
+  const auto r = c.cut(l);
+  EXPECT_GT(r.snapped_points, 0u);
+  EXPECT_LE(r.largest_snap_mm, 0.05 * 10 * 1.001);
+}
+
+TEST(Scissor, LongThinWindingLoop) {
+  CutCase c(flat_grid(100, 25));
+  Loop l;
+  const int n = 200;
+  for (int k = 0; k <= n; ++k) {  // upper edge
+    const double x = 10 + 80.0 * k / n;
+    l.points.push_back({x, 50 + 20 * std::sin(x / 8) + 1.2});
+  }
+  for (int k = n; k >= 0; --k) {  // lower edge back
+    const double x = 10 + 80.0 * k / n;
+    l.points.push_back({x, 50 + 20 * std::sin(x / 8) - 1.2});
+  }
+  c.cut(l);
+}
+
+TEST(Scissor, ThousandsOfPointsInsideTwoTriangles) {
+  TriangleSoup s{{{0, 0, 0}, {100, 0, 0}, {100, 100, 0}, {0, 100, 0}}, {{0, 1, 2}, {0, 2, 3}}};
+  CutCase c(std::move(build_mesh(s)->mesh));
+  const auto r = c.cut(circle({48, 51}, 30, 3000));
+  EXPECT_GE(r.loop_vertices, 3000u);  // every drawn point is on the seam (plus seam midpoints from refinement)
+  EXPECT_GE(r.smallest_new_angle_deg, kMinNewAngleDeg);
+}
+
+TEST(Scissor, BundledPanelGloveBox) {
+  auto loaded = load_mesh((fs::path(tapeline::test::kSourceDir) / "assets/panel/panel.ply").string());
+  ASSERT_TRUE(loaded.has_value());
+  auto loop = read_loop_json((fs::path(tapeline::test::kSourceDir) / "assets/loops/glovebox.json").string());
+  ASSERT_TRUE(loop.has_value()) << loop.error();
+  CutCase c(std::move(loaded->mesh));
+  const auto r = c.cut(*loop);
+  EXPECT_GT(r.subpanel_faces, 500u);
+  EXPECT_NEAR(r.average_normal.z, 1.0, 1e-9);  // the passenger face is flat, facing the driver
+}
+
+TEST(Scissor, ClosedMeshKeepsItsBackSide) {
+  // A UV sphere of radius 50 (closed): the driver view sees its +z half.
+  TriangleSoup s;
+  const int nu = 48, nv = 24;
+  s.points.push_back({0, 0, -50});
+  for (int j = 1; j < nv; ++j)
+    for (int i = 0; i < nu; ++i) {
+      const double th = kPi * j / nv - kPi / 2, ph = 2 * kPi * i / nu;
+      s.points.push_back({50 * std::cos(th) * std::cos(ph), 50 * std::cos(th) * std::sin(ph), 50 * std::sin(th)});
+    }
+  s.points.push_back({0, 0, 50});
+  auto ring = [&](int j, int i) { return uint32_t(1 + (j - 1) * nu + (i % nu)); };
+  for (int i = 0; i < nu; ++i) s.triangles.push_back({0, ring(1, i + 1), ring(1, i)});
+  for (int j = 1; j + 1 < nv; ++j)
+    for (int i = 0; i < nu; ++i) {
+      s.triangles.push_back({ring(j, i), ring(j, i + 1), ring(j + 1, i + 1)});
+      s.triangles.push_back({ring(j, i), ring(j + 1, i + 1), ring(j + 1, i)});
+    }
+  const uint32_t top = uint32_t(s.points.size() - 1);
+  for (int i = 0; i < nu; ++i) s.triangles.push_back({ring(nv - 1, i), ring(nv - 1, i + 1), top});
+  auto built = build_mesh(std::move(s));
+  ASSERT_TRUE(built.has_value());
+  ASSERT_EQ(built->report.boundary_loops, 0u);
+  CutCase c(std::move(built->mesh));
+  const auto r = c.cut(circle({3, -2}, 25, 64));
+  for (auto f : c.mesh.faces()) {
+    if (c.mesh.status(f).deleted() || c.mesh.region(f) != r.subpanel_region) continue;
+    for (auto v : c.mesh.fv_range(f)) EXPECT_GT(c.mesh.point(v)[2], 0.0) << "the back side was cut";
+  }
+}
+
+namespace {
+// A sheet with a brow: cluster face (z = 0, y 0..40), the brow's underside (hidden, seen from behind),
+// its lip and top (z ≈ 32) overhanging the cluster face between y = 30 and 40. x in [0, 100].
+PanelMesh brow_sheet() {
+  const std::vector<glm::dvec2> profile{{0, 0}, {40, 0}, {30, 30}, {35, 32}, {80, 32}, {100, 20}};  // (y, z)
+  TriangleSoup s;
+  std::vector<glm::dvec2> pts;
+  for (size_t k = 0; k + 1 < profile.size(); ++k)
+    for (int t = 0; t < 10; ++t) pts.push_back(profile[k] + (profile[k + 1] - profile[k]) * (t / 10.0));
+  pts.push_back(profile.back());
+  const int nx = 20;
+  for (const auto& p : pts)
+    for (int i = 0; i <= nx; ++i) s.points.push_back({100.0 * i / nx, p.x, p.y});
+  auto id = [&](size_t j, int i) { return uint32_t(j * (nx + 1) + size_t(i)); };
+  for (size_t j = 0; j + 1 < pts.size(); ++j)
+    for (int i = 0; i < nx; ++i) {
+      s.triangles.push_back({id(j, i), id(j, i + 1), id(j + 1, i + 1)});
+      s.triangles.push_back({id(j, i), id(j + 1, i + 1), id(j + 1, i)});
+    }
+  auto m = build_mesh(std::move(s));
+  EXPECT_TRUE(m.has_value());
+  return std::move(m->mesh);
+}
+}  // namespace
+
+TEST(Scissor, LoopOverAnOverhangCutsOnlyTheVisibleLayer) {
+  CutCase c(brow_sheet());
+  Loop l;  // on the brow, over the part that overhangs the cluster face (y 33..36 is above it)
+  l.points = {{20, 33}, {80, 33}, {80, 70}, {20, 70}};
+  const auto r = c.cut(l);
+  for (auto f : c.mesh.faces()) {
+    if (c.mesh.status(f).deleted() || c.mesh.region(f) != r.subpanel_region) continue;
+    for (auto v : c.mesh.fv_range(f)) EXPECT_GT(c.mesh.point(v)[2], 25.0) << "cut below the overhang";
+  }
+}
+
+TEST(Scissor, SequentialAndNestedCuts) {
+  PanelMesh mesh = flat_grid(200, 30);
+  const double area0 = surface_area(mesh);
+  const Loop a = circle({60, 60}, 35, 80), b = circle({150, 140}, 30, 70), inner = circle({62, 58}, 12, 40);
+  VisibilityIndex index(mesh, a.plane);
+  auto ra = scissor(mesh, index, a);
+  ASSERT_TRUE(ra.has_value()) << ra.error().message;
+  auto rb = scissor(mesh, index, b);
+  ASSERT_TRUE(rb.has_value()) << rb.error().message;
+  EXPECT_NE(ra->subpanel_region, rb->subpanel_region);
+  // Move the first sub-panel out, then cut a vent inside it.
+  const auto n = ra->average_normal;
+  auto mv = move_region(mesh, &index, ra->subpanel_region, 15.0 * n);
+  EXPECT_GT(mv.original.size(), 0u);
+  Loop moved_inner = inner;  // the sub-panel moved along +z only: same (u, v)
+  auto rc = scissor(mesh, index, moved_inner);
+  ASSERT_TRUE(rc.has_value()) << rc.error().message;
+  double total = 0;
+  for (int region : {0, ra->subpanel_region, rb->subpanel_region, rc->subpanel_region})
+    total += surface_area(extract_region(mesh, region));
+  EXPECT_NEAR(total, area0, kAreaRelative * area0);
+  // The vent came out of the moved sub-panel (z = 15), not the panel behind it.
+  for (auto f : mesh.faces()) {
+    if (mesh.status(f).deleted() || mesh.region(f) != rc->subpanel_region) continue;
+    for (auto v : mesh.fv_range(f)) EXPECT_DOUBLE_EQ(mesh.point(v)[2], 15.0);
+  }
+  EXPECT_EQ(boundary_loops(extract_region(mesh, ra->subpanel_region)), 2u);  // its rim and the vent's hole
+}
+
+TEST(Scissor, MoveOutAndBackIsExact) {
+  CutCase c(flat_grid(100, 16));
+  const auto r = c.cut(circle({50, 50}, 30, 50));
+  const auto before = snapshot(c.mesh);
+  auto mv = move_region(c.mesh, nullptr, r.subpanel_region, glm::dvec3(0.1, 0.2, 0.3) * 33.3);
+  EXPECT_NE(snapshot(c.mesh).points, before.points);
+  move_region_back(c.mesh, nullptr, mv);
+  expect_identical(before, snapshot(c.mesh));
+}
+
+TEST(Scissor, RefusedLoopsLeaveTheMeshIdentical) {
+  auto expect_refused = [](PanelMesh mesh, const Loop& loop, const std::string& needle, int point = -2) {
+    const auto before = snapshot(mesh);
+    VisibilityIndex index(mesh, loop.plane);
+    auto r = scissor(mesh, index, loop);
+    ASSERT_FALSE(r.has_value());
+    EXPECT_NE(r.error().message.find(needle), std::string::npos) << r.error().message;
+    if (point != -2) {
+      EXPECT_EQ(r.error().loop_point, point) << r.error().message;
+    }
+    expect_identical(before, snapshot(mesh));
+  };
+  Loop figure8;
+  figure8.points = {{20, 20}, {80, 80}, {80, 20}, {20, 80}};
+  expect_refused(flat_grid(100, 10), figure8, "intersects itself", 0);
+  expect_refused(flat_grid(100, 10), circle({90, 50}, 20, 40, kPi), "leaves the panel");
+  Loop off;
+  off.points = {{150, 150}, {160, 150}, {160, 160}};
+  expect_refused(flat_grid(100, 10), off, "off the panel", 0);
+  // A grid with a hole punched in the middle: a loop across the hole's rim.
+  {
+    PanelMesh holed = flat_grid(100, 10);
+    for (auto f : holed.faces()) {
+      auto c = holed.calc_face_centroid(f);
+      if (std::abs(c[0] - 50) < 10 && std::abs(c[1] - 50) < 10) holed.delete_face(f, true);
+    }
+    holed.garbage_collection();
+    expect_refused(holed, circle({35, 50}, 12, 40, kPi), "leaves the panel");
+  }
+  // Over the brow's silhouette: the loop passes from the cluster face under the brow.
+  Loop under;
+  under.points = {{20, 10}, {80, 10}, {80, 60}, {20, 60}};
+  expect_refused(brow_sheet(), under, "behind another part");
+  Loop tiny;
+  tiny.points = {{1, 1}, {2, 2}, {3, 3}};
+  expect_refused(flat_grid(100, 10), tiny, "intersects itself");  // it folds back onto itself
+}
+
+TEST(Scissor, LoopFile) {
+  auto ok = parse_loop_json(R"({"units": "mm", "plane": {"origin": [0,0,0], "right": [1,0,0], "up": [0,1,0],
+                                "forward": [0,0,-1]}, "points": [[0,0],[1,0],[0,1]]})");
+  ASSERT_TRUE(ok.has_value()) << ok.error();
+  EXPECT_EQ(ok->points.size(), 3u);
+  auto skew = parse_loop_json(R"({"plane": {"origin": [0,0,0], "right": [1,0,0], "up": [0.5,1,0],
+                                  "forward": [0,0,-1]}, "points": [[0,0],[1,0],[0,1]]})");
+  ASSERT_FALSE(skew.has_value());
+  EXPECT_NE(skew.error().find("unit"), std::string::npos) << skew.error();
+  EXPECT_FALSE(parse_loop_json("{").has_value());
+  EXPECT_FALSE(parse_loop_json(R"({"plane": {}, "points": []})").has_value());
+  EXPECT_FALSE(read_loop_json("/nonexistent/loop.json").has_value());
+}
