@@ -1,6 +1,7 @@
 # Benchmarks (Google Benchmark). `cmake --build build --target bench` builds and runs them, printing a table.
 add_executable(tapeline_bench bench_main.cpp)
-target_compile_definitions(tapeline_bench PRIVATE TAPELINE_BENCH_DATA_DIR="${CMAKE_BINARY_DIR}/bench-data")
+target_compile_definitions(tapeline_bench PRIVATE TAPELINE_BENCH_DATA_DIR="${CMAKE_BINARY_DIR}/bench-data"
+  TAPELINE_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
 target_link_libraries(tapeline_bench PRIVATE tapeline::geometry tapeline::engine benchmark::benchmark tapeline::warnings)
 add_custom_target(bench
   COMMAND tapeline_bench --benchmark_counters_tabular=true

@@ -3,6 +3,7 @@
 #include "tapeline/engine/renderer.hpp"
 #include "tapeline/geometry/mesh_io.hpp"
 #include "tapeline/geometry/panel_generator.hpp"
+#include "tapeline/geometry/scissor.hpp"
 
 #include <benchmark/benchmark.h>
 
@@ -89,6 +90,37 @@ void BM_GeneratePanel(benchmark::State& state) {
   }
 }
 BENCHMARK(BM_GeneratePanel)->Arg(60'000)->Arg(1'000'000)->Unit(benchmark::kMillisecond)->Iterations(1);
+
+// The paper's case: a glove-box-sized loop (300 × 150 mm, R30 corners) on the passenger face. The same loop
+// at every size: the cost should follow the faces it crosses and encloses, not the mesh.
+void BM_Scissor(benchmark::State& state) {
+  const auto& original = panel(size_t(state.range(0)));
+  auto loop = geometry::read_loop_json(TAPELINE_SOURCE_DIR "/assets/loops/glovebox.json");
+  if (!loop) { state.SkipWithError(loop.error().c_str()); return; }
+  double index_ms = 0, angle = 180;
+  size_t enclosed = 0, seam = 0;
+  for (auto _ : state) {
+    state.PauseTiming();
+    geometry::PanelMesh mesh = original;
+    // A copy has no spare capacity; a loaded mesh has (see build_mesh).
+    mesh.reserve(mesh.n_vertices() * 17 / 16 + 4096, mesh.n_edges() * 17 / 16 + 8192, mesh.n_faces() * 17 / 16 + 8192);
+    geometry::VisibilityIndex index(mesh, loop->plane);
+    state.ResumeTiming();
+    auto r = geometry::scissor(mesh, index, *loop);
+    if (!r) { state.SkipWithError(r.error().message.c_str()); break; }
+    state.SetIterationTime(r->cut_ms / 1000.0);
+    index_ms = index.build_ms();
+    angle = std::min(angle, r->smallest_new_angle_deg);
+    enclosed = r->subpanel_faces;
+    seam = r->loop_vertices;
+  }
+  state.counters["faces"] = double(original.n_faces());
+  state.counters["index_ms"] = index_ms;
+  state.counters["sub_faces"] = double(enclosed);
+  state.counters["seam_verts"] = double(seam);
+  state.counters["min_angle"] = angle;
+}
+BENCHMARK(BM_Scissor)->Arg(60'000)->Arg(1'000'000)->Arg(4'000'000)->UseManualTime()->Unit(benchmark::kMillisecond)->Iterations(5);
 
 }  // namespace
 

@@ -41,3 +41,12 @@ add_test(NAME cli.generate_panel COMMAND ${cli} generate-panel --faces 5000 --tr
 set_tests_properties(cli.generate_panel PROPERTIES PASS_REGULAR_EXPRESSION "ground_truth.json")
 add_test(NAME cli.bad_view COMMAND ${cli} render --mesh ${CMAKE_SOURCE_DIR}/assets/panel/panel.ply --view sideways --out ${TAPELINE_TEST_OUTPUT_DIR}/x.png)
 set_tests_properties(cli.bad_view PROPERTIES PASS_REGULAR_EXPRESSION "expected 'driver' or 'orbit:AZ,EL'")
+add_test(NAME cli.cut_glovebox COMMAND ${cli} cut --mesh ${CMAKE_SOURCE_DIR}/assets/panel/panel.ply
+  --loop ${CMAKE_SOURCE_DIR}/assets/loops/glovebox.json --move-out 40 --out ${TAPELINE_TEST_OUTPUT_DIR}/cut)
+set_tests_properties(cli.cut_glovebox PROPERTIES PASS_REGULAR_EXPRESSION "subpanel_moved.*report.json")
+add_test(NAME cli.cut_report_fields COMMAND ${CMAKE_COMMAND} -DREPORT=${TAPELINE_TEST_OUTPUT_DIR}/cut/report.json
+  -P ${CMAKE_CURRENT_SOURCE_DIR}/support/check_cut_report.cmake)
+set_tests_properties(cli.cut_report_fields PROPERTIES DEPENDS cli.cut_glovebox)
+add_test(NAME cli.cut_bad_loop COMMAND ${cli} cut --mesh ${CMAKE_SOURCE_DIR}/assets/panel/panel.ply
+  --loop ${CMAKE_SOURCE_DIR}/tests/support/loop_off_panel.json --out ${TAPELINE_TEST_OUTPUT_DIR}/cut_bad)
+set_tests_properties(cli.cut_bad_loop PROPERTIES PASS_REGULAR_EXPRESSION "loop_off_panel.json: loop point 0 .* is off the panel")

@@ -9,11 +9,17 @@ namespace tapeline::geometry {
 PanelMesh::PanelMesh() {
   add_property(m_region, "tapeline:region");
   add_property(m_feature, "tapeline:feature");
+  add_property(m_scratch, "tapeline:scratch");
 }
 
 // OpenMesh copies properties with the kernel; the handles are indices into the same property lists.
 PanelMesh::PanelMesh(const PanelMesh& other)
-    : TriMesh(other), axes(other.axes), m_region(other.m_region), m_feature(other.m_feature) {}
+    : TriMesh(other),
+      axes(other.axes),
+      m_region(other.m_region),
+      m_feature(other.m_feature),
+      m_scratch(other.m_scratch),
+      m_next_region(other.m_next_region) {}
 
 PanelMesh& PanelMesh::operator=(const PanelMesh& other) {
   if (this != &other) {
@@ -21,6 +27,8 @@ PanelMesh& PanelMesh::operator=(const PanelMesh& other) {
     axes = other.axes;
     m_region = other.m_region;
     m_feature = other.m_feature;
+    m_scratch = other.m_scratch;
+    m_next_region = other.m_next_region;
   }
   return *this;
 }

@@ -805,7 +805,9 @@ tl::expected<LoadedMesh, std::string> build_mesh(TriangleSoup soup, const LoadOp
     for (auto v : t) remap[v] = 0;
   size_t used = 0;
   for (auto m : remap) used += m == 0;
-  mesh.reserve(used, soup.triangles.size() * 3 / 2 + 3, soup.triangles.size());
+  // Headroom so the first edits (a cut adds a few thousand elements) do not reallocate every array.
+  const size_t nf = soup.triangles.size(), ne = nf * 3 / 2 + 3;
+  mesh.reserve(used + used / 16 + 4096, ne + ne / 16 + 8192, nf + nf / 16 + 8192);
   for (size_t i = 0; i < soup.points.size(); ++i)
     if (remap[i] == 0) remap[i] = mesh.add_vertex(to_om(soup.points[i])).idx();
   for (const auto& t : soup.triangles) {

@@ -7,7 +7,8 @@
 //     with snapping, fold and occlusion checks;
 //  2. apply: insert the points with OpenMesh's edge/face splits (always conformal), recover every seam
 //     edge by flips inside its original triangle (Sloan), flip those triangles to constrained Delaunay,
-//     flood-fill the inside and re-attach it on copies of the seam vertices.
+//     flood-fill the inside and separate it along the seam by halfedge surgery (copies of the seam
+//     vertices, a twin for each seam edge): O(seam), plus O(enclosed) to tag the faces.
 #include "tapeline/geometry/scissor.hpp"
 
 #include <nlohmann/json.hpp>
@@ -234,6 +235,14 @@ class Planner {
     // The walk of the last segment ends where it started.
     if (m_out.size() > 1 && same_location(m_mesh, m_out.front(), m_out.back())) m_out.pop_back();
     if (m_out.size() < 3) return err(0, "the loop collapses to fewer than three points on the mesh (too small?)");
+    // The seam must stay off the mesh boundary (the cut would leave a vertex with two boundary gaps).
+    for (const auto& l : m_out) {
+      const bool on_boundary = (l.kind == Location::kVertex && m_mesh.is_boundary(l.v)) ||
+                               (l.kind == Location::kEdge && m_mesh.is_boundary(m_mesh.edge_handle(l.h)));
+      if (on_boundary)
+        return err(l.loop_point, "loop segment " + std::to_string(l.loop_point) + " touches the outline or a hole at " +
+                                     fmt_uv(l.uv) + " (keep the loop inside the panel)");
+    }
     // A seam vertex may appear only once: the embedded loop must stay simple.
     std::unordered_set<int> seen_vertices;
     for (const auto& l : m_out)
@@ -648,20 +657,19 @@ tl::expected<ScissorResult, ScissorError> scissor(PanelMesh& mesh, VisibilityInd
   R.snapped_points = planner.snapped;
 
   // ---- apply
-  // origin: the original face a piece came from (split_copy copies it to new pieces); -1 = untouched.
-  OpenMesh::FPropHandleT<int> origin;
-  mesh.add_property(origin, "tapeline:scissor_origin");
-  for (auto f : mesh.faces()) mesh.property(origin, f) = -1;
+  // origin: 1 + the original face a piece came from (split_copy copies it to new pieces); 0 = untouched.
+  // Kept in the mesh's scratch property, which is 0 everywhere between algorithms (reset below).
+  const OpenMesh::FPropHandleT<int> origin = mesh.scratch();
   // Every face that is a piece of a touched original face. An original face's own handle always stays one
   // of its pieces (OpenMesh's splits and flips keep face handles), so FH(o) is where walks start.
   std::unordered_set<int> pieces;
   std::unordered_map<int, std::array<glm::dvec2, 3>> original_uv;  // original face -> its corners on the plane
   auto touch = [&](FH f) {
-    if (mesh.property(origin, f) < 0) {
-      mesh.property(origin, f) = f.idx();
+    if (mesh.property(origin, f) == 0) {
+      mesh.property(origin, f) = f.idx() + 1;
       pieces.insert(f.idx());
       const auto vs = face_vertices(mesh, f);
-      original_uv[f.idx()] = {ip.to_plane(pos(mesh, vs[0])), ip.to_plane(pos(mesh, vs[1])), ip.to_plane(pos(mesh, vs[2]))};
+      original_uv[f.idx() + 1] = {ip.to_plane(pos(mesh, vs[0])), ip.to_plane(pos(mesh, vs[1])), ip.to_plane(pos(mesh, vs[2]))};
     }
   };
   auto register_new_faces = [&](VH v) {
@@ -698,7 +706,7 @@ tl::expected<ScissorResult, ScissorError> scissor(PanelMesh& mesh, VisibilityInd
   auto flippable = [&](EH e) {
     if (constrained.count(e.idx()) || mesh.is_boundary(e)) return false;
     const FH f0 = mesh.face_handle(mesh.halfedge_handle(e, 0)), f1 = mesh.face_handle(mesh.halfedge_handle(e, 1));
-    return mesh.property(origin, f0) >= 0 && mesh.property(origin, f0) == mesh.property(origin, f1);
+    return mesh.property(origin, f0) > 0 && mesh.property(origin, f0) == mesh.property(origin, f1);
   };
   std::deque<EH> queue;
   std::unordered_set<int> queued;
@@ -837,7 +845,7 @@ tl::expected<ScissorResult, ScissorError> scissor(PanelMesh& mesh, VisibilityInd
           if (constrained.count(e.idx())) continue;
           const HH h0 = mesh.halfedge_handle(e, 0), h1 = mesh.halfedge_handle(e, 1);
           const FH f0 = mesh.face_handle(h0), f1 = mesh.face_handle(h1);
-          if (!f0.is_valid() || !f1.is_valid() || mesh.property(origin, f0) < 0 ||
+          if (!f0.is_valid() || !f1.is_valid() || mesh.property(origin, f0) == 0 ||
               mesh.property(origin, f0) != mesh.property(origin, f1))
             continue;
           const VH p = mesh.to_vertex_handle(h0), q = mesh.to_vertex_handle(h1);
@@ -856,7 +864,7 @@ tl::expected<ScissorResult, ScissorError> scissor(PanelMesh& mesh, VisibilityInd
       assert(h.is_valid());
       if (!h.is_valid()) {
         // Cannot happen for a valid plan; leave a clear trace rather than a broken region.
-        mesh.remove_property(origin);
+        for (int fi : pieces) mesh.property(origin, FH(fi)) = 0;
         return tl::unexpected(ScissorError{"internal error: could not recover seam edge " + std::to_string(k) +
                                                " (the mesh was modified; reload it)", int(k)});
       }
@@ -922,7 +930,7 @@ tl::expected<ScissorResult, ScissorError> scissor(PanelMesh& mesh, VisibilityInd
       bad.pop_front();
       if (mesh.status(f).deleted() || min_angle_deg(mesh, f) >= opt.refine_min_angle_deg) continue;
       const int o = mesh.property(origin, f);
-      if (o < 0) continue;
+      if (o == 0) continue;
       const auto vs = face_vertices(mesh, f);
       const glm::dvec3 A = pos(mesh, vs[0]), ab = pos(mesh, vs[1]) - A, ac = pos(mesh, vs[2]) - A;
       const glm::dvec3 nrm = glm::cross(ab, ac);
@@ -989,72 +997,94 @@ tl::expected<ScissorResult, ScissorError> scissor(PanelMesh& mesh, VisibilityInd
   }
   R.steiner_points = steiner;
 
-  // Inside: flood fill from the left of the seam (the loop runs counter-clockwise on the plane).
-  std::vector<FH> inside;
-  {
-    std::unordered_set<int> in;
-    std::vector<FH> stack;
-    const FH seed = mesh.face_handle(mesh.find_halfedge(seam[0], seam[1]));
-    assert(seed.is_valid());
-    stack.push_back(seed);
-    in.insert(seed.idx());
-    while (!stack.empty()) {
-      const FH f = stack.back();
-      stack.pop_back();
-      inside.push_back(f);
-      for (auto he : mesh.fh_range(f)) {
-        if (constrained.count(mesh.edge_handle(he).idx())) continue;
-        const FH g = mesh.face_handle(mesh.opposite_halfedge_handle(he));
-        if (g.is_valid() && in.insert(g.idx()).second) stack.push_back(g);
-      }
-    }
-  }
-  for (FH f : inside) {  // every touched piece, inside or not, counts for the angle report
-    (void)f;
-  }
   double smallest = 180.0;
   for (int fi : pieces) smallest = std::min(smallest, min_angle_deg(mesh, FH(fi)));
   R.smallest_new_angle_deg = smallest;
 
-  // Separate: re-attach the inside faces on copies of the seam vertices.
-  int region = 0;
+  // Inside: flood fill from the left of the seam (the loop runs counter-clockwise on the plane), marking
+  // faces with the new region id as it goes (O(enclosed faces), no other bookkeeping).
+  const int region = mesh.allocate_region();
+  const size_t n_seam = seam.size();
+  std::vector<HH> h_in(n_seam), h_out(n_seam);
+  for (size_t k = 0; k < n_seam; ++k) {
+    h_in[k] = mesh.find_halfedge(seam[k], seam[(k + 1) % n_seam]);
+    assert(h_in[k].is_valid());
+    h_out[k] = mesh.opposite_halfedge_handle(h_in[k]);
+  }
   {
-    // A region id one above any in use (scan only the faces near the cut plus a running maximum).
-    static_assert(sizeof(int) >= 4);
-    int max_region = 0;
-    for (auto f : mesh.faces()) max_region = std::max(max_region, mesh.region(f));
-    region = max_region + 1;
+    std::vector<FH> stack{mesh.face_handle(h_in[0])};
+    assert(stack[0].is_valid());
+    mesh.set_region(stack[0], region);
+    while (!stack.empty()) {
+      const FH f = stack.back();
+      stack.pop_back();
+      for (auto he : mesh.fh_range(f)) {
+        if (constrained.count(mesh.edge_handle(he).idx())) continue;
+        const FH g = mesh.face_handle(mesh.opposite_halfedge_handle(he));
+        if (g.is_valid() && mesh.region(g) != region) {
+          mesh.set_region(g, region);
+          stack.push_back(g);
+        }
+      }
+    }
   }
-  std::unordered_map<int, VH> copy_of;
-  for (VH v : seam) {
-    const OpenMesh::Vec3d p = mesh.point(v);  // a copy: add_vertex may reallocate the point array
-    copy_of[v.idx()] = mesh.add_vertex(p);
+  // Separate along the seam by halfedge surgery, O(seam): each seam vertex s_k gets a copy c_k for the
+  // inside; each seam edge keeps its inside halfedge and gets a new twin edge for the outside face.
+  //   panel side:     g0[k] = s_{k+1} -> s_k takes over h_out[k] in the outside face; its twin
+  //                   g1[k] = s_k -> s_{k+1} is the boundary of the hole.
+  //   sub-panel side: h_in[k] = c_k -> c_{k+1} stays in the inside face; h_out[k] = c_{k+1} -> c_k becomes
+  //                   its boundary.
+  std::vector<VH> copy(n_seam);
+  for (size_t k = 0; k < n_seam; ++k) {
+    const OpenMesh::Vec3d p = mesh.point(seam[k]);  // a copy: add_vertex may reallocate the point array
+    copy[k] = mesh.add_vertex(p);
   }
-  std::vector<std::array<VH, 3>> tris;
-  tris.reserve(inside.size());
-  for (FH f : inside) {
-    auto vs = face_vertices(mesh, f);
-    for (auto& v : vs)
-      if (auto it = copy_of.find(v.idx()); it != copy_of.end()) v = it->second;
-    tris.push_back(vs);
+  // Incoming halfedges of the inside wedge at s_k now point at c_k (inside faces keep their links).
+  for (size_t k = 0; k < n_seam; ++k) {
+    const HH first = h_in[(k + n_seam - 1) % n_seam];  // s_{k-1} -> s_k, inside face on its left
+    HH h = first;
+    for (size_t guard = 0; guard < mesh.n_halfedges(); ++guard) {
+      mesh.set_vertex_handle(h, copy[k]);
+      const HH out = mesh.next_halfedge_handle(h);  // leaves s_k inside the face of h
+      if (out == h_in[k]) break;
+      h = mesh.opposite_halfedge_handle(out);
+      assert(mesh.face_handle(h).is_valid() && mesh.region(mesh.face_handle(h)) == region);
+    }
   }
-  for (FH f : inside) mesh.delete_face(f, false);
-  size_t added = 0;
-  for (const auto& t : tris) {
-    const FH f = mesh.add_face(t[0], t[1], t[2]);
-    assert(f.is_valid());
-    if (!f.is_valid()) continue;
-    mesh.set_region(f, region);
-    const auto n3 = OpenMesh::cross(mesh.point(t[1]) - mesh.point(t[0]), mesh.point(t[2]) - mesh.point(t[0]));
-    mesh.set_normal(f, n3.norm() > 0 ? n3 / n3.norm() : n3);
-    index.insert(mesh, f);
-    ++added;
+  std::vector<HH> g0(n_seam), g1(n_seam);
+  for (size_t k = 0; k < n_seam; ++k) {
+    const size_t k1 = (k + 1) % n_seam;
+    const HH ho = h_out[k];
+    const FH outside = mesh.face_handle(ho);
+    assert(outside.is_valid() && mesh.region(outside) != region);
+    g0[k] = mesh.new_edge(seam[k1], seam[k]);  // to-vertex s_k
+    g1[k] = mesh.opposite_halfedge_handle(g0[k]);
+    // g0 takes h_out's place in the outside face.
+    const HH nx = mesh.next_halfedge_handle(ho), pv = mesh.prev_halfedge_handle(ho);
+    mesh.set_face_handle(g0[k], outside);
+    mesh.set_next_halfedge_handle(g0[k], nx);
+    mesh.set_next_halfedge_handle(pv, g0[k]);
+    if (mesh.halfedge_handle(outside) == ho) mesh.set_halfedge_handle(outside, g0[k]);
+    // h_out becomes the sub-panel's boundary: c_{k+1} -> c_k.
+    mesh.set_vertex_handle(ho, copy[k]);
+    mesh.set_face_handle(ho, FH());
+    mesh.set_face_handle(g1[k], FH());
+  }
+  for (size_t k = 0; k < n_seam; ++k) {
+    const size_t k1 = (k + 1) % n_seam, km = (k + n_seam - 1) % n_seam;
+    mesh.set_next_halfedge_handle(g1[k], g1[k1]);        // hole: s_k -> s_{k+1} -> s_{k+2}
+    mesh.set_next_halfedge_handle(h_out[k], h_out[km]);  // sub-panel rim: c_{k+1} -> c_k -> c_{k-1}
+    mesh.set_halfedge_handle(seam[k], g1[k]);            // boundary vertices start at their boundary halfedge
+    mesh.set_halfedge_handle(copy[k], h_out[km]);
+    const uint8_t flags = uint8_t(kEdgeSeam | kEdgeOutline);
+    mesh.set_feature(mesh.edge_handle(h_in[k]), flags);
+    mesh.set_feature(mesh.edge_handle(g0[k]), flags);
   }
   // New faces on the panel side (the split pieces outside) go into the index too.
   for (int fi : pieces)
     if (!mesh.status(FH(fi)).deleted()) index.insert(mesh, FH(fi));
-  for (auto v : seam) {
-    for (VH w : {v, copy_of[v.idx()]}) {
+  for (size_t k = 0; k < n_seam; ++k) {
+    for (VH w : {seam[k], copy[k]}) {
       OpenMesh::Vec3d nsum(0, 0, 0);
       for (auto f : mesh.vf_range(w)) nsum += mesh.calc_face_normal(f);
       mesh.set_normal(w, nsum.norm() > 0 ? nsum / nsum.norm() : nsum);
@@ -1062,7 +1092,7 @@ tl::expected<ScissorResult, ScissorError> scissor(PanelMesh& mesh, VisibilityInd
   }
   for (int fi : pieces)
     if (!mesh.status(FH(fi)).deleted()) mesh.set_normal(FH(fi), mesh.calc_face_normal(FH(fi)));
-  mesh.remove_property(origin);
+  for (int fi : pieces) mesh.property(origin, FH(fi)) = 0;
   R.subpanel_region = region;
   R.loop_vertices = seam.size();
   R.seam = seam;
@@ -1079,16 +1109,12 @@ tl::expected<ScissorResult, ScissorError> scissor(PanelMesh& mesh, VisibilityInd
   R.area_before = R.area_panel + R.area_subpanel;
   R.average_normal = region_normal(mesh, region);
   {
-    std::unordered_set<int> verts;
-    std::unordered_set<int> seen_he;
+    std::unordered_set<int> verts, seen_he;
     size_t loops = 0;
-    for (const auto& t : tris)
-      for (auto v : t) verts.insert(v.idx());
-    R.subpanel_vertices = verts.size();
-    R.panel_vertices = 0;  // filled by callers that need it (counting is O(mesh))
-    for (const auto& t : tris)
-      for (int k = 0; k < 3; ++k) {
-        const HH he = mesh.find_halfedge(t[size_t(k)], t[size_t((k + 1) % 3)]);
+    for (auto f : mesh.faces()) {
+      if (mesh.status(f).deleted() || mesh.region(f) != region) continue;
+      for (auto he : mesh.fh_range(f)) {
+        verts.insert(mesh.to_vertex_handle(he).idx());
         const HH op = mesh.opposite_halfedge_handle(he);
         if (!mesh.is_boundary(op) || seen_he.count(op.idx())) continue;
         ++loops;
@@ -1096,9 +1122,10 @@ tl::expected<ScissorResult, ScissorError> scissor(PanelMesh& mesh, VisibilityInd
         size_t guard = 0;
         do { seen_he.insert(c.idx()); c = mesh.next_halfedge_handle(c); } while (c != op && ++guard < mesh.n_halfedges());
       }
+    }
+    R.subpanel_vertices = verts.size();
     R.subpanel_boundary_loops = loops;
   }
-  (void)added;
   return R;
 }
 
@@ -1156,7 +1183,10 @@ PanelMesh extract_region(const PanelMesh& mesh, int region, bool invert) {
       t[size_t(k++)] = it->second;
     }
     const FH g = out.add_face(t[0], t[1], t[2]);
-    if (g.is_valid()) out.set_region(g, mesh.region(f));
+    if (g.is_valid()) {
+      out.set_region(g, mesh.region(f));
+      out.note_region(mesh.region(f));
+    }
   }
   update_normals(out);
   return out;

@@ -5,6 +5,7 @@
 
 #include "tapeline/engine/renderer.hpp"
 #include "tapeline/geometry/mesh_io.hpp"
+#include "tapeline/geometry/scissor.hpp"
 
 #include <gtest/gtest.h>
 
@@ -175,6 +176,63 @@ TEST_F(Render, StanfordBunnyScan) {
   const auto img = render(f, 320, 320);
   s_renderer->release_mesh(*id);
   auto g = test::compare_golden(img, "bunny_orbit", kShaded);
+  EXPECT_TRUE(g.ok) << g.message;
+}
+
+namespace {
+// The bundled panel with the glove-box loop cut out, as panel + sub-panel meshes uploaded to the renderer.
+struct CutScene {
+  engine::MeshId panel = 0, sub = 0;
+  glm::vec3 normal{0.0f};
+};
+CutScene upload_cut(engine::Renderer& renderer, const geometry::PanelMesh& panel_mesh) {
+  geometry::PanelMesh mesh = panel_mesh;
+  auto loop = geometry::read_loop_json((fs::path(test::kSourceDir) / "assets/loops/glovebox.json").string());
+  EXPECT_TRUE(loop.has_value());
+  geometry::VisibilityIndex index(mesh, loop->plane);
+  auto cut = geometry::scissor(mesh, index, *loop);
+  EXPECT_TRUE(cut.has_value()) << (cut ? "" : cut.error().message);
+  CutScene scene;
+  if (!cut) return scene;
+  auto panel = geometry::render_buffers(geometry::extract_region(mesh, cut->subpanel_region, true));
+  auto sub = geometry::render_buffers(geometry::extract_region(mesh, cut->subpanel_region));
+  scene.panel = *renderer.upload_mesh(panel.positions, panel.normals, panel.indices);
+  scene.sub = *renderer.upload_mesh(sub.positions, sub.normals, sub.indices);
+  scene.normal = glm::vec3(cut->average_normal);
+  return scene;
+}
+}  // namespace
+
+TEST_F(Render, CutWithTheSubPanelMovedOut) {
+  const CutScene scene = upload_cut(*s_renderer, *s_panel);
+  engine::Frame f;
+  f.camera = engine::orbit_camera(panel_bounds(), -40.0f, 25.0f, {0, 1, 0}, {0, 0, -1}, 640.0f / 400.0f);
+  f.meshes.push_back({.mesh = scene.panel});
+  f.meshes.push_back({.mesh = scene.sub, .albedo = {0.80f, 0.55f, 0.35f}, .offset = 60.0f * scene.normal});
+  const auto img = render(f, 640, 400);
+  // The moved-out sub-panel is drawn in its own tint: plenty of warm pixels.
+  size_t warm = 0;
+  for (size_t i = 0; i < size_t(img.width) * img.height; ++i)
+    warm += img.rgba[i * 4] > img.rgba[i * 4 + 2] + 40;
+  EXPECT_GT(warm, 2000u);
+  s_renderer->release_mesh(scene.panel);
+  s_renderer->release_mesh(scene.sub);
+  auto g = test::compare_golden(img, "cut_moved_out", kShaded);
+  EXPECT_TRUE(g.ok) << g.message;
+}
+
+TEST_F(Render, CutSeamCloseUpInWireframe) {
+  const CutScene scene = upload_cut(*s_renderer, *s_panel);
+  engine::Frame f;
+  // The glove box's lower-right corner: the seam's conformal embedding in the grid.
+  const engine::Bounds corner{{520, 105, -5}, {585, 150, 5}};
+  f.camera = engine::imaging_plane_camera(corner, {1, 0, 0}, {0, 1, 0}, {0, 0, -1}, 640.0f / 440.0f);
+  f.meshes.push_back({.mesh = scene.panel, .wireframe = true});
+  f.meshes.push_back({.mesh = scene.sub, .albedo = {0.80f, 0.55f, 0.35f}, .wireframe = true});
+  const auto img = render(f, 640, 440);
+  s_renderer->release_mesh(scene.panel);
+  s_renderer->release_mesh(scene.sub);
+  auto g = test::compare_golden(img, "cut_seam_wireframe", kLines);
   EXPECT_TRUE(g.ok) << g.message;
 }
 

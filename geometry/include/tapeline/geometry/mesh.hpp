@@ -11,6 +11,7 @@
 
 #include <glm/glm.hpp>
 
+#include <algorithm>
 #include <cstdint>
 #include <vector>
 
@@ -52,11 +53,21 @@ class PanelMesh : public TriMesh {
   [[nodiscard]] uint8_t feature(EdgeHandle e) const { return property(m_feature, e); }
   void set_feature(EdgeHandle e, uint8_t flags) { property(m_feature, e) = flags; }
 
-  Axes axes;  // declared model axes (the generator sets them; loaders default to +z forward, +y up)
+  // A region id no face uses yet (regions only ever grow: ids are never reused).
+  int allocate_region() { return m_next_region++; }
+  void note_region(int id) { m_next_region = std::max(m_next_region, id + 1); }
+
+  // Scratch per-face integer for algorithms that must tag faces without an O(faces) reset (scissor):
+  // 0 on every face unless an algorithm is running; algorithms restore 0 on what they touched.
+  OpenMesh::FPropHandleT<int> scratch() const { return m_scratch; }
+
+  Axes axes;  // declared model axes (the generator sets them; loaders default to forward -z, up +y)
 
  private:
   OpenMesh::FPropHandleT<int> m_region;
   OpenMesh::EPropHandleT<uint8_t> m_feature;
+  OpenMesh::FPropHandleT<int> m_scratch;
+  int m_next_region = 1;
 };
 
 struct BoundingBox {
