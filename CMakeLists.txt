@@ -51,6 +51,14 @@ add_subdirectory(shaders)
 add_subdirectory(engine)
 add_subdirectory(app)
 
+# Large panels for benchmarks and scale tests, generated on demand (not committed): cmake --build build --target panels
+add_custom_target(panels
+  COMMAND tapeline generate-panel --faces 1000000 --out ${CMAKE_BINARY_DIR}/panels/cad_1m
+  COMMAND tapeline generate-panel --faces 4000000 --out ${CMAKE_BINARY_DIR}/panels/cad_4m
+  COMMAND tapeline generate-panel --faces 1000000 --triangulation scan --scan-noise 0.05 --out ${CMAKE_BINARY_DIR}/panels/scan_1m
+  DEPENDS tapeline
+  COMMENT "Generating 1M and 4M-face panels into ${CMAKE_BINARY_DIR}/panels")
+
 if(TAPELINE_TESTS)
   enable_testing()
   find_package(GTest REQUIRED)

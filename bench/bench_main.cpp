@@ -68,7 +68,7 @@ void BM_RenderFrame1080p(benchmark::State& state) {
   state.counters["faces"] = double(mesh.n_faces());
   state.SetLabel(renderer->device().name);
 }
-BENCHMARK(BM_RenderFrame1080p)->Arg(60'000)->Arg(1'000'000)->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_RenderFrame1080p)->Arg(60'000)->Arg(1'000'000)->Arg(4'000'000)->Unit(benchmark::kMillisecond)->UseRealTime();
 
 void BM_LoadMesh1M(benchmark::State& state, const std::string& ext, bool binary) {
   const std::string path = panel_file(ext, binary);

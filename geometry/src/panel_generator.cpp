@@ -446,7 +446,31 @@ double distance_to_panel(const PanelDesign& d, const glm::dvec3& p) {
   return best;
 }
 
+namespace {
+tl::expected<GeneratedPanel, std::string> generate_once(const PanelDesign& design, const GenerateOptions& opt);
+}  // namespace
+
 tl::expected<GeneratedPanel, std::string> generate_panel(const PanelDesign& design, const GenerateOptions& opt) {
+  if (opt.triangulation == Triangulation::scan || !opt.relax_to_fit) return generate_once(design, opt);
+  // A CAD-like tessellation has a floor set by its chord tolerances; below it, relax them stepwise (and say
+  // so in the result) rather than refuse a smaller panel.
+  tl::expected<GeneratedPanel, std::string> last = tl::unexpected(std::string("no attempt"));
+  for (double factor : {1.0, 2.0, 4.0, 8.0, 16.0}) {
+    GenerateOptions o = opt;
+    o.outline_chord_tolerance_mm *= factor;
+    o.fillet_chord_tolerance_mm *= factor;
+    o.feature_chord_tolerance_mm *= factor;
+    last = generate_once(design, o);
+    if (last) {
+      last->used = o;
+      return last;
+    }
+  }
+  return last;
+}
+
+namespace {
+tl::expected<GeneratedPanel, std::string> generate_once(const PanelDesign& design, const GenerateOptions& opt) {
   if (auto ok = check_design(design); !ok) return tl::unexpected(ok.error());
   if (opt.target_faces < 200 || opt.target_faces > 50'000'000)
     return tl::unexpected("target faces " + std::to_string(opt.target_faces) + " is outside 200..50,000,000");
@@ -623,8 +647,10 @@ tl::expected<GeneratedPanel, std::string> generate_panel(const PanelDesign& desi
     }
     out.curves.push_back(std::move(c));
   }
+  out.used = opt;
   return out;
 }
+}  // namespace
 
 namespace {
 nlohmann::ordered_json design_json(const PanelDesign& d) {
@@ -653,6 +679,9 @@ std::string ground_truth_json(const GeneratedPanel& panel, const GenerateOptions
   j["generator"] = {{"target_faces", opt.target_faces}, {"seed", opt.seed},
                     {"triangulation", opt.triangulation == Triangulation::cad ? "cad" : "scan"},
                     {"scan_noise_mm", opt.scan_noise_mm}, {"faces", panel.mesh.n_faces()},
+                    {"outline_chord_tolerance_mm", panel.used.outline_chord_tolerance_mm},
+                    {"fillet_chord_tolerance_mm", panel.used.fillet_chord_tolerance_mm},
+                    {"feature_chord_tolerance_mm", panel.used.feature_chord_tolerance_mm},
                     {"vertices", panel.mesh.n_vertices()}, {"grid_spacing_mm", panel.grid_spacing_mm}};
   j["surface"] = design_json(panel.design);
   j["curves"] = nlohmann::ordered_json::array();

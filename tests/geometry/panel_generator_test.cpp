@@ -223,8 +223,24 @@ TEST(PanelGenerator, RejectsImpossibleDesigns) {
   d.steps[0].corner_radius = 5;  // smaller than the wall's plan width
   EXPECT_FALSE(generate_panel(d, {}).has_value());
   EXPECT_FALSE(generate_panel(default_panel_design(), {.target_faces = 10}).has_value());
-  auto too_few = generate_panel(default_panel_design(), {.target_faces = 20000});
+  auto too_few = generate_panel(default_panel_design(), {.target_faces = 20000, .relax_to_fit = false});
   ASSERT_FALSE(too_few.has_value());
   EXPECT_NE(too_few.error().find("needs at least"), std::string::npos) << too_few.error();
+}
+
+TEST(PanelGenerator, SmallCadPanelRelaxesItsTolerancesAndSaysSo) {
+  // The paper's smaller test panel had 28,506 faces: a CAD-like ~30k panel, with coarser chords.
+  auto g = generate_panel(default_panel_design(), {.target_faces = 30000});
+  ASSERT_TRUE(g.has_value()) << g.error();
+  EXPECT_NEAR(double(g->mesh.n_faces()), 30000.0, 30000.0 * kFaceCountSlack);
+  const GenerateOptions defaults;
+  EXPECT_GT(g->used.feature_chord_tolerance_mm, defaults.feature_chord_tolerance_mm);
+  EXPECT_NE(ground_truth_json(*g, g->used).find("\"feature_chord_tolerance_mm\""), std::string::npos);
+  // The truth still lies on the mesh, within the relaxed chord tolerance (plus the 0.01 mm floor).
+  XyGrid grid(g->mesh, 8.0);
+  double worst = 0;
+  for (const auto& c : g->curves)
+    for (size_t i = 0; i < c.points.size(); i += 3) worst = std::max(worst, grid.distance(c.points[i], 1.0));
+  EXPECT_LE(worst, kTruthOnMesh * g->used.feature_chord_tolerance_mm / defaults.feature_chord_tolerance_mm);
   EXPECT_FALSE(design_from_json("{not json").has_value());
 }

@@ -82,6 +82,7 @@ struct GenerateOptions {
   double feature_chord_tolerance_mm = 0.008;  // max plan-view sagitta of mesh edges along a curved feature, mm
                                               // (sets the radial ray spacing in rounded corners)
   double snap_fraction = 0.3;      // grid vertices closer than this × edge length to a feature are moved onto it
+  bool relax_to_fit = true;        // CAD-like: relax the chord tolerances (×2, ×4, … ×16) until target_faces fits
 };
 
 struct GeneratedPanel {
@@ -90,6 +91,7 @@ struct GeneratedPanel {
   std::vector<TruthCurve> curves;
   size_t grid_columns = 0, grid_rows = 0;
   double grid_spacing_mm = 0.0;
+  GenerateOptions used;            // the options actually used (tolerances after any relaxing)
 };
 
 tl::expected<GeneratedPanel, std::string> generate_panel(const PanelDesign& design, const GenerateOptions& options);
