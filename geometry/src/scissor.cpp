@@ -232,6 +232,7 @@ class Planner {
       if (!end) return tl::unexpected(end.error());
       cur = *end;
     }
+    if (m_midpoint_error) return tl::unexpected(*m_midpoint_error);
     // The walk of the last segment ends where it started.
     if (m_out.size() > 1 && same_location(m_mesh, m_out.front(), m_out.back())) m_out.pop_back();
     if (m_out.size() < 3) return err(0, "the loop collapses to fewer than three points on the mesh (too small?)");
@@ -338,6 +339,12 @@ class Planner {
         if (b) last = l;
         return;
       }
+      // Consecutive seam points share a face, so their midpoint is on it too: check that it is visible, so
+      // a long piece of loop inside one large face cannot pass under an overhang unnoticed.
+      Location mid = l;
+      mid.uv = 0.5 * (l.uv + last.uv);
+      mid.p = 0.5 * (l.p + last.p);
+      if (auto ok = visible(mid); !ok) m_midpoint_error = ok.error();
     }
     m_out.push_back(l);
   }
@@ -552,6 +559,7 @@ class Planner {
   const ScissorOptions& m_opt;
   std::vector<Location> m_out;
   double m_cap = 1e300;  // snap radius cap from the loop's own spacing around the current segment
+  std::optional<ScissorError> m_midpoint_error;  // first hidden seam midpoint, reported after the walk
   double snap_radius(double local) const { return std::min(m_opt.snap_fraction * local, m_cap); }
 };
 

@@ -397,6 +397,18 @@ TEST(Scissor, RefusedLoopsLeaveTheMeshIdentical) {
   Loop under;
   under.points = {{20, 10}, {80, 10}, {80, 60}, {20, 60}};
   expect_refused(brow_sheet(), under, "behind another part");
+  // A shelf over two big triangles: one big triangle of floor at z = 0 and a small roof at z = 20 in front of
+  // part of it. A loop on the floor whose side runs under the roof between two seam points is refused.
+  {
+    TriangleSoup shelf{{{0, 0, 0}, {100, 0, 0}, {100, 100, 0}, {0, 100, 0},     // floor (two triangles)
+                        {60, 40, 20}, {80, 40, 20}, {80, 60, 20}, {60, 60, 20}},  // roof, separate component
+                       {{0, 1, 2}, {0, 2, 3}, {4, 5, 6}, {4, 6, 7}}};
+    // The bottom side's seam points are (45, 45) on the floor's diagonal and the corner (90, 45): neither is
+    // under the roof, only the piece between them is.
+    Loop across;
+    across.points = {{10, 45}, {90, 45}, {90, 80}, {10, 80}};
+    expect_refused(std::move(build_mesh(shelf)->mesh), across, "behind another part");
+  }
   Loop tiny;
   tiny.points = {{1, 1}, {2, 2}, {3, 3}};
   expect_refused(flat_grid(100, 10), tiny, "intersects itself");  // it folds back onto itself
