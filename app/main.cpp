@@ -36,8 +36,8 @@ int run_render(const RenderArgs& a) {
   if (!view) return fail(view.error());
   auto size = app::parse_size(a.size);
   if (!size) return fail(size.error());
-  auto loaded = geometry::load_mesh(a.mesh);
-  if (!loaded) return fail(loaded.error());
+  geometry::PanelMesh mesh;
+  if (auto loaded = geometry::load_mesh_into(a.mesh, mesh); !loaded) return fail(loaded.error());
   std::vector<engine::CurveDraw> curves;
   if (!a.curves.empty()) {
     auto c = app::load_curves(a.curves);
@@ -46,19 +46,19 @@ int run_render(const RenderArgs& a) {
   }
   auto renderer = engine::Renderer::create({.validation = a.validation, .device_filter = a.device});
   if (!renderer) return fail(renderer.error());
-  auto buffers = geometry::render_buffers(loaded->mesh);
+  auto buffers = geometry::render_buffers(mesh);
   auto id = (*renderer)->upload_mesh(buffers.positions, buffers.normals, buffers.indices);
   if (!id) return fail(id.error());
   const auto [w, h] = *size;
   engine::Frame frame;
-  frame.camera = app::make_camera(*view, app::to_bounds(geometry::bounding_box(loaded->mesh)), loaded->mesh.axes,
+  frame.camera = app::make_camera(*view, app::to_bounds(geometry::bounding_box(mesh)), mesh.axes,
                                   float(w) / float(h));
   frame.meshes.push_back({.mesh = *id, .wireframe = a.wireframe});
   frame.curves = std::move(curves);
   auto image = (*renderer)->render(frame, w, h);
   if (!image) return fail(image.error());
   if (auto ok = engine::write_png(*image, a.out); !ok) return fail(ok.error());
-  std::cout << "wrote " << a.out << " (" << w << "x" << h << ", " << loaded->mesh.n_faces() << " faces, device "
+  std::cout << "wrote " << a.out << " (" << w << "x" << h << ", " << mesh.n_faces() << " faces, device "
             << (*renderer)->device().name << ")\n";
   return 0;
 }
@@ -72,14 +72,13 @@ struct CutArgs {
 
 int run_cut(const CutArgs& a) {
   namespace fs = std::filesystem;
-  auto loaded = geometry::load_mesh(a.mesh);
-  if (!loaded) return fail(loaded.error());
+  geometry::PanelMesh mesh;
+  if (auto loaded = geometry::load_mesh_into(a.mesh, mesh); !loaded) return fail(loaded.error());
   auto loop = geometry::read_loop_json(a.loop);
   if (!loop) return fail(loop.error());
   std::error_code ec;
   fs::create_directories(a.out, ec);
   if (ec) return fail(a.out + ": cannot create folder (" + ec.message() + ")");
-  auto& mesh = loaded->mesh;
   geometry::VisibilityIndex index(mesh, loop->plane);
   auto cut = geometry::scissor(mesh, index, *loop, {.snap_fraction = a.snap});
   if (!cut) return fail(a.loop + ": " + cut.error().message);
@@ -182,9 +181,10 @@ int main(int argc, char** argv) {
     return run_cut(ca);
   }
   if (info->parsed()) {
-    auto loaded = geometry::load_mesh(info_mesh, {.repair = info_repair, .weld_tolerance_mm = weld});
-    if (!loaded) return fail(loaded.error());
-    std::cout << (info_json ? loaded->report.to_json() + "\n" : loaded->report.to_text());
+    geometry::PanelMesh mesh;
+    auto report = geometry::load_mesh_into(info_mesh, mesh, {.repair = info_repair, .weld_tolerance_mm = weld});
+    if (!report) return fail(report.error());
+    std::cout << (info_json ? report->to_json() + "\n" : report->to_text());
     return 0;
   }
   if (generate->parsed()) {

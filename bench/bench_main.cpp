@@ -73,9 +73,10 @@ BENCHMARK(BM_RenderFrame1080p)->Arg(60'000)->Arg(1'000'000)->Arg(4'000'000)->Uni
 void BM_LoadMesh1M(benchmark::State& state, const std::string& ext, bool binary) {
   const std::string path = panel_file(ext, binary);
   for (auto _ : state) {
-    auto m = geometry::load_mesh(path);
+    geometry::PanelMesh mesh;
+    auto m = geometry::load_mesh_into(path, mesh);
     if (!m) { state.SkipWithError(m.error().c_str()); break; }
-    benchmark::DoNotOptimize(m->mesh.n_faces());
+    benchmark::DoNotOptimize(mesh.n_faces());
   }
   state.counters["MB"] = double(fs::file_size(path)) / 1e6;
 }

@@ -64,24 +64,23 @@ double surface_area(const PanelMesh& mesh) {
 }
 
 void update_normals(PanelMesh& mesh) {
+  // Face by face (circulating every vertex's faces is several times slower on large meshes).
+  std::vector<OpenMesh::Vec3d> acc(mesh.n_vertices(), OpenMesh::Vec3d(0, 0, 0));
   for (auto f : mesh.faces()) {
+    if (mesh.status(f).deleted()) continue;
     auto it = mesh.cfv_iter(f);
-    const auto a = mesh.point(*it);
-    const auto b = mesh.point(*++it);
-    const auto c = mesh.point(*++it);
-    auto n = OpenMesh::cross(b - a, c - a);  // length = 2 * area: area weighting for the vertex normals
-    mesh.set_normal(f, n);
-  }
-  for (auto v : mesh.vertices()) {
-    OpenMesh::Vec3d n(0, 0, 0);
-    for (auto f : mesh.vf_range(v)) n += mesh.normal(f);
-    const double len = n.norm();
-    mesh.set_normal(v, len > 0 ? n / len : OpenMesh::Vec3d(0, 0, 0));
-  }
-  for (auto f : mesh.faces()) {
-    auto n = mesh.normal(f);
+    const auto va = *it, vb = *++it, vc = *++it;
+    const auto n = OpenMesh::cross(mesh.point(vb) - mesh.point(va), mesh.point(vc) - mesh.point(va));  // |n| = 2·area
+    acc[size_t(va.idx())] += n;
+    acc[size_t(vb.idx())] += n;
+    acc[size_t(vc.idx())] += n;
     const double len = n.norm();
     mesh.set_normal(f, len > 0 ? n / len : OpenMesh::Vec3d(0, 0, 0));
+  }
+  for (auto v : mesh.vertices()) {
+    const auto& n = acc[size_t(v.idx())];
+    const double len = n.norm();
+    mesh.set_normal(v, len > 0 ? n / len : OpenMesh::Vec3d(0, 0, 0));
   }
 }
 

@@ -560,6 +560,12 @@ void analyze_soup(const TriangleSoup& s, MeshReport& r) {
   }
   r.unreferenced_vertices = size_t(std::count(used.begin(), used.end(), uint8_t{0}));
 
+}
+
+// The expensive part: edge use counts, orientation agreement, vertex fans. Needed only when OpenMesh refused
+// a face (a clean manifold mesh cannot have any of these) or before a repair.
+void analyze_soup_edges(const TriangleSoup& s, MeshReport& r) {
+  const size_t nv = s.points.size(), nf = s.triangles.size();
   // Edges: (key, +1 if a<b direction, face) sorted; groups give use counts and orientation agreement.
   struct E { uint64_t key; uint32_t face; int8_t dir; };
   std::vector<E> edges;
@@ -586,41 +592,34 @@ void analyze_soup(const TriangleSoup& s, MeshReport& r) {
     }
     i = j;
   }
-  // A vertex is non-manifold when its incident faces split into more than one edge-connected fan.
-  // Exact per-vertex fans: link faces around each vertex through shared edges incident to that vertex.
-  std::vector<uint32_t> offset(nv + 1, 0);
-  for (const auto& t : s.triangles)
-    for (auto v : t) ++offset[v + 1];
-  for (size_t v = 0; v < nv; ++v) offset[v + 1] += offset[v];
-  std::vector<uint32_t> incident(offset[nv]);
-  {
-    std::vector<uint32_t> fill(offset.begin(), offset.end() - 1);
-    for (uint32_t f = 0; f < nf; ++f)
-      for (auto v : s.triangles[f]) incident[fill[v]++] = f;
-  }
-  std::vector<std::pair<uint32_t, uint32_t>> local;  // (other vertex, face)
-  for (uint32_t v = 0; v < nv; ++v) {
-    const uint32_t b = offset[v], e = offset[v + 1];
-    if (e - b <= 1) continue;
-    local.clear();
-    for (uint32_t k = b; k < e; ++k) {
-      const auto& t = s.triangles[incident[k]];
-      for (auto w : t)
-        if (w != v) local.emplace_back(w, k - b);
+  // A vertex is non-manifold when its incident faces split into more than one fan. Corners (face, vertex)
+  // are joined across every edge used by exactly two faces; a vertex whose corners end in more than one
+  // set is non-manifold. One union-find over 3·faces corners.
+  UnionFind corners(nf * 3);
+  auto corner_of = [&](uint32_t f, uint32_t v) {
+    const auto& t = s.triangles[f];
+    return uint32_t(f * 3 + (t[0] == v ? 0u : t[1] == v ? 1u : 2u));
+  };
+  for (size_t i = 0; i < edges.size();) {
+    size_t j = i;
+    while (j < edges.size() && edges[j].key == edges[i].key) ++j;
+    if (j - i == 2) {
+      const uint32_t a = uint32_t(edges[i].key >> 32), b = uint32_t(edges[i].key & 0xffffffffu);
+      const uint32_t f1 = edges[i].face, f2 = edges[i + 1].face;
+      corners.unite(corner_of(f1, a), corner_of(f2, a));
+      corners.unite(corner_of(f1, b), corner_of(f2, b));
     }
-    std::sort(local.begin(), local.end());
-    UnionFind fan(e - b);
-    size_t groups = e - b;
-    for (size_t i = 0; i + 1 < local.size(); ++i) {
-      if (local[i].first != local[i + 1].first) continue;
-      // Only join through an edge used by exactly two faces here.
-      if (i + 2 < local.size() && local[i + 2].first == local[i].first) continue;
-      if (i > 0 && local[i - 1].first == local[i].first) continue;
-      const uint32_t a = fan.find(local[i].second), c = fan.find(local[i + 1].second);
-      if (a != c) { fan.unite(a, c); --groups; }
-    }
-    if (groups > 1) nonmanifold_vertex_flag[v] = 1;
+    i = j;
   }
+  std::vector<uint32_t> first_root(nv, UINT32_MAX);
+  for (uint32_t f = 0; f < nf; ++f)
+    for (uint32_t k = 0; k < 3; ++k) {
+      const uint32_t v = s.triangles[f][k];
+      if (k > 0 && s.triangles[f][k - 1] == v) continue;  // repeated corner (degenerate face)
+      const uint32_t root = corners.find(f * 3 + k);
+      if (first_root[v] == UINT32_MAX) first_root[v] = root;
+      else if (first_root[v] != root) nonmanifold_vertex_flag[v] = 1;
+    }
   r.non_manifold_vertices = size_t(std::count(nonmanifold_vertex_flag.begin(), nonmanifold_vertex_flag.end(), uint8_t{1}));
 }
 
@@ -784,7 +783,17 @@ void finish_report(const PanelMesh& mesh, MeshReport& r) {
 
 tl::expected<LoadedMesh, std::string> build_mesh(TriangleSoup soup, const LoadOptions& options, const std::string& name) {
   LoadedMesh out;
-  MeshReport& r = out.report;
+  auto r = build_mesh_into(std::move(soup), out.mesh, options, name);
+  if (!r) return tl::unexpected(r.error());
+  out.report = std::move(*r);
+  return out;
+}
+
+tl::expected<MeshReport, std::string> build_mesh_into(TriangleSoup soup, PanelMesh& mesh, const LoadOptions& options,
+                                                      const std::string& name) {
+  assert(mesh.n_vertices() == 0 && mesh.n_faces() == 0);
+  MeshReport out_report;
+  MeshReport& r = out_report;
   r.path = name;
   if (r.file_vertices == 0) r.file_vertices = soup.points.size();
   if (r.file_faces == 0) r.file_faces = soup.triangles.size();
@@ -792,12 +801,12 @@ tl::expected<LoadedMesh, std::string> build_mesh(TriangleSoup soup, const LoadOp
     for (auto v : t)
       if (v >= soup.points.size()) return tl::unexpected(name + ": a face names vertex " + std::to_string(v) + " of " + std::to_string(soup.points.size()));
   analyze_soup(soup, r);
+  if (options.repair) analyze_soup_edges(soup, r);  // on the input, before repair changes it
   if (r.nonfinite_vertices && !options.repair)
     return tl::unexpected(name + ": " + std::to_string(r.nonfinite_vertices) +
                           " vertices have NaN/Inf coordinates; load with --repair to drop them and their faces");
   if (options.repair) repair_soup(soup, options, r);
 
-  PanelMesh& mesh = out.mesh;
   QuietOpenMesh quiet;
   // Only referenced, finite vertices enter the mesh.
   std::vector<int> remap(soup.points.size(), -1);
@@ -825,13 +834,36 @@ tl::expected<LoadedMesh, std::string> build_mesh(TriangleSoup soup, const LoadOp
     }
     mesh.set_region(f, 0);
   }
+  if (!options.repair) {
+    if (r.faces_on_duplicated_vertices > 0) {
+      analyze_soup_edges(soup, r);
+    } else {
+      // Every face joined cleanly: no non-manifold edge and no orientation conflict is possible; a vertex
+      // can still be a bow-tie (two fans touching), which shows as two boundary gaps around it.
+      std::vector<uint8_t> gaps(mesh.n_vertices(), 0);
+      for (auto h : mesh.halfedges())
+        if (mesh.is_boundary(h)) {
+          auto& g = gaps[size_t(mesh.from_vertex_handle(h).idx())];
+          if (g < 2) ++g;
+        }
+      r.non_manifold_vertices = size_t(std::count(gaps.begin(), gaps.end(), uint8_t{2}));
+    }
+  }
   for (auto e : mesh.edges()) mesh.set_feature(e, mesh.is_boundary(e) ? kEdgeOutline : 0);
   update_normals(mesh);
   finish_report(mesh, r);
-  return out;
+  return out_report;
 }
 
 tl::expected<LoadedMesh, std::string> load_mesh(const std::string& path, const LoadOptions& options) {
+  LoadedMesh out;
+  auto r = load_mesh_into(path, out.mesh, options);
+  if (!r) return tl::unexpected(r.error());
+  out.report = std::move(*r);
+  return out;
+}
+
+tl::expected<MeshReport, std::string> load_mesh_into(const std::string& path, PanelMesh& mesh, const LoadOptions& options) {
   std::error_code ec;
   if (!fs::exists(path, ec)) return tl::unexpected(path + ": no such file");
   if (!fs::is_regular_file(path, ec)) return tl::unexpected(path + ": not a regular file");
@@ -882,17 +914,20 @@ tl::expected<LoadedMesh, std::string> load_mesh(const std::string& path, const L
     return tl::unexpected(path + ": no faces (" + std::to_string(importer.points.size()) + " vertices read)");
   TriangleSoup soup{std::move(importer.points), std::move(importer.triangles)};
   const size_t file_vertices = soup.points.size();
-  auto built = build_mesh(std::move(soup), options, path);
-  if (!built) return built;
-  built->report.format = format;
-  built->report.file_vertices = file_vertices;
-  built->report.file_faces = importer.polygons;
-  built->report.polygons_triangulated = importer.polygons_triangulated;
-  built->report.missing_vertex_faces = importer.missing_vertex_faces;
+  auto built = build_mesh_into(std::move(soup), mesh, options, path);
+  if (!built) {
+    mesh.clear();
+    return built;
+  }
+  built->format = format;
+  built->file_vertices = file_vertices;
+  built->file_faces = importer.polygons;
+  built->polygons_triangulated = importer.polygons_triangulated;
+  built->missing_vertex_faces = importer.missing_vertex_faces;
   if (importer.missing_vertex_faces)
-    built->report.warnings.push_back(std::to_string(importer.missing_vertex_faces) + " faces named missing vertices and were dropped");
+    built->warnings.push_back(std::to_string(importer.missing_vertex_faces) + " faces named missing vertices and were dropped");
   if (importer.polygons_triangulated)
-    built->report.warnings.push_back(std::to_string(importer.polygons_triangulated) + " polygons were fan-triangulated");
+    built->warnings.push_back(std::to_string(importer.polygons_triangulated) + " polygons were fan-triangulated");
   return built;
 }
 

@@ -611,9 +611,8 @@ tl::expected<GeneratedPanel, std::string> generate_once(const PanelDesign& desig
     const auto& t = D.t[f];
     soup.triangles.push_back(t);  // counter-clockwise in (x, y): the normal faces +z, the driver
   }
-  auto built = build_mesh(std::move(soup), {}, "generated panel");
+  auto built = build_mesh_into(std::move(soup), out.mesh, {}, "generated panel");
   if (!built) return tl::unexpected(built.error());
-  out.mesh = std::move(built->mesh);
   out.mesh.axes = Axes{.forward = {0, 0, -1}, .up = {0, 1, 0}};
 
   // Ground truth.

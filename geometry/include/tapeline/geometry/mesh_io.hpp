@@ -59,7 +59,11 @@ struct LoadedMesh {
   MeshReport report;
 };
 
-// Loads `path` (format from the extension). Errors name the file and the reason in one line.
+// Loads `path` (format from the extension) into `out`, which must be empty. Errors name the file and the
+// reason in one line; on error `out` is left empty. OpenMesh meshes cannot be moved (only copied), so this is
+// the form to use for large meshes.
+tl::expected<MeshReport, std::string> load_mesh_into(const std::string& path, PanelMesh& out, const LoadOptions& options = {});
+// Convenience: the same, returning mesh and report by value (one copy of the mesh).
 tl::expected<LoadedMesh, std::string> load_mesh(const std::string& path, const LoadOptions& options = {});
 
 struct SaveOptions {
@@ -74,6 +78,8 @@ struct TriangleSoup {
   std::vector<glm::dvec3> points;           // mm
   std::vector<std::array<uint32_t, 3>> triangles;
 };
+tl::expected<MeshReport, std::string> build_mesh_into(TriangleSoup soup, PanelMesh& out, const LoadOptions& options = {},
+                                                      const std::string& name = "<memory>");
 tl::expected<LoadedMesh, std::string> build_mesh(TriangleSoup soup, const LoadOptions& options = {},
                                                  const std::string& name = "<memory>");
 
