@@ -32,6 +32,7 @@ find_package(tl-expected REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(Vulkan REQUIRED COMPONENTS glslangValidator)
+find_package(glfw3 3.3 REQUIRED)
 pkg_check_modules(LIBUSB REQUIRED IMPORTED_TARGET libusb-1.0)
 pkg_check_modules(STB REQUIRED IMPORTED_TARGET stb)
 

@@ -1,5 +1,6 @@
 // tapeline — command-line entry point. All lengths are millimetres.
 #include "scene.hpp"
+#include "viewer.hpp"
 
 #include "tapeline/engine/renderer.hpp"
 #include "tapeline/geometry/mesh_io.hpp"
@@ -161,6 +162,15 @@ int main(int argc, char** argv) {
       ->check(CLI::IsMember({"cad", "scan"}))->capture_default_str();
   generate->add_option("--out", gen_out, "Output folder (panel.ply, ground_truth.json)")->required();
 
+  app::ViewerArgs va;
+  auto* view = cli.add_subcommand("view", "Open the app window on a mesh (needs a display)");
+  view->add_option("--mesh", va.mesh, "Mesh file")->required();
+  view->add_option("--curves", va.curves, "Curves JSON to overlay");
+  view->add_option("--frames", va.frames, "Present this many frames, then exit (0 = until closed)");
+  view->add_option("--screenshot", va.screenshot, "Write the last frame to this PNG on exit");
+  view->add_flag("--validation", va.validation, "Enable the Khronos validation layer (any message fails)");
+  view->add_flag("--wireframe", va.wireframe, "Start with the wireframe overlay");
+
   CutArgs ca;
   auto* cut = cli.add_subcommand("cut", "Scissor a mesh along a loop drawn on the imaging plane");
   cut->add_option("--mesh", ca.mesh, "Mesh file")->required();
@@ -176,6 +186,7 @@ int main(int argc, char** argv) {
   CLI11_PARSE(cli, argc, argv);
 
   if (render->parsed()) return run_render(ra);
+  if (view->parsed()) return app::run_viewer(va);
   if (cut->parsed()) {
     ca.has_move_out = move_opt->count() > 0;
     return run_cut(ca);

@@ -50,3 +50,13 @@ set_tests_properties(cli.cut_report_fields PROPERTIES DEPENDS cli.cut_glovebox)
 add_test(NAME cli.cut_bad_loop COMMAND ${cli} cut --mesh ${CMAKE_SOURCE_DIR}/assets/panel/panel.ply
   --loop ${CMAKE_SOURCE_DIR}/tests/support/loop_off_panel.json --out ${TAPELINE_TEST_OUTPUT_DIR}/cut_bad)
 set_tests_properties(cli.cut_bad_loop PROPERTIES PASS_REGULAR_EXPRESSION "loop_off_panel.json: loop point 0 .* is off the panel")
+
+# The app window: a real Vulkan swapchain under Xvfb (depth 24: depth 16 offers no surface formats).
+add_test(NAME view.xvfb_swapchain COMMAND xvfb-run -a -s "-screen 0 1280x1024x24" ${cli} view
+  --mesh ${CMAKE_SOURCE_DIR}/assets/panel/panel.ply --curves ${CMAKE_SOURCE_DIR}/assets/panel/ground_truth.json
+  --frames 10 --validation --screenshot ${TAPELINE_TEST_OUTPUT_DIR}/view.png)
+set_tests_properties(view.xvfb_swapchain PROPERTIES RUN_SERIAL TRUE TIMEOUT 300
+  PASS_REGULAR_EXPRESSION "presented 10 frames on llvmpipe.*validation messages: 0" ENVIRONMENT "ASAN_OPTIONS=detect_leaks=0")
+add_test(NAME view.no_display COMMAND ${CMAKE_COMMAND} -E env --unset=DISPLAY --unset=WAYLAND_DISPLAY ${cli} view
+  --mesh ${CMAKE_SOURCE_DIR}/assets/panel/panel.ply)
+set_tests_properties(view.no_display PROPERTIES PASS_REGULAR_EXPRESSION "no display: cannot open a window")

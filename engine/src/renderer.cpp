@@ -73,6 +73,15 @@ struct Renderer::Impl {
   Target target;
   vk::raii::CommandBuffer cmd{nullptr};
   vk::raii::Fence fence{nullptr};
+  // Window presentation.
+  vk::raii::SwapchainKHR swapchain{nullptr};
+  std::vector<vk::Image> swap_images;
+  vk::Extent2D swap_extent{0, 0};
+  vk::raii::Semaphore acquired{nullptr}, finished{nullptr};
+  detail::Buffer curve_buffer;
+
+  tl::expected<void, std::string> ensure_swapchain(uint32_t w, uint32_t h);
+  tl::expected<uint32_t, std::string> record_scene(const Frame& frame, uint32_t width, uint32_t height);
 
   void create_render_pass();
   void create_pipelines();
@@ -253,7 +262,13 @@ Renderer::~Renderer() {
 }
 
 tl::expected<std::unique_ptr<Renderer>, std::string> Renderer::create(const RendererOptions& options) try {
-  auto ctx = detail::create_context({.validation = options.validation, .device_filter = options.device_filter});
+  detail::ContextOptions co{.validation = options.validation, .device_filter = options.device_filter};
+  if (options.window) {
+    co.instance_extensions = options.window->instance_extensions;
+    co.device_extensions.push_back(VK_KHR_SWAPCHAIN_EXTENSION_NAME);
+    co.make_surface = options.window->make_surface;
+  }
+  auto ctx = detail::create_context(co);
   if (!ctx) return tl::unexpected(ctx.error());
   auto impl = std::make_unique<Impl>();
   impl->ctx = std::move(*ctx);
@@ -279,6 +294,10 @@ tl::expected<std::unique_ptr<Renderer>, std::string> Renderer::create(const Rend
                                 vk::CommandBufferAllocateInfo{*impl->ctx->pool, vk::CommandBufferLevel::ePrimary, 1});
   impl->cmd = std::move(cmds.front());
   impl->fence = vk::raii::Fence(impl->ctx->device, vk::FenceCreateInfo{});
+  if (options.window) {
+    impl->acquired = vk::raii::Semaphore(impl->ctx->device, vk::SemaphoreCreateInfo{});
+    impl->finished = vk::raii::Semaphore(impl->ctx->device, vk::SemaphoreCreateInfo{});
+  }
   return std::unique_ptr<Renderer>(new Renderer(std::move(impl)));
 } catch (const vk::SystemError& e) {
   return tl::unexpected(std::string("Vulkan: ") + e.what());
@@ -322,8 +341,10 @@ void Renderer::release_mesh(MeshId id) {
   m_impl->meshes.erase(id);
 }
 
-tl::expected<Image, std::string> Renderer::render(const Frame& frame, uint32_t width, uint32_t height) try {
-  auto& I = *m_impl;
+// Records the scene's render pass into `cmd` (begun, not ended); the colour result is left in the resolve (or
+// colour) image in TRANSFER_SRC layout. Returns the number of curve vertices drawn.
+tl::expected<uint32_t, std::string> Renderer::Impl::record_scene(const Frame& frame, uint32_t width, uint32_t height) {
+  auto& I = *this;
   if (auto ok = I.ensure_target(width, height); !ok) return tl::unexpected(ok.error());
   for (const auto& d : frame.meshes)
     if (!I.meshes.count(d.mesh)) return tl::unexpected("render: unknown mesh id " + std::to_string(d.mesh));
@@ -340,7 +361,7 @@ tl::expected<Image, std::string> Renderer::render(const Frame& frame, uint32_t w
       for (const auto& k : corners) curve_vertices.push_back({a, b, glm::vec4(k.x, k.y, c.width_px, 0), c.color});
     }
   }
-  detail::Buffer curve_buffer;
+  I.curve_buffer = detail::Buffer{};
   if (!curve_vertices.empty()) {
     auto cb = I.ctx->make_host_buffer(curve_vertices.size() * sizeof(CurveVertex), vk::BufferUsageFlagBits::eVertexBuffer);
     if (!cb) return tl::unexpected(cb.error());
@@ -357,7 +378,6 @@ tl::expected<Image, std::string> Renderer::render(const Frame& frame, uint32_t w
   // Key light: above and to the left of the eye, as in a design studio.
   const glm::vec3 key = glm::normalize(0.55f * v + 0.70f * up - 0.45f * side);
 
-  auto& cmd = I.cmd;
   cmd.reset();
   cmd.begin(vk::CommandBufferBeginInfo{vk::CommandBufferUsageFlagBits::eOneTimeSubmit});
   std::array<vk::ClearValue, 3> clears;
@@ -397,6 +417,13 @@ tl::expected<Image, std::string> Renderer::render(const Frame& frame, uint32_t w
   }
   cmd.endRenderPass();
 
+  return static_cast<uint32_t>(curve_vertices.size());
+}
+
+tl::expected<Image, std::string> Renderer::render(const Frame& frame, uint32_t width, uint32_t height) try {
+  auto& I = *m_impl;
+  auto& cmd = I.cmd;
+  if (auto rec = I.record_scene(frame, width, height); !rec) return tl::unexpected(rec.error());
   const vk::Image src = I.samples == vk::SampleCountFlagBits::e1 ? *I.target.color : *I.target.resolve;
   cmd.copyImageToBuffer(src, vk::ImageLayout::eTransferSrcOptimal, *I.target.readback.buffer,
                         vk::BufferImageCopy{0, 0, 0, vk::ImageSubresourceLayers{vk::ImageAspectFlagBits::eColor, 0, 0, 1},
@@ -423,6 +450,94 @@ tl::expected<Image, std::string> Renderer::render(const Frame& frame, uint32_t w
   return image;
 } catch (const vk::SystemError& e) {
   return tl::unexpected(std::string("Vulkan: render: ") + e.what());
+}
+
+}  // namespace tapeline::engine
+
+namespace tapeline::engine {
+
+tl::expected<void, std::string> Renderer::Impl::ensure_swapchain(uint32_t w, uint32_t h) {
+  auto& c = *ctx;
+  if (!*c.surface) return tl::unexpected(std::string("present: the renderer was created without a window"));
+  const auto caps = c.physical.getSurfaceCapabilitiesKHR(*c.surface);
+  vk::Extent2D extent = caps.currentExtent;
+  if (extent.width == UINT32_MAX) {
+    extent.width = std::clamp(w, caps.minImageExtent.width, caps.maxImageExtent.width);
+    extent.height = std::clamp(h, caps.minImageExtent.height, caps.maxImageExtent.height);
+  }
+  if (*swapchain && extent == swap_extent) return {};
+  if (extent.width == 0 || extent.height == 0) return {};  // minimised: nothing to present to
+  if (!(caps.supportedUsageFlags & vk::ImageUsageFlagBits::eTransferDst))
+    return tl::unexpected(std::string("present: the window surface cannot be a blit destination"));
+  const auto formats = c.physical.getSurfaceFormatsKHR(*c.surface);
+  if (formats.empty())
+    return tl::unexpected(std::string("present: the window surface offers no formats (an X server at depth 16? use 24)"));
+  vk::SurfaceFormatKHR format = formats[0];
+  for (const auto& f : formats)
+    if (f.format == vk::Format::eB8G8R8A8Unorm || f.format == vk::Format::eR8G8B8A8Unorm) { format = f; break; }
+  uint32_t count = std::max(caps.minImageCount + 1, 2u);
+  if (caps.maxImageCount > 0) count = std::min(count, caps.maxImageCount);
+  c.device.waitIdle();
+  vk::SwapchainCreateInfoKHR sc_info{{}, *c.surface, count, format.format, format.colorSpace, extent, 1,
+                                  vk::ImageUsageFlagBits::eTransferDst, vk::SharingMode::eExclusive, {},
+                                  caps.currentTransform, vk::CompositeAlphaFlagBitsKHR::eOpaque,
+                                  vk::PresentModeKHR::eFifo, VK_TRUE, *swapchain};
+  swapchain = vk::raii::SwapchainKHR(c.device, sc_info);
+  swap_images = swapchain.getImages();
+  swap_extent = extent;
+  return {};
+}
+
+tl::expected<bool, std::string> Renderer::present(const Frame& frame, uint32_t width, uint32_t height) try {
+  auto& I = *m_impl;
+  if (auto ok = I.ensure_swapchain(width, height); !ok) return tl::unexpected(ok.error());
+  if (!*I.swapchain || I.swap_extent.width == 0) return false;
+  const uint32_t w = I.swap_extent.width, h = I.swap_extent.height;
+  uint32_t index = 0;
+  try {
+    auto [result, i] = I.swapchain.acquireNextImage(UINT64_MAX, *I.acquired);
+    if (result == vk::Result::eSuboptimalKHR) I.swap_extent = vk::Extent2D{0, 0};  // recreate next frame
+    index = i;
+  } catch (const vk::OutOfDateKHRError&) {
+    I.swap_extent = vk::Extent2D{0, 0};
+    return false;
+  }
+  if (auto rec = I.record_scene(frame, w, h); !rec) return tl::unexpected(rec.error());
+  auto& cmd = I.cmd;
+  const vk::Image src = I.samples == vk::SampleCountFlagBits::e1 ? *I.target.color : *I.target.resolve;
+  const vk::Image dst = I.swap_images[index];
+  const vk::ImageSubresourceRange range{vk::ImageAspectFlagBits::eColor, 0, 1, 0, 1};
+  vk::ImageMemoryBarrier to_dst{{}, vk::AccessFlagBits::eTransferWrite, vk::ImageLayout::eUndefined,
+                                vk::ImageLayout::eTransferDstOptimal, VK_QUEUE_FAMILY_IGNORED, VK_QUEUE_FAMILY_IGNORED,
+                                dst, range};
+  cmd.pipelineBarrier(vk::PipelineStageFlagBits::eTransfer, vk::PipelineStageFlagBits::eTransfer, {}, {}, {}, to_dst);
+  const vk::ImageSubresourceLayers layers{vk::ImageAspectFlagBits::eColor, 0, 0, 1};
+  const std::array<vk::Offset3D, 2> box{vk::Offset3D{0, 0, 0}, vk::Offset3D{int32_t(w), int32_t(h), 1}};
+  cmd.blitImage(src, vk::ImageLayout::eTransferSrcOptimal, dst, vk::ImageLayout::eTransferDstOptimal,
+                vk::ImageBlit{layers, box, layers, box}, vk::Filter::eNearest);
+  vk::ImageMemoryBarrier to_present{vk::AccessFlagBits::eTransferWrite, {}, vk::ImageLayout::eTransferDstOptimal,
+                                    vk::ImageLayout::ePresentSrcKHR, VK_QUEUE_FAMILY_IGNORED, VK_QUEUE_FAMILY_IGNORED,
+                                    dst, range};
+  cmd.pipelineBarrier(vk::PipelineStageFlagBits::eTransfer, vk::PipelineStageFlagBits::eBottomOfPipe, {}, {}, {},
+                      to_present);
+  cmd.end();
+  I.ctx->device.resetFences({*I.fence});
+  const vk::PipelineStageFlags wait_stage = vk::PipelineStageFlagBits::eTransfer;
+  vk::CommandBuffer raw = *cmd;
+  vk::Semaphore wait = *I.acquired, signal = *I.finished;
+  I.ctx->queue.submit(vk::SubmitInfo{wait, wait_stage, raw, signal}, *I.fence);
+  vk::SwapchainKHR sc = *I.swapchain;
+  try {
+    const vk::Result r = I.ctx->queue.presentKHR(vk::PresentInfoKHR{signal, sc, index});
+    if (r == vk::Result::eSuboptimalKHR) I.swap_extent = vk::Extent2D{0, 0};
+  } catch (const vk::OutOfDateKHRError&) {
+    I.swap_extent = vk::Extent2D{0, 0};
+  }
+  if (I.ctx->device.waitForFences({*I.fence}, VK_TRUE, UINT64_MAX) != vk::Result::eSuccess)
+    return tl::unexpected(std::string("Vulkan: frame did not finish"));
+  return true;
+} catch (const vk::SystemError& e) {
+  return tl::unexpected(std::string("Vulkan: present: ") + e.what());
 }
 
 }  // namespace tapeline::engine

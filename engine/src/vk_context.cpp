@@ -130,6 +130,11 @@ tl::expected<std::unique_ptr<Context>, std::string> create_context(const Context
   ctx->instance = vk::raii::Instance(ctx->context, instance_info);
   if (options.validation) ctx->messenger = vk::raii::DebugUtilsMessengerEXT(ctx->instance, messenger_info);
 
+  if (options.make_surface) {
+    VkSurfaceKHR raw = options.make_surface(*ctx->instance);
+    if (raw == VK_NULL_HANDLE) return tl::unexpected(std::string("Vulkan: could not create a window surface"));
+    ctx->surface = vk::raii::SurfaceKHR(ctx->instance, raw);
+  }
   vk::raii::PhysicalDevices devices(ctx->instance);
   if (devices.empty()) return tl::unexpected(std::string("Vulkan: no physical device (install mesa-vulkan-drivers for lavapipe)"));
   std::vector<size_t> order(devices.size());
@@ -145,7 +150,8 @@ tl::expected<std::unique_ptr<Context>, std::string> create_context(const Context
     if (!options.device_filter.empty() && name.find(options.device_filter) == std::string::npos) continue;
     auto families = devices[i].getQueueFamilyProperties();
     for (uint32_t f = 0; f < families.size(); ++f) {
-      if (families[f].queueFlags & vk::QueueFlagBits::eGraphics) {
+      const bool can_present = !*ctx->surface || devices[i].getSurfaceSupportKHR(f, *ctx->surface);
+      if ((families[f].queueFlags & vk::QueueFlagBits::eGraphics) && can_present) {
         ctx->physical = std::move(devices[i]);
         ctx->queue_family = f;
         break;

@@ -6,6 +6,7 @@
 #include <tl/expected.hpp>
 
 #include <cstdint>
+#include <functional>
 #include <memory>
 #include <mutex>
 #include <optional>
@@ -30,6 +31,7 @@ struct Context {
   vk::raii::Context context;
   vk::raii::Instance instance{nullptr};
   vk::raii::DebugUtilsMessengerEXT messenger{nullptr};
+  vk::raii::SurfaceKHR surface{nullptr};  // only when a window surface was asked for
   vk::raii::PhysicalDevice physical{nullptr};
   vk::raii::Device device{nullptr};
   vk::raii::Queue queue{nullptr};
@@ -59,6 +61,9 @@ struct ContextOptions {
   std::string device_filter;
   std::vector<const char*> instance_extensions;  // extra (e.g. surface extensions from GLFW)
   std::vector<const char*> device_extensions;    // extra (e.g. VK_KHR_swapchain)
+  // Creates a window surface for the instance (the app's windowing library does this); the device chosen
+  // must then be able to present to it. Returns VK_NULL_HANDLE on failure.
+  std::function<VkSurfaceKHR(VkInstance)> make_surface;
 };
 
 tl::expected<std::unique_ptr<Context>, std::string> create_context(const ContextOptions& options);

@@ -10,9 +10,12 @@
 
 #include <glm/glm.hpp>
 #include <tl/expected.hpp>
+#include <vulkan/vulkan_core.h>
 
 #include <cstdint>
+#include <functional>
 #include <memory>
+#include <optional>
 #include <span>
 #include <string>
 #include <vector>
@@ -69,10 +72,18 @@ struct Frame {
   glm::vec4 background{0.93f, 0.94f, 0.95f, 1.0f};  // sRGB
 };
 
+// A window to present to. The windowing library (GLFW, in app/) supplies the instance extensions it needs
+// and creates the surface; the engine never sees the window itself.
+struct WindowTarget {
+  std::vector<const char*> instance_extensions;
+  std::function<VkSurfaceKHR(VkInstance)> make_surface;  // returns VK_NULL_HANDLE on failure
+};
+
 struct RendererOptions {
   bool validation = false;     // load VK_LAYER_KHRONOS_validation and count its messages
   std::string device_filter;   // substring of the device name to require ("llvmpipe"); empty = prefer a GPU
   uint32_t msaa_samples = 4;   // requested; clamped to what the device supports (1 = off)
+  std::optional<WindowTarget> window;  // also present to a window surface (swapchain)
 };
 
 struct DeviceInfo {
@@ -97,6 +108,9 @@ class Renderer {
   void release_mesh(MeshId id);
 
   tl::expected<Image, std::string> render(const Frame& frame, uint32_t width, uint32_t height);
+  // Renders `frame` and presents it to the window (RendererOptions::window); the swapchain follows the
+  // given framebuffer size. Returns false when the window cannot show a frame now (minimised).
+  tl::expected<bool, std::string> present(const Frame& frame, uint32_t width, uint32_t height);
 
   [[nodiscard]] const DeviceInfo& device() const;
   // Validation messages received so far (warnings and errors), oldest first.
