@@ -5,12 +5,15 @@
 // visible layer: crossings of mesh edges (edge splits), corners inside faces (face splits), loops through
 // existing vertices and along existing edges, tangential touches, many loop points inside one triangle.
 // Crossings within `snap_fraction` of an existing vertex, and corners that close to an edge or vertex,
-// snap to it (original vertices never move); new vertices are otherwise exactly on the loop. Constraint
-// edges are recovered by flips and the re-triangulated faces are made constrained-Delaunay (flips inside
-// each original triangle only, so the surface is unchanged).
+// snap to it (never further than a quarter of the loop's own point spacing; original vertices never move);
+// seam vertices are otherwise exactly on the loop. Seam edges are recovered by flips, re-triangulated faces
+// are made constrained-Delaunay and refined (Steiner points inside original faces, on their planes, or at
+// midpoints of seam/original edges), so the surface is unchanged. Separation is halfedge surgery along the
+// seam: cost follows the seam and the enclosed faces, not the mesh.
 // Refuses, leaving the mesh exactly as it was: self-intersecting loops, loops leaving the panel or crossing
 // a hole or the outline, loops crossing a fold or passing behind another part of the panel.
-// Does not support: clipping a loop at the panel boundary (refused instead), loops over back-facing faces.
+// Does not support: clipping a loop at the panel boundary (refused instead), loops over back-facing faces,
+// loops touching the outline or a hole.
 #pragma once
 
 #include "tapeline/geometry/imaging_plane.hpp"
@@ -61,7 +64,8 @@ class VisibilityIndex {
 };
 
 struct ScissorOptions {
-  double snap_fraction = 0.05;        // snap to a vertex/edge closer than this × the local edge length (≈ 2° worst new angle)
+  double snap_fraction = 0.05;        // snap to a vertex/edge closer than this × the local edge length (≈ 2° worst
+                                      // new angle on regular meshes), capped at 1/4 of the loop's point spacing
   double occlusion_tolerance_mm = 0.05;  // the walked surface may be this far behind the first hit (mm)
   bool make_delaunay = true;          // flip re-triangulated faces to constrained Delaunay
   double refine_min_angle_deg = 10.0; // refine (Steiner points) triangles with a smaller angle, degrees; 0 = off
