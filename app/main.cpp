@@ -1,6 +1,7 @@
 // tapeline — command-line entry point. All lengths are millimetres.
 #include "scene.hpp"
 #include "viewer.hpp"
+#include "pen_commands.hpp"
 
 #include "tapeline/engine/renderer.hpp"
 #include "tapeline/geometry/mesh_io.hpp"
@@ -182,6 +183,13 @@ int main(int argc, char** argv) {
   auto* pen = cli.add_subcommand("pen", "Pen tablets");
   pen->require_subcommand(1);
   auto* pen_list = pen->add_subcommand("list", "List USB pen tablets");
+  std::string pen_file;
+  bool pen_json = false;
+  auto* pen_describe = pen->add_subcommand("describe", "Print a HID descriptor's pen field layout as JSON");
+  pen_describe->add_option("file", pen_file, "Descriptor: raw bytes, hex text, or an .hid recording")->required();
+  auto* pen_replay = pen->add_subcommand("replay", "Decode the pen reports of an .hid recording");
+  pen_replay->add_option("file", pen_file, "hid-recorder file")->required();
+  pen_replay->add_flag("--json", pen_json, "One JSON object a decoded sample");
 
   CLI11_PARSE(cli, argc, argv);
 
@@ -209,6 +217,8 @@ int main(int argc, char** argv) {
               << " vertices) and ground_truth.json (" << panel->curves.size() << " curves) in " << ms << " ms\n";
     return 0;
   }
+  if (pen_describe->parsed()) return app::pen_describe(pen_file);
+  if (pen_replay->parsed()) return app::pen_replay(pen_file, pen_json);
   if (pen_list->parsed()) {
     auto devices = input::list_pen_devices();
     if (!devices) return fail(devices.error());

@@ -12,6 +12,12 @@ target_include_directories(geometry_tests PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/in
 target_link_libraries(geometry_tests PRIVATE tapeline::geometry GTest::gtest_main tapeline::warnings)
 gtest_discover_tests(geometry_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
 
+add_executable(input_tests
+  input/hid_descriptor_test.cpp)
+target_include_directories(input_tests PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/include)
+target_link_libraries(input_tests PRIVATE tapeline::input nlohmann_json::nlohmann_json GTest::gtest_main tapeline::warnings)
+gtest_discover_tests(input_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)
+
 add_executable(render_tests
   engine/golden.cpp
   engine/render_test.cpp)
@@ -60,3 +66,12 @@ set_tests_properties(view.xvfb_swapchain PROPERTIES RUN_SERIAL TRUE TIMEOUT 300
 add_test(NAME view.no_display COMMAND ${CMAKE_COMMAND} -E env --unset=DISPLAY --unset=WAYLAND_DISPLAY ${cli} view
   --mesh ${CMAKE_SOURCE_DIR}/assets/panel/panel.ply)
 set_tests_properties(view.no_display PROPERTIES PASS_REGULAR_EXPRESSION "no display: cannot open a window")
+
+# Pen input from real captures (../shared/data/hid).
+set(hid_data ${CMAKE_SOURCE_DIR}/../shared/data/hid)
+add_test(NAME cli.pen_describe COMMAND ${cli} pen describe ${hid_data}/descriptors/wacom/wacom-cintiq-pro-16__0003-056a-0350-000b__whd.rdesc.bin)
+set_tests_properties(cli.pen_describe PROPERTIES PASS_REGULAR_EXPRESSION "\"report_id\": 16")
+add_test(NAME cli.pen_replay COMMAND ${cli} pen replay --json ${hid_data}/recordings/xp-pen-artist-16-pro__0003-28bd-900a__pen-pressure.hid)
+set_tests_properties(cli.pen_replay PROPERTIES PASS_REGULAR_EXPRESSION "\"tip\":true")
+add_test(NAME cli.pen_replay_vendor_mode COMMAND ${cli} pen replay ${hid_data}/recordings/huion-kamvas-gt-191__0003-256c-006e__pen-pressure.hid)
+set_tests_properties(cli.pen_replay_vendor_mode PROPERTIES PASS_REGULAR_EXPRESSION "no report matches a pen layout")
