@@ -2,7 +2,7 @@
 add_executable(tapeline_bench bench_main.cpp)
 target_compile_definitions(tapeline_bench PRIVATE TAPELINE_BENCH_DATA_DIR="${CMAKE_BINARY_DIR}/bench-data"
   TAPELINE_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
-target_link_libraries(tapeline_bench PRIVATE tapeline::geometry tapeline::engine benchmark::benchmark tapeline::warnings)
+target_link_libraries(tapeline_bench PRIVATE tapeline::geometry tapeline::engine tapeline::input benchmark::benchmark tapeline::warnings)
 add_custom_target(bench
   COMMAND tapeline_bench --benchmark_counters_tabular=true
   COMMAND ${CMAKE_COMMAND} -E env bash ${CMAKE_SOURCE_DIR}/bench/peak_memory.sh $<TARGET_FILE:tapeline> ${CMAKE_BINARY_DIR}/bench-data

@@ -4,6 +4,8 @@
 #include "tapeline/geometry/mesh_io.hpp"
 #include "tapeline/geometry/panel_generator.hpp"
 #include "tapeline/geometry/scissor.hpp"
+#include "tapeline/input/hid_descriptor.hpp"
+#include "tapeline/input/hid_recording.hpp"
 
 #include <benchmark/benchmark.h>
 
@@ -122,6 +124,26 @@ void BM_Scissor(benchmark::State& state) {
   state.counters["min_angle"] = angle;
 }
 BENCHMARK(BM_Scissor)->Arg(60'000)->Arg(1'000'000)->Arg(4'000'000)->UseManualTime()->Unit(benchmark::kMillisecond)->Iterations(5);
+
+// Decoding real pen reports (the XP-Pen Artist 16 Pro pressure recording, 7,803 reports), items/s = reports/s.
+void BM_DecodePenReports(benchmark::State& state) {
+  auto rec = input::read_hid_recording(TAPELINE_SOURCE_DIR "/../shared/data/hid/recordings/xp-pen-artist-16-pro__0003-28bd-900a__pen-pressure.hid");
+  if (!rec) { state.SkipWithError(rec.error().c_str()); return; }
+  auto d = input::parse_hid_descriptor(rec->descriptor);
+  const auto layouts = input::pen_layouts(*d);
+  const input::PenLayout* layout = nullptr;
+  for (const auto& l : layouts) if (l.report_id == 7) layout = &l;
+  if (!layout) { state.SkipWithError("no pen layout for report 7"); return; }
+  size_t n = 0;
+  for (auto _ : state)
+    for (const auto& e : rec->events) {
+      auto s = input::decode_pen_report(*layout, e.bytes, e.time_us);
+      benchmark::DoNotOptimize(s);
+      ++n;
+    }
+  state.SetItemsProcessed(int64_t(n));
+}
+BENCHMARK(BM_DecodePenReports);
 
 }  // namespace
 
