@@ -251,7 +251,7 @@ int64_t read_field(const HidField& f, std::span<const uint8_t> payload) {
   for (uint32_t b = 0; b < n; ++b) {
     const uint32_t bit = f.bit_offset + b;
     if (bit / 8 >= payload.size()) break;
-    v |= uint64_t((payload[bit / 8] >> (bit % 8)) & 1u) << b;
+    v |= uint64_t((unsigned(payload[bit / 8]) >> (bit % 8)) & 1u) << b;
   }
   if (f.logical_min < 0 && n > 0 && n < 64 && ((v >> (n - 1)) & 1)) return int64_t(v) - (int64_t(1) << n);
   return int64_t(v);
