@@ -84,7 +84,8 @@ TEST(HidDescriptor, PenLayoutsOfNamedDevices) {
   }
   // Vendor page 0xFF0D: the Cintiq Pro 16's report 16 is declared on the Wacom page and maps onto X/Y/tilt.
   auto d = parse_hid_descriptor(read_bin(hid_dir() / "descriptors/wacom/wacom-cintiq-pro-16__0003-056a-0350-000b__whd.rdesc.bin"));
-  const PenLayout* p = layout_for(pen_layouts(*d), 16);
+  const auto cintiq_layouts = pen_layouts(*d);  // keep the layouts alive: p points into them
+  const PenLayout* p = layout_for(cintiq_layouts, 16);
   ASSERT_NE(p, nullptr);
   EXPECT_EQ(p->x->raw_usage >> 16, 0xFF0Du);
   EXPECT_TRUE(p->tilt_x.has_value() && p->tilt_y.has_value());
@@ -146,7 +147,8 @@ TEST(HidDescriptor, PhysicalSizeMatchesLibwacom) {
     const std::string key = name.substr(name.find("__0003-") + 7, 4) + ":" + name.substr(name.find("__0003-") + 12, 4);
     ASSERT_TRUE(sizes.count(key)) << key;
     auto d = parse_hid_descriptor(read_bin(hid_dir() / "descriptors" / file));
-    const PenLayout* p = layout_for(pen_layouts(*d), rid);
+    const auto layouts = pen_layouts(*d);
+    const PenLayout* p = layout_for(layouts, rid);
     ASSERT_NE(p, nullptr);
     EXPECT_NEAR(p->width_mm(), sizes[key].first, kSizeTolerance * sizes[key].first) << key;
     EXPECT_NEAR(p->height_mm(), sizes[key].second, kSizeTolerance * sizes[key].second) << key;
