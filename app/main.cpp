@@ -113,14 +113,8 @@ int run_cut(const CutArgs& a) {
   j["snapped_points"] = r.snapped_points;
   j["cut_ms"] = r.cut_ms;
   j["index_build_ms"] = index.build_ms();
-  const fs::path report = fs::path(a.out) / "report.json";
-  {
-    std::ofstream out(fs::path(a.out) / ".report.json.tmp");
-    out << j.dump(2) << "\n";
-    if (!out) return fail(report.string() + ": write failed");
-  }
-  fs::rename(fs::path(a.out) / ".report.json.tmp", report, ec);
-  if (ec) return fail(report.string() + ": " + ec.message());
+  if (auto ok = geometry::write_text_atomic((fs::path(a.out) / "report.json").string(), j.dump(2) + "\n"); !ok)
+    return fail(ok.error());
   std::cout << "cut " << sub.n_faces() << " faces (" << r.area_subpanel << " mm^2) out of " << r.faces_before
             << " in " << r.cut_ms << " ms; smallest new angle " << r.smallest_new_angle_deg << " deg; wrote "
             << a.out << "/{panel,subpanel" << (a.has_move_out ? ",subpanel_moved" : "") << "}.ply and report.json\n";

@@ -735,16 +735,7 @@ tl::expected<void, std::string> write_generated_panel(const GeneratedPanel& pane
   fs::create_directories(dir, ec);
   if (ec) return tl::unexpected(dir + ": cannot create folder (" + ec.message() + ")");
   if (auto ok = save_mesh(panel.mesh, (fs::path(dir) / "panel.ply").string()); !ok) return ok;
-  const fs::path truth = fs::path(dir) / "ground_truth.json";
-  const fs::path tmp = fs::path(dir) / ".ground_truth.json.tmp";
-  {
-    std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
-    out << ground_truth_json(panel, opt) << "\n";
-    if (!out) return tl::unexpected(tmp.string() + ": write failed");
-  }
-  fs::rename(tmp, truth, ec);
-  if (ec) return tl::unexpected(truth.string() + ": cannot move into place (" + ec.message() + ")");
-  return {};
+  return write_text_atomic((fs::path(dir) / "ground_truth.json").string(), ground_truth_json(panel, opt) + "\n");
 }
 
 }  // namespace tapeline::geometry
