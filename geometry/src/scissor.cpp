@@ -690,7 +690,6 @@ tl::expected<ScissorResult, ScissorError> scissor(PanelMesh& mesh, VisibilityInd
   struct Located { FH face; EH blocked; };
   auto locate = [&](FH start, glm::dvec2 q, const std::function<bool(EH)>& stop_at) -> Located {
     FH cur = start;
-    HH came;
     for (int step = 0; step < 1000000; ++step) {
       const auto vs = face_vertices(mesh, cur);
       const glm::dvec2 P[3] = {uv(vs[0]), uv(vs[1]), uv(vs[2])};
@@ -704,7 +703,6 @@ tl::expected<ScissorResult, ScissorError> scissor(PanelMesh& mesh, VisibilityInd
       const EH e = mesh.edge_handle(h);
       const FH next = mesh.face_handle(mesh.opposite_halfedge_handle(h));
       if (!next.is_valid() || stop_at(e) || mesh.property(origin, next) != mesh.property(origin, cur)) return {FH(), e};
-      (void)came;
       cur = next;
     }
     return {FH(), EH()};
