@@ -7,6 +7,7 @@
 #include "tapeline/geometry/mesh_io.hpp"
 #include "tapeline/geometry/panel_generator.hpp"
 #include "tapeline/geometry/scissor.hpp"
+#include "tapeline/geometry/stroke_io.hpp"
 #include "tapeline/input/usb_devices.hpp"
 
 #include <CLI/CLI.hpp>
@@ -121,6 +122,30 @@ int run_cut(const CutArgs& a) {
   return 0;
 }
 
+int run_beautify(const std::string& strokes_path, const std::string& out) {
+  auto strokes = geometry::read_strokes_json(strokes_path);
+  if (!strokes) return fail(strokes.error());
+  std::vector<geometry::BeautifyResult> results;
+  std::size_t refused = 0;
+  const auto t0 = std::chrono::steady_clock::now();
+  for (std::size_t i = 0; i < strokes->size(); ++i) {
+    auto r = geometry::beautify((*strokes)[i]);
+    if (!r) {
+      ++refused;
+      std::cerr << "tapeline: " << strokes_path << ": stroke " << i << ": " << r.error() << "\n";
+      results.push_back(tl::unexpected(r.error()));
+      continue;
+    }
+    std::cout << "stroke " << i << ": " << r->candidates.front().label << " (" << r->candidates.size()
+              << " candidates)\n";
+    results.push_back(std::move(r));
+  }
+  const double ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+  if (auto ok = geometry::write_text_atomic(out, geometry::candidates_to_json(results)); !ok) return fail(ok.error());
+  std::cout << "wrote " << out << " (" << strokes->size() << " strokes, " << refused << " refused, " << ms << " ms)\n";
+  return refused == strokes->size() && !strokes->empty() ? 1 : 0;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -174,6 +199,12 @@ int main(int argc, char** argv) {
   cut->add_option("--snap", ca.snap, "Snap tolerance, fraction of the local edge length")->capture_default_str();
   cut->add_option("--out", ca.out, "Output folder")->required();
 
+  std::string bz_strokes, bz_out;
+  auto* beautify = cli.add_subcommand("beautify", "Beautify strokes into ranked candidates (line, arc, ellipse, ...)");
+  beautify->add_option("--strokes", bz_strokes, "Strokes JSON ({units: mm, strokes: [{points: [[x, y, t_ms, p], ...]}]})")
+      ->required();
+  beautify->add_option("--out", bz_out, "Candidates JSON (best first per stroke)")->required();
+
   auto* pen = cli.add_subcommand("pen", "Pen tablets");
   pen->require_subcommand(1);
   auto* pen_list = pen->add_subcommand("list", "List USB pen tablets");
@@ -188,6 +219,7 @@ int main(int argc, char** argv) {
   CLI11_PARSE(cli, argc, argv);
 
   if (render->parsed()) return run_render(ra);
+  if (beautify->parsed()) return run_beautify(bz_strokes, bz_out);
   if (view->parsed()) return app::run_viewer(va);
   if (cut->parsed()) {
     ca.has_move_out = move_opt->count() > 0;

@@ -9,3 +9,9 @@ add_custom_target(bench
   DEPENDS tapeline_bench tapeline
   USES_TERMINAL
   COMMENT "Running Tapeline benchmarks")
+
+# Beautifier metrics on the tuning subjects of the real stroke data (not part of `bench`).
+add_executable(stroke_metrics stroke_metrics.cpp)
+target_include_directories(stroke_metrics PRIVATE ${CMAKE_SOURCE_DIR}/tests/support)
+target_compile_definitions(stroke_metrics PRIVATE TAPELINE_STROKE_DATA_DIR="${CMAKE_SOURCE_DIR}/../shared/data/strokes")
+target_link_libraries(stroke_metrics PRIVATE tapeline::geometry nlohmann_json::nlohmann_json tapeline::warnings)

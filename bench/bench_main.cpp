@@ -1,6 +1,7 @@
 // tapeline_bench — Google Benchmark harness. Run: cmake --build build --target bench
 // Panels of 1M faces are generated into the build tree on first use (not committed).
 #include "tapeline/engine/renderer.hpp"
+#include "tapeline/geometry/beautify.hpp"
 #include "tapeline/geometry/mesh_io.hpp"
 #include "tapeline/geometry/panel_generator.hpp"
 #include "tapeline/geometry/scissor.hpp"
@@ -8,6 +9,8 @@
 #include "tapeline/input/hid_recording.hpp"
 
 #include <benchmark/benchmark.h>
+
+#include <random>
 
 #include <filesystem>
 #include <map>
@@ -144,6 +147,53 @@ void BM_DecodePenReports(benchmark::State& state) {
   state.SetItemsProcessed(int64_t(n));
 }
 BENCHMARK(BM_DecodePenReports);
+
+// All candidates for one 2,000-sample stroke (the budget: <= 1 ms). Arg 0: a rounded rectangle
+// 300 x 120 mm with 6 mm fillets (a composite), 1: a circle R 80 mm, 2: a wavy free-form curve; each with
+// a slow 0.3 mm hand wobble and 0.05 mm sensor noise per sample (a pen display at 200 Hz). Single thread.
+void BM_Beautify2000(benchmark::State& state) {
+  std::vector<glm::dvec2> pts;
+  std::mt19937 rng(7);
+  std::normal_distribution<double> jitter(0.0, 0.05);
+  const int shape = int(state.range(0));
+  for (int i = 0; i < 2000; ++i) {
+    const double t = double(i) / 1999.0;
+    glm::dvec2 p;
+    if (shape == 1) {
+      p = 80.0 * glm::dvec2(std::cos(2 * M_PI * t), std::sin(2 * M_PI * t));
+    } else if (shape == 2) {
+      p = {300.0 * t, 30.0 * std::sin(9.0 * t) + 12.0 * std::sin(23.0 * t)};
+    } else {
+      // Perimeter walk of a rounded rectangle.
+      const double w = 300, h = 120, r = 6, straight = 2 * (w - 2 * r) + 2 * (h - 2 * r), per = straight + 2 * M_PI * r;
+      double s = t * per;
+      const double seg[8] = {w - 2 * r, M_PI * r / 2, h - 2 * r, M_PI * r / 2, w - 2 * r, M_PI * r / 2, h - 2 * r, M_PI * r / 2};
+      glm::dvec2 c[4] = {{w - r, r}, {w - r, h - r}, {r, h - r}, {r, r}};
+      int k = 0;
+      while (k < 7 && s > seg[k]) s -= seg[k++];
+      const int side = k / 2;
+      if (k % 2 == 0) {
+        const glm::dvec2 a[4] = {{r, 0}, {w, r}, {w - r, h}, {0, h - r}}, d[4] = {{1, 0}, {0, 1}, {-1, 0}, {0, -1}};
+        p = a[side] + s * d[side];
+      } else {
+        const double a0 = -M_PI / 2 + side * M_PI / 2 + s / r;
+        p = c[side] + r * glm::dvec2(std::cos(a0), std::sin(a0));
+      }
+    }
+    const glm::dvec2 wobble(0.3 * std::sin(40.0 * t + 1.0), 0.3 * std::cos(31.0 * t));
+    pts.push_back(p + wobble + glm::dvec2(jitter(rng), jitter(rng)));
+  }
+  const auto stroke = geometry::stroke_from_points(pts);
+  std::string best;
+  for (auto _ : state) {
+    auto list = geometry::beautify(stroke);
+    if (!list) { state.SkipWithError(list.error().c_str()); return; }
+    best = list->candidates.front().label;
+    benchmark::DoNotOptimize(list);
+  }
+  state.SetLabel(best);
+}
+BENCHMARK(BM_Beautify2000)->Arg(0)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond);
 
 }  // namespace
 

@@ -5,7 +5,11 @@ add_library(tapeline_geometry
   src/mesh.cpp
   src/mesh_io.cpp
   src/panel_generator.cpp
-  src/scissor.cpp)
+  src/scissor.cpp
+  src/stroke.cpp
+  src/primitive_fit.cpp
+  src/beautify.cpp
+  src/stroke_io.cpp)
 add_library(tapeline::geometry ALIAS tapeline_geometry)
 target_include_directories(tapeline_geometry PUBLIC include)
 target_compile_definitions(tapeline_geometry PUBLIC _USE_MATH_DEFINES)

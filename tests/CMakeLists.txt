@@ -7,9 +7,12 @@ add_executable(geometry_tests
   geometry/imaging_plane_test.cpp
   geometry/mesh_io_test.cpp
   geometry/panel_generator_test.cpp
-  geometry/scissor_test.cpp)
-target_include_directories(geometry_tests PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/include)
-target_link_libraries(geometry_tests PRIVATE tapeline::geometry GTest::gtest_main tapeline::warnings)
+  geometry/scissor_test.cpp
+  geometry/stroke_test.cpp
+  geometry/primitive_fit_test.cpp
+  geometry/beautify_test.cpp)
+target_include_directories(geometry_tests PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/include ${CMAKE_CURRENT_SOURCE_DIR}/support)
+target_link_libraries(geometry_tests PRIVATE tapeline::geometry nlohmann_json::nlohmann_json GTest::gtest_main tapeline::warnings)
 gtest_discover_tests(geometry_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
 
 add_executable(input_tests
@@ -56,6 +59,15 @@ set_tests_properties(cli.cut_report_fields PROPERTIES DEPENDS cli.cut_glovebox)
 add_test(NAME cli.cut_bad_loop COMMAND ${cli} cut --mesh ${CMAKE_SOURCE_DIR}/assets/panel/panel.ply
   --loop ${CMAKE_SOURCE_DIR}/tests/support/loop_off_panel.json --out ${TAPELINE_TEST_OUTPUT_DIR}/cut_bad)
 set_tests_properties(cli.cut_bad_loop PROPERTIES PASS_REGULAR_EXPRESSION "loop_off_panel.json: loop point 0 .* is off the panel")
+
+add_test(NAME cli.beautify COMMAND ${cli} beautify --strokes ${CMAKE_CURRENT_SOURCE_DIR}/support/strokes_circle_and_dot.json
+  --out ${TAPELINE_TEST_OUTPUT_DIR}/candidates.json)
+set_tests_properties(cli.beautify PROPERTIES PASS_REGULAR_EXPRESSION "stroke 0: circle R 25.0 mm.*wrote .*candidates.json \\(2 strokes, 1 refused")
+add_test(NAME cli.beautify_fields COMMAND ${CMAKE_COMMAND} -DCANDIDATES=${TAPELINE_TEST_OUTPUT_DIR}/candidates.json
+  -P ${CMAKE_CURRENT_SOURCE_DIR}/support/check_candidates.cmake)
+set_tests_properties(cli.beautify_fields PROPERTIES DEPENDS cli.beautify)
+add_test(NAME cli.beautify_missing COMMAND ${cli} beautify --strokes ${CMAKE_BINARY_DIR}/nope.json --out ${TAPELINE_TEST_OUTPUT_DIR}/c.json)
+set_tests_properties(cli.beautify_missing PROPERTIES PASS_REGULAR_EXPRESSION "nope.json: cannot open stroke file")
 
 # The app window: a real Vulkan swapchain under Xvfb (depth 24: depth 16 offers no surface formats).
 add_test(NAME view.xvfb_swapchain COMMAND xvfb-run -a -s "-screen 0 1280x1024x24" ${cli} view

@@ -1,0 +1,54 @@
+// Beautifier metrics on the $1 tuning subjects (s02–s06): the data the beautifier's defaults were tuned on.
+// Usage: stroke_metrics [held-out]   — "held-out" reports s07–s11 and Quick, Draw! instead (what the test checks).
+#include "stroke_corpus.hpp"
+
+#include <cstdio>
+#include <cstring>
+
+int main(int argc, char** argv) {
+  using namespace tapeline::test;
+  if (argc > 2 && std::strcmp(argv[1], "show") == 0) {
+    auto all = load_dollar1(TAPELINE_STROKE_DATA_DIR, [](const std::string&) { return true; });
+    auto qd = load_quickdraw(TAPELINE_STROKE_DATA_DIR, {"line", "circle", "square", "triangle", "squiggle", "hurricane", "moon", "zigzag"});
+    all.insert(all.end(), qd.begin(), qd.end());
+    for (const auto& cs : all) {
+      if (cs.path.find(argv[2]) == std::string::npos) continue;
+      auto list = tapeline::geometry::beautify(cs.stroke);
+      std::printf("%s (%zu samples)\n", cs.path.c_str(), cs.stroke.samples.size());
+      if (!list) { std::printf("  error: %s\n", list.error().c_str()); continue; }
+      for (const auto& c : list->candidates)
+        std::printf("  %.4f  %-12s %s  rms %.2f cov %.2f\n", c.score, std::string(to_string(c.kind)).c_str(), c.label.c_str(),
+                    c.quality.rms_mm, c.quality.coverage);
+    }
+    return 0;
+  }
+  const bool held_out = argc > 1 && std::strcmp(argv[1], "held-out") == 0;
+  tapeline::geometry::BeautifyOptions o;
+  // Overrides for tuning: name=value.
+  std::map<std::string, double*> knobs = {
+      {"error_weight", &o.error_weight}, {"segment_penalty", &o.segment_penalty},
+      {"arc_segment_penalty", &o.arc_segment_penalty}, {"circle_penalty", &o.circle_penalty},
+      {"ellipse_penalty", &o.ellipse_penalty}, {"freeform_penalty", &o.freeform_penalty},
+      {"uncovered_weight", &o.uncovered_weight}, {"alternative_penalty", &o.alternative_penalty},
+      {"split_gain", &o.split_gain}, {"arc_gain", &o.arc_gain}, {"hook_fraction", &o.hook_fraction}, {"hook_min_turn_deg", &o.hook_min_turn_deg},
+      {"closed_gap_fraction", &o.closed_gap_fraction}, {"fillet_penalty", &o.fillet_penalty}, {"max_deviation_weight", &o.max_deviation_weight}, {"corner_max_deviation_fraction", &o.corner_max_deviation_fraction}, {"freeform_control_penalty", &o.freeform_control_penalty}, {"freeform_jitter_factor", &o.freeform_jitter_factor}, {"shallow_arc_penalty", &o.shallow_arc_penalty}, {"shallow_arc_deg", &o.shallow_arc_deg}, {"flat_ellipse_penalty", &o.flat_ellipse_penalty}, {"weak_corner_penalty", &o.weak_corner_penalty}, {"closed_sweep_turns", &o.closed_sweep_turns}, {"relative_window", &o.relative_window}, {"smooth_join_deg", &o.smooth_join_deg}};
+  for (int i = 1; i < argc; ++i) {
+    const std::string a = argv[i];
+    const auto eq = a.find('=');
+    if (eq == std::string::npos) continue;
+    const auto it = knobs.find(a.substr(0, eq));
+    if (it == knobs.end()) { std::fprintf(stderr, "unknown knob %s\n", a.c_str()); return 2; }
+    *it->second = std::stod(a.substr(eq + 1));
+  }
+  const std::filesystem::path root = TAPELINE_STROKE_DATA_DIR;
+  auto corpus = load_dollar1(root, [&](const std::string& s) { return held_out ? s >= "s07" : s < "s07"; });
+  if (held_out) {
+    auto qd = load_quickdraw(root, {"line", "circle", "square", "triangle", "squiggle", "hurricane"});
+    corpus.insert(corpus.end(), qd.begin(), qd.end());
+  }
+  std::vector<std::string> failures;
+  const auto stats = evaluate(corpus, 0.02, &failures, o);
+  std::fputs(format_stats(stats).c_str(), stdout);
+  std::printf("not in top 3 (%zu):\n", failures.size());
+  for (std::size_t i = 0; i < std::min<std::size_t>(failures.size(), 40); ++i) std::printf("  %s\n", failures[i].c_str());
+}

@@ -1,0 +1,908 @@
+// Template beautification: preparation, corner segmentation (dynamic programming over line/arc pieces),
+// exact primitives and composites with corner/tangent joins, ranked candidates.
+#include "tapeline/geometry/beautify.hpp"
+
+#include "format.hpp"
+
+#include <algorithm>
+#include <cassert>
+#include <cmath>
+#include <cstdio>
+#include <cstdint>
+#include <limits>
+#include <numbers>
+
+namespace tapeline::geometry {
+
+namespace {
+
+constexpr double kPi = std::numbers::pi;
+constexpr double kInf = std::numeric_limits<double>::infinity();
+// Two lines closer than this to parallel have no useful intersection: join them at the drawn position.
+constexpr double kParallelSin = 0.087;  // sin(5°)
+// A stroke shorter than this many bounding-box diagonals cannot be a closed outline (a circle is 2.2).
+constexpr double kClosedMinLengthRatio = 1.6;
+
+using detail::fmt;
+
+double deg(double rad) { return rad * 180.0 / kPi; }
+glm::dvec2 perp(glm::dvec2 v) { return {-v.y, v.x}; }
+double cross(glm::dvec2 a, glm::dvec2 b) { return a.x * b.y - a.y * b.x; }
+double wrap(double a) {
+  while (a > kPi) a -= 2.0 * kPi;
+  while (a <= -kPi) a += 2.0 * kPi;
+  return a;
+}
+glm::dvec2 unit(glm::dvec2 v) {
+  const double l = glm::length(v);
+  return l > 0.0 ? v / l : glm::dvec2(1.0, 0.0);
+}
+
+std::vector<double> arc_lengths(std::span<const glm::dvec2> p) {
+  std::vector<double> s(p.size(), 0.0);
+  for (std::size_t i = 1; i < p.size(); ++i) s[i] = s[i - 1] + glm::length(p[i] - p[i - 1]);
+  return s;
+}
+
+
+double point_segment_distance(glm::dvec2 p, glm::dvec2 a, glm::dvec2 b) {
+  const glm::dvec2 ab = b - a;
+  const double l2 = glm::dot(ab, ab);
+  const double t = l2 > 0.0 ? std::clamp(glm::dot(p - a, ab) / l2, 0.0, 1.0) : 0.0;
+  return glm::length(p - (a + t * ab));
+}
+
+
+// Uniform grid over a polyline's segments: nearest distance and "within r" queries in O(1) expected.
+class SegmentGrid {
+ public:
+  SegmentGrid() = default;
+  SegmentGrid(std::span<const glm::dvec2> poly, double cell) : m_poly(poly.begin(), poly.end()) {
+    assert(!m_poly.empty());
+    m_lo = m_poly[0];
+    glm::dvec2 hi = m_poly[0];
+    for (const auto& p : m_poly) {
+      m_lo = glm::min(m_lo, p);
+      hi = glm::max(hi, p);
+    }
+    const glm::dvec2 ext = hi - m_lo;
+    m_cell = std::max({cell, ext.x / double(kMaxCells), ext.y / double(kMaxCells), 1e-12});
+    m_nx = int(ext.x / m_cell) + 1;
+    m_ny = int(ext.y / m_cell) + 1;
+    m_start.assign(std::size_t(m_nx * m_ny) + 1, 0);
+    const std::size_t segs = m_poly.size() > 1 ? m_poly.size() - 1 : 1;
+    auto each_cell = [&](std::size_t s, auto&& f) {
+      const glm::dvec2 a = m_poly[s], b = m_poly[std::min(s + 1, m_poly.size() - 1)];
+      const int x0 = cx(std::min(a.x, b.x)), x1 = cx(std::max(a.x, b.x));
+      const int y0 = cy(std::min(a.y, b.y)), y1 = cy(std::max(a.y, b.y));
+      for (int y = y0; y <= y1; ++y)
+        for (int x = x0; x <= x1; ++x) f(std::size_t(y * m_nx + x));
+    };
+    for (std::size_t s = 0; s < segs; ++s) each_cell(s, [&](std::size_t c) { ++m_start[c + 1]; });
+    for (std::size_t c = 1; c < m_start.size(); ++c) m_start[c] += m_start[c - 1];
+    m_items.resize(m_start.back());
+    std::vector<std::uint32_t> fill(m_start.begin(), m_start.end() - 1);
+    for (std::size_t s = 0; s < segs; ++s) each_cell(s, [&](std::size_t c) { m_items[fill[c]++] = std::uint32_t(s); });
+  }
+
+  [[nodiscard]] double nearest(glm::dvec2 p) const {
+    const int px = int(std::floor((p.x - m_lo.x) / m_cell)), py = int(std::floor((p.y - m_lo.y) / m_cell));
+    if (px < 0 || py < 0 || px >= m_nx || py >= m_ny) return brute(p);
+    double best = kInf;
+    for (int r = 0; r <= std::max(m_nx, m_ny); ++r) {
+      for (int y = py - r; y <= py + r; ++y) {
+        if (y < 0 || y >= m_ny) continue;
+        const bool edge_row = y == py - r || y == py + r;
+        for (int x = px - r; x <= px + r; x += edge_row ? 1 : 2 * r) {
+          if (x >= 0 && x < m_nx) best = std::min(best, in_cell(p, y * m_nx + x));
+          if (r == 0) break;
+        }
+      }
+      if (best <= double(r) * m_cell) break;
+    }
+    return best;
+  }
+
+  [[nodiscard]] bool within(glm::dvec2 p, double radius) const {
+    const int x0 = std::max(0, int(std::floor((p.x - radius - m_lo.x) / m_cell)));
+    const int x1 = std::min(m_nx - 1, int(std::floor((p.x + radius - m_lo.x) / m_cell)));
+    const int y0 = std::max(0, int(std::floor((p.y - radius - m_lo.y) / m_cell)));
+    const int y1 = std::min(m_ny - 1, int(std::floor((p.y + radius - m_lo.y) / m_cell)));
+    for (int y = y0; y <= y1; ++y)
+      for (int x = x0; x <= x1; ++x)
+        if (in_cell(p, y * m_nx + x) <= radius) return true;
+    return false;
+  }
+
+ private:
+  static constexpr int kMaxCells = 64;  // per axis: bounds the grid's memory for long thin polylines
+  int cx(double x) const { return std::clamp(int((x - m_lo.x) / m_cell), 0, m_nx - 1); }
+  int cy(double y) const { return std::clamp(int((y - m_lo.y) / m_cell), 0, m_ny - 1); }
+  double segment(glm::dvec2 p, std::size_t s) const {
+    return point_segment_distance(p, m_poly[s], m_poly[std::min(s + 1, m_poly.size() - 1)]);
+  }
+  double in_cell(glm::dvec2 p, int c) const {
+    double best = kInf;
+    for (auto i = m_start[std::size_t(c)]; i < m_start[std::size_t(c) + 1]; ++i) best = std::min(best, segment(p, m_items[i]));
+    return best;
+  }
+  double brute(glm::dvec2 p) const {
+    double best = kInf;
+    const std::size_t segs = m_poly.size() > 1 ? m_poly.size() - 1 : 1;
+    for (std::size_t s = 0; s < segs; ++s) best = std::min(best, segment(p, s));
+    return best;
+  }
+  std::vector<glm::dvec2> m_poly;
+  glm::dvec2 m_lo{0.0};
+  double m_cell = 1.0;
+  int m_nx = 1, m_ny = 1;
+  std::vector<std::uint32_t> m_start, m_items;
+};
+
+// ---- Segmentation by dynamic programming -------------------------------------------------------------
+
+struct Moments {
+  double n = 0, x = 0, y = 0, xx = 0, xy = 0, yy = 0, xz = 0, yz = 0, z = 0, zz = 0;
+  Moments operator-(const Moments& o) const {
+    return {n - o.n, x - o.x, y - o.y, xx - o.xx, xy - o.xy, yy - o.yy, xz - o.xz, yz - o.yz, z - o.z, zz - o.zz};
+  }
+};
+
+double line_sse(const Moments& m) {
+  const double mx = m.x / m.n, my = m.y / m.n;
+  const double cxx = m.xx / m.n - mx * mx, cyy = m.yy / m.n - my * my, cxy = m.xy / m.n - mx * my;
+  const double half = 0.5 * (cxx - cyy);
+  const double lmin = 0.5 * (cxx + cyy) - std::sqrt(half * half + cxy * cxy);
+  return std::max(0.0, m.n * lmin);
+}
+
+// Kasa circle from moments; the algebraic residual divided by (2R)^2 approximates the geometric SSE.
+// Good enough to decide where pieces start and end; the final arcs are fitted properly.
+struct KasaResult {
+  double sse = kInf;
+  double radius = kInf;
+  glm::dvec2 center{0.0};
+};
+KasaResult kasa_sse(const Moments& m) {
+  // [xx xy x; xy yy y; x y n] [D E F]^T = -[xz yz z]^T, solved with the adjugate of the symmetric matrix.
+  const double a00 = m.xx, a01 = m.xy, a02 = m.x, a11 = m.yy, a12 = m.y, a22 = m.n;
+  const double c00 = a11 * a22 - a12 * a12, c01 = a02 * a12 - a01 * a22, c02 = a01 * a12 - a02 * a11;
+  const double c11 = a00 * a22 - a02 * a02, c12 = a01 * a02 - a00 * a12, c22 = a00 * a11 - a01 * a01;
+  const double det = a00 * c00 + a01 * c01 + a02 * c02;
+  if (!(std::abs(det) > 1e-18)) return {};
+  const double b0 = -m.xz, b1 = -m.yz, b2 = -m.z;
+  const double d = (c00 * b0 + c01 * b1 + c02 * b2) / det;
+  const double e = (c01 * b0 + c11 * b1 + c12 * b2) / det;
+  const double f = (c02 * b0 + c12 * b1 + c22 * b2) / det;
+  const double r2 = 0.25 * (d * d + e * e) - f;
+  if (!(r2 > 0.0)) return {};
+  const double alg = m.zz + d * m.xz + e * m.yz + f * m.z;
+  return {.sse = std::max(0.0, alg) / (4.0 * r2), .radius = std::sqrt(r2), .center = {-0.5 * d, -0.5 * e}};
+}
+
+struct Segmentation {
+  std::vector<std::size_t> breaks;  // indices into the segmented sequence, first 0, last n-1
+  std::vector<bool> arc;            // per segment
+  double sse = 0.0;                 // sum over points, normalised units
+  double max_deviation = 0.0;       // largest distance of a point to its piece's fit, normalised units
+};
+
+// Optimal splits of `pts` (already normalised by size) into k = 1..kmax pieces.
+std::vector<std::optional<Segmentation>> segment_all(std::span<const glm::dvec2> pts, std::size_t kmax,
+                                                     const BeautifyOptions& o) {
+  const std::size_t n = pts.size();
+  std::vector<Moments> prefix(n + 1);
+
+  for (std::size_t i = 0; i < n; ++i) {
+    const auto& p = pts[i];
+    const double z = p.x * p.x + p.y * p.y;
+    Moments m = prefix[i];
+    m.n += 1;
+    m.x += p.x;
+    m.y += p.y;
+    m.xx += p.x * p.x;
+    m.xy += p.x * p.y;
+    m.yy += p.y * p.y;
+    m.xz += p.x * z;
+    m.yz += p.y * z;
+    m.z += z;
+    m.zz += z * z;
+    prefix[i + 1] = m;
+  }
+  constexpr std::size_t kMinGap = 2;  // a piece spans at least 3 points
+  // Objective: mean squared deviation (in size^2) + split_gain^2 per segment; an arc must lower its own
+  // piece's mean squared deviation by arc_gain^2 below the line's.
+  const double arc_gain2 = o.arc_gain * o.arc_gain;
+  std::vector<double> cost(n * n, kInf);
+  std::vector<char> is_arc(n * n, 0);
+  for (std::size_t i = 0; i < n; ++i) {
+    for (std::size_t j = i + kMinGap; j < n; ++j) {
+      const Moments m = prefix[j + 1] - prefix[i];
+      const double ls = line_sse(m);
+      double c = ls;
+      if (j - i >= 4) {
+        const auto k = kasa_sse(m);
+        const double arc_cost = k.sse + double(j - i + 1) * arc_gain2;
+        if (arc_cost < ls && k.radius < o.arc_max_radius_fraction) {
+          c = arc_cost;
+          is_arc[i * n + j] = 1;
+        }
+      }
+      cost[i * n + j] = c;
+    }
+  }
+  kmax = std::min(kmax, (n - 1) / kMinGap);
+  std::vector<std::optional<Segmentation>> out(kmax + 1);
+  std::vector<double> prev(n, kInf), cur(n, kInf);
+  std::vector<std::vector<std::size_t>> back(kmax + 1, std::vector<std::size_t>(n, 0));
+  for (std::size_t j = 0; j < n; ++j) prev[j] = cost[j];  // k = 1: from 0 to j
+  auto record = [&](std::size_t k, const std::vector<double>& best) {
+    if (!(best[n - 1] < kInf)) return;
+    Segmentation s;
+    s.sse = best[n - 1];
+    std::vector<std::size_t> b{n - 1};
+    std::size_t j = n - 1;
+    for (std::size_t kk = k; kk > 1; --kk) {
+      j = back[kk][j];
+      b.push_back(j);
+    }
+    b.push_back(0);
+    std::reverse(b.begin(), b.end());
+    s.breaks = b;
+    for (std::size_t q = 0; q + 1 < b.size(); ++q) {
+      const bool arc = is_arc[b[q] * n + b[q + 1]] != 0;
+      s.arc.push_back(arc);
+      const Moments m = prefix[b[q + 1] + 1] - prefix[b[q]];
+      if (arc) {
+        const auto c = kasa_sse(m);
+        for (std::size_t i = b[q]; i <= b[q + 1]; ++i)
+          s.max_deviation = std::max(s.max_deviation, std::abs(glm::length(pts[i] - c.center) - c.radius));
+      } else {
+        const glm::dvec2 mean(m.x / m.n, m.y / m.n);
+        const double cxx = m.xx / m.n - mean.x * mean.x, cyy = m.yy / m.n - mean.y * mean.y;
+        const double cxy = m.xy / m.n - mean.x * mean.y;
+        const double angle = 0.5 * std::atan2(2.0 * cxy, cxx - cyy);
+        const glm::dvec2 normal(-std::sin(angle), std::cos(angle));
+        for (std::size_t i = b[q]; i <= b[q + 1]; ++i)
+          s.max_deviation = std::max(s.max_deviation, std::abs(glm::dot(pts[i] - mean, normal)));
+      }
+    }
+    out[k] = std::move(s);
+  };
+  record(1, prev);
+  for (std::size_t k = 2; k <= kmax; ++k) {
+    std::fill(cur.begin(), cur.end(), kInf);
+    for (std::size_t j = k * kMinGap; j < n; ++j) {
+      double best = kInf;
+      std::size_t arg = 0;
+      for (std::size_t i = (k - 1) * kMinGap; i + kMinGap <= j; ++i) {
+        if (!(prev[i] < kInf)) continue;
+        const double c = prev[i] + cost[i * n + j];
+        if (c < best) {
+          best = c;
+          arg = i;
+        }
+      }
+      cur[j] = best;
+      back[k][j] = arg;
+    }
+    record(k, cur);
+    std::swap(prev, cur);
+  }
+  return out;
+}
+
+// ---- Composite construction ---------------------------------------------------------------------------
+
+struct Piece {
+  bool arc = false;
+  LineFit line;
+  CircleFit circle;
+  glm::dvec2 p0{0.0}, p1{0.0};  // fitted end points
+  glm::dvec2 t0{0.0}, t1{0.0};  // unit tangents at the ends, drawing direction
+};
+
+glm::dvec2 arc_tangent(double angle, double sign) { return sign * glm::dvec2(-std::sin(angle), std::cos(angle)); }
+
+struct ExactArc {
+  glm::dvec2 center{0.0};
+  double radius = 0.0, start = 0.0, sweep = 0.0;
+};
+
+double sweep_towards(glm::dvec2 c, glm::dvec2 p, glm::dvec2 q, double sign) {
+  double d = wrap(std::atan2(q.y - c.y, q.x - c.x) - std::atan2(p.y - c.y, p.x - c.x));
+  if (sign > 0 && d < 0) d += 2.0 * kPi;
+  if (sign < 0 && d > 0) d -= 2.0 * kPi;
+  return d;
+}
+
+// Arc from p with unit tangent t there, through q. Nullopt when q is (nearly) on the tangent line.
+std::optional<ExactArc> arc_tangent_through(glm::dvec2 p, glm::dvec2 t, glm::dvec2 q) {
+  const glm::dvec2 n = perp(t), w = q - p;
+  const double denom = 2.0 * glm::dot(w, n);
+  if (std::abs(denom) < 1e-9 * glm::dot(w, w) + 1e-300) return std::nullopt;
+  const double r = glm::dot(w, w) / denom;
+  ExactArc a;
+  a.center = p + r * n;
+  a.radius = std::abs(r);
+  a.start = std::atan2(p.y - a.center.y, p.x - a.center.x);
+  a.sweep = sweep_towards(a.center, p, q, r > 0 ? 1.0 : -1.0);
+  return a;
+}
+
+ExactArc arc_through_with_radius(glm::dvec2 p, glm::dvec2 q, double radius, glm::dvec2 fitted_center, double sign) {
+  const double d = glm::length(q - p);
+  const double r = std::max(radius, 0.5 * d * (1.0 + 1e-9));
+  const double h = std::sqrt(std::max(0.0, r * r - 0.25 * d * d));
+  const glm::dvec2 m = 0.5 * (p + q), n = perp(unit(q - p));
+  const glm::dvec2 c1 = m + h * n, c2 = m - h * n;
+  ExactArc a;
+  a.center = glm::length(c1 - fitted_center) <= glm::length(c2 - fitted_center) ? c1 : c2;
+  a.radius = r;
+  a.start = std::atan2(p.y - a.center.y, p.x - a.center.x);
+  a.sweep = sweep_towards(a.center, p, q, sign);
+  return a;
+}
+
+std::vector<glm::dvec2> sample_arc(const ExactArc& a, std::size_t count) {
+  std::vector<glm::dvec2> out;
+  for (std::size_t i = 0; i < count; ++i) {
+    const double t = a.start + a.sweep * double(i) / double(count - 1);
+    out.push_back(a.center + a.radius * glm::dvec2(std::cos(t), std::sin(t)));
+  }
+  return out;
+}
+
+std::vector<glm::dvec2> sample_line(glm::dvec2 a, glm::dvec2 b, std::size_t count) {
+  std::vector<glm::dvec2> out;
+  for (std::size_t i = 0; i < count; ++i) out.push_back(glm::mix(a, b, double(i) / double(count - 1)));
+  return out;
+}
+
+Candidate line_candidate(glm::dvec2 a, glm::dvec2 b, std::size_t samples) {
+  Candidate c;
+  c.kind = CandidateKind::line;
+  const double len = glm::length(b - a);
+  c.label = fmt("line %.1f mm", len);
+  c.params = {{"x0_mm", a.x}, {"y0_mm", a.y}, {"x1_mm", b.x}, {"y1_mm", b.y}, {"length_mm", len},
+              {"angle_deg", deg(std::atan2(b.y - a.y, b.x - a.x))}};
+  c.points = sample_line(a, b, std::max<std::size_t>(2, samples));
+  return c;
+}
+
+Candidate arc_candidate(const ExactArc& a, bool closed, std::size_t samples) {
+  Candidate c;
+  c.closed = closed;
+  c.kind = closed ? CandidateKind::circle : CandidateKind::arc;
+  c.label = closed ? fmt("circle R %.1f mm", a.radius) : fmt("arc R %.1f mm, %.0f°", a.radius, std::abs(deg(a.sweep)));
+  c.params = {{"cx_mm", a.center.x}, {"cy_mm", a.center.y}, {"radius_mm", a.radius}};
+  if (!closed) {
+    c.params.push_back({"start_deg", deg(a.start)});
+    c.params.push_back({"sweep_deg", deg(a.sweep)});
+  }
+  ExactArc s = a;
+  if (closed) s.sweep = a.sweep >= 0 ? 2.0 * kPi : -2.0 * kPi;
+  c.points = sample_arc(s, std::max<std::size_t>(3, samples));
+  return c;
+}
+
+Candidate ellipse_candidate(const EllipseFit& e, bool closed, std::size_t samples) {
+  Candidate c;
+  c.closed = closed;
+  c.kind = closed ? CandidateKind::ellipse : CandidateKind::elliptic_arc;
+  c.label = closed ? fmt("ellipse %.1f × %.1f mm", e.semi_major_mm, e.semi_minor_mm)
+                   : fmt("elliptic arc %.1f × %.1f mm, %.0f°", e.semi_major_mm, e.semi_minor_mm,
+                         std::abs(deg(e.sweep_param)));
+  c.params = {{"cx_mm", e.center.x},
+              {"cy_mm", e.center.y},
+              {"semi_major_mm", e.semi_major_mm},
+              {"semi_minor_mm", e.semi_minor_mm},
+              {"rotation_deg", deg(e.rotation_rad)}};
+  double sweep = e.sweep_param;
+  if (closed) {
+    sweep = sweep >= 0 ? 2.0 * kPi : -2.0 * kPi;
+  } else {
+    c.params.push_back({"start_param_deg", deg(e.start_param)});
+    c.params.push_back({"sweep_param_deg", deg(e.sweep_param)});
+  }
+  for (std::size_t i = 0; i < samples; ++i) c.points.push_back(e.point(e.start_param + sweep * double(i) / double(samples - 1)));
+  return c;
+}
+
+struct Context {
+  const BeautifyOptions& o;
+  double size = 1.0;                    // mm, bounding-box diagonal
+  FitOptions fit;                       // with the coverage tolerance in mm
+  std::vector<glm::dvec2> scoring;      // prepared stroke points candidates are measured against
+  SegmentGrid scoring_grid;             // over `scoring`, for "is this part of a candidate drawn?"
+  double uncovered_tolerance_mm = 0.0;
+};
+
+// Builds the exact composite for one segmentation of the work sequence (in drawing order; closed: first ==
+// last). `breaks` index into it; piece_points(from, to) gives prepared points of that span.
+template <typename PiecePoints>
+std::optional<Candidate> build_composite(const PiecePoints& piece_points, const std::vector<std::size_t>& breaks,
+                                         const std::vector<bool>& arc, bool closed, const Context& cx) {
+  const std::size_t k = breaks.size() - 1;
+  assert(k >= 2 && arc.size() == k);
+  std::vector<Piece> pieces(k);
+  for (std::size_t i = 0; i < k; ++i) {
+    const auto sub = piece_points(breaks[i], breaks[i + 1]);
+    Piece& pc = pieces[i];
+    if (arc[i]) {
+      auto c = fit_circle(sub, cx.fit);
+      if (c && c->radius_mm < cx.o.arc_max_radius_fraction * cx.size) {
+        pc.arc = true;
+        pc.circle = *c;
+        const double sign = c->sweep_rad >= 0 ? 1.0 : -1.0;
+        pc.p0 = c->point(c->start_rad);
+        pc.p1 = c->point(c->start_rad + c->sweep_rad);
+        pc.t0 = arc_tangent(c->start_rad, sign);
+        pc.t1 = arc_tangent(c->start_rad + c->sweep_rad, sign);
+      }
+    }
+    if (!pc.arc) {
+      auto l = fit_line(sub, cx.fit);
+      if (!l) return std::nullopt;
+      pc.line = *l;
+      pc.p0 = l->start;
+      pc.p1 = l->end;
+      pc.t0 = pc.t1 = unit(l->end - l->start);
+    }
+  }
+  // Joins and junction points. Junction j is between piece j and piece j+1 (closed: k junctions).
+  const std::size_t njoins = closed ? k : k - 1;
+  std::vector<Join> joins(njoins);
+  std::vector<glm::dvec2> junction(njoins);
+  const double smooth_cos = std::cos(cx.o.smooth_join_deg * kPi / 180.0);
+  for (std::size_t j = 0; j < njoins; ++j) {
+    const Piece& a = pieces[j];
+    const Piece& b = pieces[(j + 1) % k];
+    const bool smooth = glm::dot(a.t1, b.t0) >= smooth_cos;
+    joins[j] = (smooth && (a.arc || b.arc)) ? Join::tangent : Join::corner;
+    junction[j] = 0.5 * (a.p1 + b.p0);
+    if (!a.arc && !b.arc) {
+      const double s = cross(a.t1, b.t0);
+      if (std::abs(s) > kParallelSin) {
+        // Intersection of the two lines.
+        const double u = cross(b.p0 - a.p1, b.t0) / s;
+        const glm::dvec2 x = a.p1 + u * a.t1;
+        const double reach = 0.5 * std::min(a.line.length_mm, b.line.length_mm);
+        if (glm::length(x - junction[j]) <= reach) junction[j] = x;
+      }
+    }
+  }
+  auto start_of = [&](std::size_t i) { return i == 0 ? (closed ? junction[k - 1] : pieces[0].p0) : junction[i - 1]; };
+  auto end_of = [&](std::size_t i) { return (i == k - 1 && !closed) ? pieces[k - 1].p1 : junction[i]; };
+  auto join_before = [&](std::size_t i) -> std::optional<Join> {
+    if (i == 0) return closed ? std::optional(joins[k - 1]) : std::nullopt;
+    return joins[i - 1];
+  };
+  auto join_after = [&](std::size_t i) -> std::optional<Join> {
+    if (i == k - 1) return closed ? std::optional(joins[k - 1]) : std::nullopt;
+    return joins[i];
+  };
+  auto prev_index = [&](std::size_t i) { return i == 0 ? k - 1 : i - 1; };
+  auto next_index = [&](std::size_t i) { return i == k - 1 ? 0 : i + 1; };
+
+  // Fillets: an arc between two lines with smooth joins on both sides is the exact fillet of the lines.
+  std::vector<std::optional<ExactArc>> exact(k);
+  for (std::size_t i = 0; i < k; ++i) {
+    if (!pieces[i].arc || join_before(i) != Join::tangent || join_after(i) != Join::tangent) continue;
+    const Piece& l1 = pieces[prev_index(i)];
+    const Piece& l2 = pieces[next_index(i)];
+    if (l1.arc || l2.arc || (!closed && (i == 0 || i == k - 1))) continue;
+    const glm::dvec2 u1 = l1.t1, u2 = l2.t0;
+    const double s = cross(u1, u2);
+    if (std::abs(s) < kParallelSin) continue;
+    const double sign = s > 0 ? 1.0 : -1.0;
+    const glm::dvec2 n1 = sign * perp(u1), n2 = sign * perp(u2);
+    const double r = pieces[i].circle.radius_mm;
+    // (c - a1) . n1 = r and (c - a2) . n2 = r, with a1, a2 points on the lines.
+    const double b1 = r + glm::dot(l1.p1, n1), b2 = r + glm::dot(l2.p0, n2);
+    const double det = n1.x * n2.y - n1.y * n2.x;
+    if (std::abs(det) < 1e-12) continue;
+    const glm::dvec2 c((b1 * n2.y - b2 * n1.y) / det, (n1.x * b2 - n2.x * b1) / det);
+    const glm::dvec2 t1 = c - r * n1, t2 = c - r * n2;
+    // The tangent points must stay within the lines' drawn extents.
+    if (glm::dot(t1 - l1.p0, u1) <= 0.0 || glm::dot(l2.p1 - t2, u2) <= 0.0) continue;
+    const std::size_t jb = i == 0 ? k - 1 : i - 1;
+    junction[jb] = t1;
+    junction[i] = t2;
+    ExactArc a{.center = c, .radius = r, .start = std::atan2(t1.y - c.y, t1.x - c.x), .sweep = 0.0};
+    a.sweep = sweep_towards(c, t1, t2, sign);
+    exact[i] = a;
+  }
+  // Lines between their end points; then arcs, tangent to a neighbouring line or the previous arc.
+  Candidate comp;
+  comp.kind = CandidateKind::composite;
+  comp.closed = closed;
+  comp.joins = joins;
+  std::vector<Candidate> seg(k);
+  std::vector<glm::dvec2> end_tangent(k), start_tangent(k);
+  for (std::size_t i = 0; i < k; ++i) {
+    if (pieces[i].arc) continue;
+    seg[i] = line_candidate(start_of(i), end_of(i), 2);
+    start_tangent[i] = end_tangent[i] = unit(end_of(i) - start_of(i));
+  }
+  std::vector<bool> built(k, false);
+  for (std::size_t i = 0; i < k; ++i) built[i] = !pieces[i].arc;
+  for (std::size_t i = 0; i < k; ++i) {
+    if (!pieces[i].arc) continue;
+    const Piece& pc = pieces[i];
+    const glm::dvec2 p = start_of(i), q = end_of(i);
+    const double sign = pc.circle.sweep_rad >= 0 ? 1.0 : -1.0;
+    std::optional<ExactArc> a = exact[i];
+    if (!a && join_before(i) == Join::tangent && built[prev_index(i)] && (i > 0 || closed))
+      a = arc_tangent_through(p, end_tangent[prev_index(i)], q);
+    if (!a && join_after(i) == Join::tangent && !pieces[next_index(i)].arc && (i + 1 < k || closed)) {
+      if (auto r = arc_tangent_through(q, -start_tangent[next_index(i)], p)) {
+        // Reverse it: from p to q.
+        a = ExactArc{.center = r->center, .radius = r->radius, .start = r->start + r->sweep, .sweep = -r->sweep};
+      }
+    }
+    if (!a) a = arc_through_with_radius(p, q, pc.circle.radius_mm, pc.circle.center, sign);
+    seg[i] = arc_candidate(*a, false, 2);
+    const double s = a->sweep >= 0 ? 1.0 : -1.0;
+    start_tangent[i] = arc_tangent(a->start, s);
+    end_tangent[i] = arc_tangent(a->start + a->sweep, s);
+    built[i] = true;
+    // Sample the arc densely enough to look round.
+    seg[i].points = sample_arc(*a, std::max<std::size_t>(8, std::size_t(std::abs(a->sweep) / (2.0 * kPi) * 96.0)));
+  }
+  std::size_t lines = 0, arcs = 0;
+  for (std::size_t i = 0; i < k; ++i) {
+    (pieces[i].arc ? arcs : lines) += 1;
+    const auto& pts_i = seg[i].points;
+    comp.points.insert(comp.points.end(), comp.points.empty() ? pts_i.begin() : pts_i.begin() + 1, pts_i.end());
+  }
+  std::size_t tangents = 0, weak = 0, fillets = 0;
+  for (const auto& e : exact) fillets += e ? 1u : 0u;
+  for (auto j : joins) tangents += j == Join::tangent ? 1 : 0;
+  for (std::size_t j = 0; j < njoins; ++j) {
+    const Piece& a = pieces[j];
+    const Piece& b = pieces[(j + 1) % k];
+    if (!a.arc && !b.arc && deg(std::acos(std::clamp(glm::dot(a.t1, b.t0), -1.0, 1.0))) < cx.o.weak_corner_deg) ++weak;
+  }
+  std::string what;
+  if (lines) what += fmt("%zu line%s", lines, lines > 1 ? "s" : "");
+  if (arcs) what += fmt("%s%zu arc%s", lines ? " + " : "", arcs, arcs > 1 ? "s" : "");
+  comp.label = fmt("%s%s%s", what.c_str(), closed ? ", closed" : "",
+                   tangents ? fmt(", %zu tangent join%s", tangents, tangents > 1 ? "s" : "").c_str() : "");
+  comp.params = {{"segment_count", double(k)}, {"line_count", double(lines)}, {"arc_count", double(arcs)},
+                 {"tangent_joins", double(tangents)}, {"weak_corners", double(weak)},
+                 {"fillet_count", double(fillets)}};
+  comp.segments = std::move(seg);
+  return comp;
+}
+
+// Fills quality and score. `complexity` is the simplicity penalty of the candidate's kind.
+void score(Candidate& c, double complexity, const Context& cx) {
+  const auto& poly = c.points;
+  const SegmentGrid grid(poly, cx.size / 24.0);
+  double sum2 = 0.0, maxd = 0.0;
+  std::size_t on = 0;
+  for (const auto& p : cx.scoring) {
+    const double d = grid.nearest(p);
+    sum2 += d * d;
+    maxd = std::max(maxd, d);
+    if (d <= cx.fit.coverage_tolerance_mm) ++on;
+  }
+  c.quality = {.rms_mm = std::sqrt(sum2 / double(cx.scoring.size())), .max_mm = maxd,
+               .coverage = double(on) / double(cx.scoring.size())};
+  // Fraction of the candidate's length that is far from anything drawn.
+  double total = 0.0, far = 0.0;
+  for (std::size_t i = 0; i + 1 < poly.size(); ++i) {
+    const double l = glm::length(poly[i + 1] - poly[i]);
+    total += l;
+    if (!cx.scoring_grid.within(0.5 * (poly[i] + poly[i + 1]), cx.uncovered_tolerance_mm)) far += l;
+  }
+  const double uncovered = total > 0.0 ? far / total : 0.0;
+  c.score = cx.o.error_weight * c.quality.rms_mm / cx.size + complexity + cx.o.uncovered_weight * uncovered +
+            cx.o.max_deviation_weight * std::max(0.0, c.quality.max_mm / cx.size - cx.o.corner_max_deviation_fraction);
+}
+
+// Index (into p) of the point closest to q among p[lo, hi).
+std::pair<std::size_t, double> closest_in(std::span<const glm::dvec2> p, glm::dvec2 q, std::size_t lo, std::size_t hi) {
+  std::size_t best = lo;
+  double d = kInf;
+  for (std::size_t i = lo; i < hi; ++i) {
+    const double di = glm::length(p[i] - q);
+    if (di < d) {
+      d = di;
+      best = i;
+    }
+  }
+  return {best, d};
+}
+
+}  // namespace
+
+std::string_view to_string(CandidateKind kind) {
+  switch (kind) {
+    case CandidateKind::line: return "line";
+    case CandidateKind::circle: return "circle";
+    case CandidateKind::arc: return "arc";
+    case CandidateKind::ellipse: return "ellipse";
+    case CandidateKind::elliptic_arc: return "elliptic_arc";
+    case CandidateKind::composite: return "composite";
+    case CandidateKind::freeform: return "freeform";
+  }
+  return "?";
+}
+
+double Candidate::param(std::string_view name) const {
+  for (const auto& p : params)
+    if (p.name == name) return p.value;
+  return std::numeric_limits<double>::quiet_NaN();
+}
+
+const Candidate& cycle_next(CandidateList& list) {
+  assert(!list.candidates.empty());
+  list.current = (list.current + 1) % list.candidates.size();
+  return list.candidates[list.current];
+}
+
+const Candidate& cycle_prev(CandidateList& list) {
+  assert(!list.candidates.empty());
+  list.current = (list.current + list.candidates.size() - 1) % list.candidates.size();
+  return list.candidates[list.current];
+}
+
+tl::expected<CandidateList, std::string> beautify(const Stroke& stroke, const BeautifyOptions& o) {
+  if (auto ok = check_stroke(stroke); !ok) return tl::unexpected(ok.error());
+  std::vector<glm::dvec2> raw;
+  raw.reserve(stroke.samples.size());
+  for (const auto& s : stroke.samples) raw.push_back(s.position);
+
+  // Preparation: even re-sampling, size.
+  const Resampled fine = resample(raw, o.resample);
+  glm::dvec2 lo(kInf), hi(-kInf);
+  for (const auto& p : fine.points) {
+    lo = glm::min(lo, p);
+    hi = glm::max(hi, p);
+  }
+  Context cx{.o = o, .size = std::max(glm::length(hi - lo), 1e-9), .fit = {}, .scoring = {}};
+  cx.fit.coverage_tolerance_mm = o.coverage_tolerance_fraction * cx.size;
+  cx.fit.closed_sweep_turns = o.closed_sweep_turns;
+  cx.uncovered_tolerance_mm = o.uncovered_tolerance_fraction * cx.size;
+  const double h = fine.spacing_mm;
+  SmoothOptions smooth = o.smooth;
+  smooth.window_mm = std::max(smooth.window_mm, o.smooth_window_fraction * cx.size);
+
+  // Closed? The end comes back near the start (allowing a small overshoot either way).
+  const auto& P = fine.points;
+  const std::size_t n = P.size();
+  const std::size_t tail = std::max<std::size_t>(1, n * 35 / 100);
+  const double gap = glm::length(P.back() - P.front());
+  const auto [end_hit, end_d] = closest_in(P, P.back(), 0, tail);         // end near an early point
+  const auto [start_hit, start_d] = closest_in(P, P.front(), n - tail, n);  // start near a late point
+  const double close_tol = o.closed_gap_fraction * cx.size;
+  // A closed outline is at least ~2 diagonals long (a circle: 2.2); a hooked line is not.
+  const bool closed = n >= 8 && fine.length_mm > kClosedMinLengthRatio * cx.size && std::min({gap, end_d, start_d}) <= close_tol;
+  std::size_t first = 0, last = n - 1;
+  if (closed && start_d < gap && start_d <= end_d) last = start_hit;
+  if (closed && end_d < gap && end_d < start_d) first = end_hit;
+
+  // The sequence composites are built on, as indices into P: trimmed, for closed strokes rotated to start
+  // at the sharpest turn and closed by repeating its first point.
+  std::vector<std::size_t> widx;
+  for (std::size_t i = first; i <= last; ++i) widx.push_back(i);
+  const double coarse_spacing =
+      std::max({o.segmentation_spacing_fraction * cx.size, h,
+                fine.length_mm / double(std::max<std::size_t>(o.segmentation_max_points, 8) - 1)});
+  // Coarse copy of a work sequence: every m-th prepared sample (they are evenly spaced), with its index.
+  struct Coarse {
+    std::vector<glm::dvec2> points;
+    std::vector<std::size_t> work_index;
+  };
+  const auto stride = std::max<std::size_t>(1, std::size_t(std::llround(coarse_spacing / h)));
+  auto coarse_of = [&](const std::vector<std::size_t>& idx) {
+    Coarse c;
+    for (std::size_t i = 0; i < idx.size(); i += stride) c.work_index.push_back(i);
+    if (c.work_index.back() + stride / 2 >= idx.size() - 1 && c.work_index.size() > 1) c.work_index.pop_back();
+    c.work_index.push_back(idx.size() - 1);
+    for (auto i : c.work_index) c.points.push_back(P[idx[i]]);
+    return c;
+  };
+  if (closed && widx.size() >= 8) {
+    const auto c = coarse_of(widx);
+    const std::size_t m = c.points.size();
+    std::size_t best = 0;
+    double best_turn = -1.0;
+    for (std::size_t i = 0; i + 1 < m; ++i) {  // the last coarse point is (nearly) the first
+      const std::size_t mm = m - 1;
+      const glm::dvec2 a = c.points[(i + mm - 2) % mm], q = c.points[i], d = c.points[(i + 2) % mm];
+      const double turn = std::acos(std::clamp(glm::dot(unit(q - a), unit(d - q)), -1.0, 1.0));
+      if (turn > best_turn) {
+        best_turn = turn;
+        best = i;
+      }
+    }
+    const std::size_t rot = c.work_index[best];
+    std::vector<std::size_t> r(widx.begin() + std::ptrdiff_t(rot), widx.end());
+    r.insert(r.end(), widx.begin(), widx.begin() + std::ptrdiff_t(rot));
+    r.push_back(r.front());
+    widx = std::move(r);
+  }
+
+  // Corner segmentation on a coarse copy (normalised by size), hooks at open ends dropped.
+  std::vector<std::optional<Segmentation>> segs;
+  Coarse coarse;
+  const glm::dvec2 centre = 0.5 * (lo + hi);
+  std::size_t best_k = 1;
+  for (int pass = 0; pass < 3; ++pass) {
+    coarse = coarse_of(widx);
+    std::vector<glm::dvec2> norm(coarse.points.size());
+    for (std::size_t i = 0; i < norm.size(); ++i) norm[i] = (coarse.points[i] - centre) / cx.size;
+    segs = norm.size() >= 3 ? segment_all(norm, o.max_segments, o) : std::vector<std::optional<Segmentation>>{};
+    double best_j = kInf;
+    best_k = 1;
+    for (std::size_t k = 1; k < segs.size(); ++k) {
+      if (!segs[k]) continue;
+      // segs[k]->sse already includes the arc penalties.
+      const double j = segs[k]->sse / double(norm.size()) + o.split_gain * o.split_gain * double(k);
+      if (j < best_j) {
+        best_j = j;
+        best_k = k;
+      }
+    }
+    if (closed || best_k < 2 || pass == 2) break;
+    // Hooks: a short end piece turning sharply.
+    const auto& b = segs[best_k]->breaks;
+    const auto s = arc_lengths(coarse.points);
+    const double total = s.back();
+    auto turn_at = [&](std::size_t bi) {
+      const glm::dvec2 a = coarse.points[b[bi - 1]], m = coarse.points[b[bi]], e = coarse.points[b[bi + 1]];
+      return deg(std::acos(std::clamp(glm::dot(unit(m - a), unit(e - m)), -1.0, 1.0)));
+    };
+    std::size_t f0 = 0, f1 = widx.size() - 1;
+    if (s[b[1]] < o.hook_fraction * total && turn_at(1) >= o.hook_min_turn_deg) f0 = coarse.work_index[b[1]];
+    if (total - s[b[b.size() - 2]] < o.hook_fraction * total && turn_at(b.size() - 2) >= o.hook_min_turn_deg)
+      f1 = coarse.work_index[b[b.size() - 2]];
+    if (f0 == 0 && f1 == widx.size() - 1) break;
+    if (f1 < f0 + 8) break;
+    widx = std::vector<std::size_t>(widx.begin() + std::ptrdiff_t(f0), widx.begin() + std::ptrdiff_t(f1) + 1);
+  }
+
+  // Smoothing, once, pinned at the chosen corners; then the fits.
+  std::vector<std::size_t> pins;
+  if (best_k >= 2 && segs[best_k])
+    for (auto b : segs[best_k]->breaks) pins.push_back(widx[coarse.work_index[b]]);
+  const SavitzkyGolaySmoother smoother(P, h, pins, smooth);
+  std::vector<glm::dvec2> smooth_cache(n);
+  std::vector<char> smooth_done(n, 0);
+  auto smoothed = [&](std::size_t i) {
+    if (!smooth_done[i]) {
+      smooth_cache[i] = smoother(i);
+      smooth_done[i] = 1;
+    }
+    return smooth_cache[i];
+  };
+  auto smooth_subsample = [&](std::size_t count) {
+    std::vector<glm::dvec2> out;
+    if (n <= count) {
+      for (std::size_t i = 0; i < n; ++i) out.push_back(smoothed(i));
+    } else {
+      for (std::size_t i = 0; i < count; ++i) out.push_back(smoothed(i * (n - 1) / (count - 1)));
+    }
+    return out;
+  };
+  cx.scoring = smooth_subsample(o.scoring_points);
+  cx.scoring_grid = SegmentGrid(cx.scoring, cx.uncovered_tolerance_mm);
+  const auto fit_pts = smooth_subsample(o.fit_points);
+  // Composite pieces take evenly spaced smoothed samples of their own span of the work sequence.
+  const auto piece_points = [&](std::size_t from, std::size_t to) {
+    std::vector<glm::dvec2> out;
+    const std::size_t count = std::min(to - from + 1, o.piece_fit_points);
+    for (std::size_t i = 0; i < count; ++i)
+      out.push_back(smoothed(widx[from + (count > 1 ? i * (to - from) / (count - 1) : 0)]));
+    return out;
+  };
+
+  CandidateList list;
+  const std::size_t ns = o.curve_samples;
+  if (auto l = fit_line(fit_pts, cx.fit)) {
+    Candidate c = line_candidate(l->start, l->end, ns);
+    score(c, o.segment_penalty, cx);
+    list.candidates.push_back(std::move(c));
+  }
+  auto shallow = [&](double sweep_rad) {
+    const double sweep = std::abs(deg(sweep_rad));
+    return sweep < o.shallow_arc_deg ? o.shallow_arc_penalty * (1.0 - sweep / o.shallow_arc_deg) : 0.0;
+  };
+  if (auto c = fit_circle(fit_pts, cx.fit); c && c->radius_mm < o.arc_max_radius_fraction * cx.size) {
+    const bool full = c->closed || closed;
+    const ExactArc a{.center = c->center, .radius = c->radius_mm, .start = c->start_rad, .sweep = c->sweep_rad};
+    Candidate best = arc_candidate(a, full, ns);
+    score(best, o.segment_penalty + o.circle_penalty + (full ? 0.0 : shallow(c->sweep_rad)), cx);
+    list.candidates.push_back(std::move(best));
+    // The other reading: the arc as drawn, or the whole circle of a generous arc.
+    if (full ? std::abs(c->sweep_rad) < 2.0 * kPi : std::abs(c->sweep_rad) >= kPi) {
+      Candidate other = arc_candidate(a, !full, ns);
+      score(other, o.segment_penalty + o.circle_penalty + o.alternative_penalty + (full ? shallow(c->sweep_rad) : 0.0),
+            cx);
+      list.candidates.push_back(std::move(other));
+    }
+  }
+  FitOptions ellipse_fit = cx.fit;
+  ellipse_fit.max_iterations = o.ellipse_iterations;
+  if (auto e = fit_ellipse(smooth_subsample(o.ellipse_fit_points), ellipse_fit);
+      e && e->semi_major_mm < o.arc_max_radius_fraction * cx.size) {
+    const bool full = e->closed || closed;
+    const double flat = e->semi_minor_mm < o.flat_ellipse_ratio * e->semi_major_mm ? o.flat_ellipse_penalty : 0.0;
+    Candidate best = ellipse_candidate(*e, full, ns);
+    score(best, o.segment_penalty + o.circle_penalty + o.ellipse_penalty + flat, cx);
+    list.candidates.push_back(std::move(best));
+    if (full ? std::abs(e->sweep_param) < 2.0 * kPi : std::abs(e->sweep_param) >= kPi) {
+      Candidate other = ellipse_candidate(*e, !full, ns);
+      score(other, o.segment_penalty + o.circle_penalty + o.ellipse_penalty + o.alternative_penalty + flat, cx);
+      list.candidates.push_back(std::move(other));
+    }
+  }
+  // Composites: the chosen segment count and its neighbours.
+  // ... and the fewest pieces that follow the drawing within corner_max_deviation (a deliberate fillet).
+  std::size_t dev_k = 0;
+  for (std::size_t k = 2; k < segs.size() && dev_k == 0; ++k)
+    if (segs[k] && segs[k]->max_deviation <= o.corner_max_deviation_fraction) dev_k = k;
+  std::vector<std::size_t> ks{best_k, best_k + 1, best_k - 1};
+  if (std::find(ks.begin(), ks.end(), dev_k) == ks.end()) ks.push_back(dev_k);
+  for (std::size_t k : ks) {
+    if (k < 2 || k >= segs.size() || !segs[k]) continue;
+    std::vector<std::size_t> breaks;
+    for (auto b : segs[k]->breaks) breaks.push_back(coarse.work_index[b]);
+    if (std::adjacent_find(breaks.begin(), breaks.end(), [](auto a, auto b) { return b <= a + 2; }) != breaks.end())
+      continue;
+    if (auto c = build_composite(piece_points, breaks, segs[k]->arc, closed, cx)) {
+      const double fillets = c->param("fillet_count");
+      score(*c,
+            o.segment_penalty * (double(k) - fillets) + o.arc_segment_penalty * (c->param("arc_count") - fillets) +
+                o.fillet_penalty * fillets + o.weak_corner_penalty * c->param("weak_corners"),
+            cx);
+      list.candidates.push_back(std::move(*c));
+    }
+  }
+  // The free-form fallback, always offered.
+  {
+    const auto spline_pts = smooth_subsample(o.freeform_fit_points);
+    // Hand jitter the smoothing removed: the spline need not follow it.
+    double jitter2 = 0.0;
+    const std::size_t probes = std::min<std::size_t>(n, o.scoring_points);
+    for (std::size_t i = 0; i < probes; ++i) {
+      const std::size_t at = probes > 1 ? i * (n - 1) / (probes - 1) : 0;
+      const glm::dvec2 d = P[at] - smoothed(at);
+      jitter2 += glm::dot(d, d);
+    }
+    const double jitter = std::sqrt(jitter2 / double(probes));
+    const double tolerance = std::max({o.freeform_tolerance_fraction * cx.size, o.freeform_jitter_factor * jitter, 1e-6});
+    auto bs = fit_bspline(spline_pts, {.tolerance_mm = tolerance});
+    Candidate c;
+    c.kind = CandidateKind::freeform;
+    c.closed = false;
+    c.label = fmt("free-form B-spline, %zu control points", bs.spline.control.size());
+    c.params = {{"degree", double(bs.spline.degree)}, {"control_points", double(bs.spline.control.size())},
+                {"max_deviation_mm", bs.max_deviation_mm}};
+    c.points = bs.spline.sample(std::max<std::size_t>(ns, 4 * bs.spline.control.size()));
+    c.spline = std::move(bs.spline);
+    score(c, o.freeform_penalty + o.freeform_control_penalty * double(c.spline->control.size()), cx);
+    list.candidates.push_back(std::move(c));
+  }
+  std::stable_sort(list.candidates.begin(), list.candidates.end(),
+                   [](const Candidate& a, const Candidate& b) { return a.score < b.score; });
+  // The simpler relative of a best conic comes next: ellipse -> circle, elliptic arc -> arc.
+  if (list.candidates.size() > 2) {
+    const auto best = list.candidates.front().kind;
+    const auto relative = best == CandidateKind::ellipse        ? CandidateKind::circle
+                          : best == CandidateKind::elliptic_arc ? CandidateKind::arc
+                                                                : best;
+    if (relative != best) {
+      auto it = std::find_if(list.candidates.begin() + 1, list.candidates.end(),
+                             [&](const Candidate& c) { return c.kind == relative; });
+      if (it != list.candidates.end() && it->score <= list.candidates.front().score + o.relative_window)
+        std::rotate(list.candidates.begin() + 1, it, it + 1);
+    }
+  }
+  return list;
+}
+
+}  // namespace tapeline::geometry
