@@ -214,7 +214,16 @@ int main(int argc, char** argv) {
   pen_describe->add_option("file", pen_file, "Descriptor: raw bytes, hex text, or an .hid recording")->required();
   auto* pen_replay = pen->add_subcommand("replay", "Decode the pen reports of an .hid recording");
   pen_replay->add_option("file", pen_file, "hid-recorder file")->required();
-  pen_replay->add_flag("--json", pen_json, "One JSON object a decoded sample");
+  pen_replay->add_flag("--json", pen_json, "One JSON object a decoded sample or proximity event");
+  bool pen_realtime = false;
+  double pen_speed = 1.0;
+  pen_replay->add_flag("--realtime", pen_realtime, "Replay at the recorded pace (default: as fast as possible)");
+  pen_replay->add_option("--speed", pen_speed, "With --realtime: playback speed factor")->check(CLI::PositiveNumber);
+  std::string pen_out;
+  double pen_seconds = 10.0;
+  auto* pen_record = pen->add_subcommand("record", "Record a live tablet's descriptor and reports (hid-recorder format)");
+  pen_record->add_option("--out", pen_out, "Output .hid file")->required();
+  pen_record->add_option("--seconds", pen_seconds, "How long to record")->capture_default_str()->check(CLI::PositiveNumber);
 
   CLI11_PARSE(cli, argc, argv);
 
@@ -244,14 +253,8 @@ int main(int argc, char** argv) {
     return 0;
   }
   if (pen_describe->parsed()) return app::pen_describe(pen_file);
-  if (pen_replay->parsed()) return app::pen_replay(pen_file, pen_json);
-  if (pen_list->parsed()) {
-    auto devices = input::list_pen_devices();
-    if (!devices) return fail(devices.error());
-    std::cout << devices->size() << " pen device(s)\n";
-    for (const auto& d : *devices)
-      std::printf("  bus %03u address %03u  %04x:%04x  %s\n", d.bus, d.address, d.vendor_id, d.product_id, d.name.c_str());
-    return 0;
-  }
+  if (pen_replay->parsed()) return app::pen_replay(pen_file, pen_json, pen_realtime, pen_speed);
+  if (pen_record->parsed()) return app::pen_record(pen_out, pen_seconds);
+  if (pen_list->parsed()) return app::pen_list();
   return 0;
 }

@@ -5,8 +5,17 @@
 
 #include <nlohmann/json.hpp>
 
+#include "tapeline/input/replay.hpp"
+#include "tapeline/input/wacom_hid.hpp"
+
+#include <atomic>
+#include <chrono>
+#include <csignal>
 #include <cstdio>
+#include <fstream>
 #include <iostream>
+#include <mutex>
+#include <thread>
 
 namespace tapeline::app {
 namespace {
@@ -63,47 +72,132 @@ int pen_describe(const std::string& path) {
   return 0;
 }
 
-int pen_replay(const std::string& path, bool json) {
-  auto rec = input::read_hid_recording(path);
-  if (!rec) return fail(rec.error());
-  auto d = input::parse_hid_descriptor(rec->descriptor);
-  if (!d) return fail(path + ": " + d.error());
-  const auto layouts = input::pen_layouts(*d);
-  size_t decoded = 0, refused = 0;
-  std::string first_refusal;
-  for (const auto& e : rec->events) {
-    const uint8_t id = d->uses_report_ids && !e.bytes.empty() ? e.bytes[0] : 0;
-    const input::PenLayout* layout = nullptr;
-    for (const auto& l : layouts)
-      if (l.report_id == id) layout = &l;
-    if (!layout) {
-      if (first_refusal.empty()) first_refusal = "report ID " + std::to_string(id) + " is not a pen report of this descriptor";
-      ++refused;
-      continue;
+namespace {
+
+nlohmann::ordered_json sample_json(const input::PenSample& s) {
+  nlohmann::ordered_json o{{"t_us", s.timestamp_us}, {"x", s.x}, {"y", s.y}, {"x_raw", s.x_raw}, {"y_raw", s.y_raw},
+                           {"pressure", s.pressure}, {"pressure_raw", s.pressure_raw}, {"in_range", s.in_range},
+                           {"tip", s.tip}, {"barrel1", s.barrel1}, {"barrel2", s.barrel2}, {"eraser", s.eraser},
+                           {"invert", s.invert}};
+  if (s.tilt_x_deg) o["tilt_x_deg"] = *s.tilt_x_deg;
+  if (s.tilt_y_deg) o["tilt_y_deg"] = *s.tilt_y_deg;
+  if (s.serial) o["serial"] = *s.serial;
+  return o;
+}
+
+std::atomic<bool> g_interrupted{false};
+void on_interrupt(int) { g_interrupted.store(true); }
+
+}  // namespace
+
+// Replays through the same path a live device takes (input::ReplaySource -> PenStream -> queue).
+int pen_replay(const std::string& path, bool json, bool real_time, double speed) {
+  auto replay = input::ReplaySource::open(path, {.real_time = real_time, .speed = speed, .device = 1});
+  if (!replay) return fail(replay.error() + " (a tablet in a vendor mode the descriptor does not describe?)");
+  std::vector<input::PenEvent> events;
+  std::size_t samples = 0, strokes = 0;
+  auto flush = [&] {
+    for (const auto& e : events) {
+      if (e.kind == input::PenEventKind::sample) ++samples;
+      if (e.kind == input::PenEventKind::proximity_in) ++strokes;
+      if (!json) continue;
+      if (e.kind == input::PenEventKind::sample) {
+        std::cout << sample_json(e.sample).dump() << "\n";
+      } else {
+        const char* kind = e.kind == input::PenEventKind::proximity_in    ? "proximity_in"
+                           : e.kind == input::PenEventKind::proximity_out ? "proximity_out"
+                           : e.kind == input::PenEventKind::device_added  ? "device_added"
+                                                                          : "device_removed";
+        std::cout << nlohmann::ordered_json{{"event", kind}, {"t_us", e.sample.timestamp_us}}.dump() << "\n";
+      }
     }
-    auto s = input::decode_pen_report(*layout, e.bytes, e.time_us);
-    if (!s) {
-      if (first_refusal.empty()) first_refusal = s.error();
-      ++refused;
-      continue;
-    }
-    ++decoded;
-    if (json) {
-      nlohmann::ordered_json o{{"t_us", s->timestamp_us}, {"x", s->x}, {"y", s->y}, {"x_raw", s->x_raw}, {"y_raw", s->y_raw},
-                               {"pressure", s->pressure}, {"pressure_raw", s->pressure_raw}, {"in_range", s->in_range},
-                               {"tip", s->tip}, {"barrel1", s->barrel1}, {"barrel2", s->barrel2}, {"eraser", s->eraser},
-                               {"invert", s->invert}};
-      if (s->tilt_x_deg) o["tilt_x_deg"] = *s->tilt_x_deg;
-      if (s->tilt_y_deg) o["tilt_y_deg"] = *s->tilt_y_deg;
-      std::cout << o.dump() << "\n";
-    }
+    events.clear();
+  };
+  while (!(*replay)->finished()) {
+    (*replay)->poll(events);
+    flush();
+    std::this_thread::sleep_for(std::chrono::milliseconds(2));
   }
-  if (decoded == 0)
-    return fail(path + ": no report matches a pen layout of its descriptor (" + first_refusal +
-                "; a tablet in a vendor mode the descriptor does not describe?)");
-  std::cerr << "tapeline: " << path << ": decoded " << decoded << " pen reports";
-  if (refused) std::cerr << ", refused " << refused << " (" << first_refusal << ")";
+  (*replay)->poll(events);
+  flush();
+  if ((*replay)->decoded() == 0)
+    return fail(path + ": no report matches a pen layout of its descriptor (" + std::to_string((*replay)->ignored()) +
+                " reports ignored; a tablet in a vendor mode the descriptor does not describe?)");
+  std::cerr << "tapeline: " << path << ": decoded " << (*replay)->decoded() << " pen reports, " << samples
+            << " samples in range, " << strokes << " proximity periods";
+  if ((*replay)->ignored()) std::cerr << ", ignored " << (*replay)->ignored() << " non-pen reports";
   std::cerr << "\n";
+  return 0;
+}
+
+int pen_list() {
+  auto pens = input::probe_usb_pens();
+  if (!pens) return fail(pens.error());
+  std::cout << pens->size() << " pen tablet(s)\n";
+  for (const auto& p : *pens) {
+    std::printf("  bus %03u address %03u  %04x:%04x  %s\n", p.bus, p.address, p.vendor_id, p.product_id, p.name.c_str());
+    if (!p.problem.empty()) {
+      std::printf("      not usable: %s\n", p.problem.c_str());
+      continue;
+    }
+    std::printf("      mode: %s; drawing area %.1f x %.1f mm; interface %d, endpoint 0x%02x\n", p.mode.c_str(),
+                p.width_mm, p.height_mm, p.interface_number, p.endpoint);
+  }
+  if (pens->empty()) std::cout << "  (none: the app uses the mouse, right button = stylus button)\n";
+  return 0;
+}
+
+int pen_record(const std::string& out, double seconds) {
+  std::mutex mutex;
+  input::HidRecording rec;
+  bool have_device = false;
+  uint64_t t0 = 0;
+  std::string device_name;
+  auto source = input::UsbPenSource::open({.custom_mode = true,
+                                           .raw_report = [&](const input::UsbPenInfo& d, const std::vector<uint8_t>& r,
+                                                             uint64_t t) {
+                                             std::lock_guard lock(mutex);
+                                             if (!have_device) {  // the first device that reports is recorded
+                                               have_device = true;
+                                               device_name = d.name;
+                                               rec.name = d.name;
+                                               rec.bus = 3;
+                                               rec.vendor_id = d.vendor_id;
+                                               rec.product_id = d.product_id;
+                                               rec.descriptor = d.descriptor;
+                                               t0 = t;
+                                             }
+                                             if (d.name == device_name) rec.events.push_back({t - t0, r});
+                                           }});
+  if (!source) return fail(source.error());
+  if ((*source)->device_count() == 0) {
+    std::string why;
+    for (const auto& p : (*source)->problems()) why += "\n  " + p;
+    return fail("no pen tablet to record from" + (why.empty() ? std::string(" (none found)") : why));
+  }
+  std::signal(SIGINT, on_interrupt);
+  std::signal(SIGTERM, on_interrupt);
+  std::cerr << "tapeline: recording " << (*source)->device_count() << " tablet(s) for " << seconds
+            << " s (Ctrl-C stops)\n";
+  const auto end = std::chrono::steady_clock::now() + std::chrono::duration<double>(seconds);
+  std::vector<input::PenEvent> events;
+  while (std::chrono::steady_clock::now() < end && !g_interrupted.load()) {
+    (*source)->poll(events);
+    events.clear();
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  }
+  source->reset();  // gives the device back (kernel driver reattached)
+  std::lock_guard lock(mutex);
+  if (rec.events.empty()) return fail("the tablet sent no reports (move the pen over it while recording)");
+  const std::string text = input::format_hid_recording(rec);
+  const std::string tmp = out + ".tmp";
+  {
+    std::ofstream f(tmp, std::ios::binary);
+    f << text;
+    if (!f) return fail(out + ": cannot write");
+  }
+  if (std::rename(tmp.c_str(), out.c_str()) != 0) return fail(out + ": cannot write");
+  std::cout << "wrote " << out << " (" << rec.events.size() << " reports from " << rec.name << ")\n";
   return 0;
 }
 

@@ -7,12 +7,16 @@
 
 #include "tapeline/engine/renderer.hpp"
 #include "tapeline/geometry/mesh_io.hpp"
+#include "tapeline/input/glfw_mouse.hpp"
+#include "tapeline/input/wacom_hid.hpp"
 
 #define GLFW_INCLUDE_VULKAN
 #include <GLFW/glfw3.h>
 
 #include <algorithm>
+#include <atomic>
 #include <chrono>
+#include <csignal>
 #include <cstdio>
 #include <iostream>
 
@@ -24,10 +28,15 @@ struct Input {
   double last_x = 0, last_y = 0;
   float azimuth = -30.0f, elevation = 20.0f, zoom = 1.0f;
   bool driver = false, wireframe = false, curves = true, quit = false;
+  input::GlfwMouseSource* mouse = nullptr;  // the pen fallback: sees every mouse event too
 };
+
+std::atomic<bool> g_signal_quit{false};
+void on_signal(int) { g_signal_quit.store(true); }  // closes normally: tablets are given back
 
 void on_mouse_button(GLFWwindow* w, int button, int action, int /*mods*/) {
   auto* in = static_cast<Input*>(glfwGetWindowUserPointer(w));
+  if (in->mouse) in->mouse->button(button, action, input::monotonic_us());
   if (button == GLFW_MOUSE_BUTTON_LEFT) {
     in->dragging = action == GLFW_PRESS;
     glfwGetCursorPos(w, &in->last_x, &in->last_y);
@@ -35,6 +44,7 @@ void on_mouse_button(GLFWwindow* w, int button, int action, int /*mods*/) {
 }
 void on_cursor(GLFWwindow* w, double x, double y) {
   auto* in = static_cast<Input*>(glfwGetWindowUserPointer(w));
+  if (in->mouse) in->mouse->cursor_moved(x, y, input::monotonic_us());
   if (!in->dragging) return;
   in->azimuth += float(x - in->last_x) * 0.3f;
   in->elevation = std::clamp(in->elevation + float(y - in->last_y) * 0.3f, -85.0f, 85.0f);
@@ -90,6 +100,28 @@ int run_viewer(const ViewerArgs& args) {
   glfwSetCursorPosCallback(window, on_cursor);
   glfwSetScrollCallback(window, on_scroll);
   glfwSetKeyCallback(window, on_key);
+  glfwSetCursorEnterCallback(window, [](GLFWwindow* w, int entered) {
+    auto* in = static_cast<Input*>(glfwGetWindowUserPointer(w));
+    if (in->mouse) in->mouse->cursor_entered(entered == GLFW_TRUE, input::monotonic_us());
+  });
+  std::signal(SIGINT, on_signal);
+  std::signal(SIGTERM, on_signal);
+
+  // Pen input: every USB tablet found (and any plugged in later); the mouse always works too.
+  input::GlfwMouseSource mouse;
+  input.mouse = &mouse;
+  auto tablets = input::UsbPenSource::open();
+  if (!tablets) std::cerr << "tapeline: pen tablets unavailable: " << tablets.error() << "\n";
+  const std::size_t tablet_count = tablets ? (*tablets)->device_count() : 0;
+  if (tablets)
+    for (const auto& p : (*tablets)->problems()) std::cerr << "tapeline: pen tablet " << p << "\n";
+  if (tablet_count == 0) {
+    std::cout << "input: no pen tablet found; using the mouse (left button = pen tip, right button = stylus button)\n";
+  } else {
+    std::cout << "input: " << tablet_count << " pen tablet(s) and the mouse\n";
+  }
+  std::vector<input::PenEvent> pen_events;
+  std::size_t pen_event_count = 0;
 
   uint32_t ext_count = 0;
   const char** exts = glfwGetRequiredInstanceExtensions(&ext_count);
@@ -112,8 +144,19 @@ int run_viewer(const ViewerArgs& args) {
   auto t0 = std::chrono::steady_clock::now();
   while (!glfwWindowShouldClose(window) && !input.quit && (args.frames <= 0 || presented < args.frames)) {
     glfwPollEvents();
+    if (g_signal_quit.load()) break;
     int fw = 0, fh = 0;
     glfwGetFramebufferSize(window, &fw, &fh);
+    {
+      int ww = 0, wh = 0;
+      glfwGetWindowSize(window, &ww, &wh);
+      mouse.set_window_size(ww, wh);
+    }
+    // Drain the pen sources once a frame (never blocks). Strokes are not drawn yet (later issues).
+    pen_events.clear();
+    mouse.poll(pen_events);
+    if (tablets) (*tablets)->poll(pen_events);
+    pen_event_count += pen_events.size();
     if (fw <= 0 || fh <= 0) {
       glfwWaitEvents();
       continue;
@@ -147,7 +190,8 @@ int run_viewer(const ViewerArgs& args) {
   }
   const auto msgs = (*renderer)->validation_messages();
   std::cout << "presented " << presented << " frames on " << (*renderer)->device().name
-            << (args.validation ? ", validation messages: " + std::to_string(msgs.size()) : std::string()) << "\n";
+            << (args.validation ? ", validation messages: " + std::to_string(msgs.size()) : std::string())
+            << "; pen events: " << pen_event_count << "\n";
   if (args.validation && !msgs.empty()) return fail("validation: " + msgs.front());
   return 0;
 }

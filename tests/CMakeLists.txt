@@ -16,9 +16,11 @@ target_link_libraries(geometry_tests PRIVATE tapeline::geometry nlohmann_json::n
 gtest_discover_tests(geometry_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
 
 add_executable(input_tests
-  input/hid_descriptor_test.cpp)
+  input/hid_descriptor_test.cpp
+  input/pen_stream_test.cpp
+  input/device_test.cpp)
 target_include_directories(input_tests PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/include)
-target_link_libraries(input_tests PRIVATE tapeline::input nlohmann_json::nlohmann_json GTest::gtest_main tapeline::warnings)
+target_link_libraries(input_tests PRIVATE tapeline::input nlohmann_json::nlohmann_json glfw GTest::gtest_main tapeline::warnings)
 gtest_discover_tests(input_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)
 
 add_executable(render_tests
@@ -74,7 +76,7 @@ add_test(NAME view.xvfb_swapchain COMMAND xvfb-run -a -s "-screen 0 1280x1024x24
   --mesh ${CMAKE_SOURCE_DIR}/assets/panel/panel.ply --curves ${CMAKE_SOURCE_DIR}/assets/panel/ground_truth.json
   --frames 10 --validation --screenshot ${TAPELINE_TEST_OUTPUT_DIR}/view.png)
 set_tests_properties(view.xvfb_swapchain PROPERTIES RUN_SERIAL TRUE TIMEOUT 300
-  PASS_REGULAR_EXPRESSION "presented 10 frames on llvmpipe.*validation messages: 0" ENVIRONMENT "ASAN_OPTIONS=detect_leaks=0")
+  PASS_REGULAR_EXPRESSION "input: no pen tablet found; using the mouse.*presented 10 frames on llvmpipe.*validation messages: 0" ENVIRONMENT "ASAN_OPTIONS=detect_leaks=0")
 add_test(NAME view.no_display COMMAND ${CMAKE_COMMAND} -E env --unset=DISPLAY --unset=WAYLAND_DISPLAY ${cli} view
   --mesh ${CMAKE_SOURCE_DIR}/assets/panel/panel.ply)
 set_tests_properties(view.no_display PROPERTIES PASS_REGULAR_EXPRESSION "no display: cannot open a window")
@@ -86,4 +88,10 @@ set_tests_properties(cli.pen_describe PROPERTIES PASS_REGULAR_EXPRESSION "\"repo
 add_test(NAME cli.pen_replay COMMAND ${cli} pen replay --json ${hid_data}/recordings/xp-pen-artist-16-pro__0003-28bd-900a__pen-pressure.hid)
 set_tests_properties(cli.pen_replay PROPERTIES PASS_REGULAR_EXPRESSION "\"tip\":true")
 add_test(NAME cli.pen_replay_vendor_mode COMMAND ${cli} pen replay ${hid_data}/recordings/huion-kamvas-gt-191__0003-256c-006e__pen-pressure.hid)
-set_tests_properties(cli.pen_replay_vendor_mode PROPERTIES PASS_REGULAR_EXPRESSION "no report matches a pen layout")
+set_tests_properties(cli.pen_replay_vendor_mode PROPERTIES PASS_REGULAR_EXPRESSION "huion-kamvas-gt-191.*describes no pen report")
+add_test(NAME cli.pen_replay_proximity COMMAND ${cli} pen replay --json ${hid_data}/recordings/yiynova-mvp20u-rh__0003-5543-004d__pen-pressure.hid)
+set_tests_properties(cli.pen_replay_proximity PROPERTIES PASS_REGULAR_EXPRESSION "\"event\":\"device_added\".*\"event\":\"proximity_in\".*\"tip\":true.*\"event\":\"proximity_out\".*\"event\":\"device_removed\"")
+add_test(NAME cli.pen_list COMMAND ${cli} pen list)
+set_tests_properties(cli.pen_list PROPERTIES PASS_REGULAR_EXPRESSION "pen tablet\\(s\\)")
+add_test(NAME cli.pen_record_no_device COMMAND ${cli} pen record --out ${TAPELINE_TEST_OUTPUT_DIR}/rec.hid --seconds 1)
+set_tests_properties(cli.pen_record_no_device PROPERTIES PASS_REGULAR_EXPRESSION "no pen tablet to record from")
