@@ -4,6 +4,7 @@
 #include "pen_commands.hpp"
 
 #include "tapeline/engine/renderer.hpp"
+#include "tapeline/geometry/feature_curves.hpp"
 #include "tapeline/geometry/mesh_io.hpp"
 #include "tapeline/geometry/panel_generator.hpp"
 #include "tapeline/geometry/scissor.hpp"
@@ -122,6 +123,66 @@ int run_cut(const CutArgs& a) {
   return 0;
 }
 
+struct FeaturesArgs {
+  std::string mesh, out, png, import_file, mode = "auto";
+  double snap_tolerance = 1.0;
+};
+
+int run_features(const FeaturesArgs& a) {
+  geometry::PanelMesh mesh;
+  if (auto loaded = geometry::load_mesh_into(a.mesh, mesh); !loaded) return fail(loaded.error());
+  geometry::FeatureCurveSet set;
+  if (!a.import_file.empty()) {
+    auto r = geometry::import_feature_curves(a.import_file, mesh, {.snap_tolerance_mm = a.snap_tolerance});
+    if (!r) return fail(r.error());
+    for (const auto& w : r->warnings) std::cerr << "tapeline: " << a.import_file << ": " << w << "\n";
+    std::cout << "imported " << r->set.curves.size() << " curves (" << r->points << " points, largest snap "
+              << r->max_distance_mm << " mm)\n";
+    set = std::move(r->set);
+  } else {
+    geometry::FeatureOptions o;
+    o.mode = a.mode == "exact" ? geometry::FeatureMode::exact
+             : a.mode == "scan" ? geometry::FeatureMode::scan
+                                : geometry::FeatureMode::automatic;
+    auto r = geometry::extract_feature_curves(mesh, o);
+    if (!r) return fail(a.mesh + ": " + r.error());
+    set = std::move(*r);
+    std::size_t counts[4] = {};
+    for (const auto& c : set.curves) ++counts[int(c.type)];
+    std::cout << "extracted " << set.curves.size() << " curves (" << counts[0] << " sharp, " << counts[1]
+              << " fillet boundaries, " << counts[2] << " outline) in " << set.extract_ms << " ms ("
+              << (set.exact_mesh ? "exact" : "scan") << " path, median dihedral " << set.median_dihedral_deg << " deg)\n";
+  }
+  if (!a.out.empty()) {
+    if (auto ok = geometry::write_text_atomic(a.out, geometry::feature_curves_json(set)); !ok) return fail(ok.error());
+    std::cout << "wrote " << a.out << "\n";
+  }
+  if (!a.png.empty()) {
+    auto renderer = engine::Renderer::create({});
+    if (!renderer) return fail(renderer.error());
+    auto buffers = geometry::render_buffers(mesh);
+    auto id = (*renderer)->upload_mesh(buffers.positions, buffers.normals, buffers.indices);
+    if (!id) return fail(id.error());
+    engine::Frame frame;
+    frame.camera = app::make_camera({app::ViewSpec::Kind::driver}, app::to_bounds(geometry::bounding_box(mesh)), mesh.axes,
+                                    1600.0f / 900.0f);
+    frame.meshes.push_back({.mesh = *id});
+    for (const auto& c : set.curves) {
+      engine::CurveDraw d;
+      d.closed = c.closed;
+      d.color = app::curve_color(geometry::to_string(c.type));
+      d.width_px = 2.5f;
+      for (const auto& p : c.points) d.points.emplace_back(float(p.x), float(p.y), float(p.z));
+      frame.curves.push_back(std::move(d));
+    }
+    auto image = (*renderer)->render(frame, 1600, 900);
+    if (!image) return fail(image.error());
+    if (auto ok = engine::write_png(*image, a.png); !ok) return fail(ok.error());
+    std::cout << "wrote " << a.png << "\n";
+  }
+  return 0;
+}
+
 int run_beautify(const std::string& strokes_path, const std::string& out) {
   auto strokes = geometry::read_strokes_json(strokes_path);
   if (!strokes) return fail(strokes.error());
@@ -199,6 +260,15 @@ int main(int argc, char** argv) {
   cut->add_option("--snap", ca.snap, "Snap tolerance, fraction of the local edge length")->capture_default_str();
   cut->add_option("--out", ca.out, "Output folder")->required();
 
+  FeaturesArgs fa;
+  auto* features = cli.add_subcommand("features", "Extract (or import) the panel's feature curves");
+  features->add_option("--mesh", fa.mesh, "Mesh file")->required();
+  features->add_option("--out", fa.out, "Curves JSON ({units, curves: [{id, type, closed, points}]})");
+  features->add_option("--png", fa.png, "Render the panel with its curves (driver's view)");
+  features->add_option("--import", fa.import_file, "Import CAD curves (curves JSON or OBJ polylines) instead, snapped to the mesh");
+  features->add_option("--snap-tolerance", fa.snap_tolerance, "Import: report points farther than this from the mesh (mm)");
+  features->add_option("--mode", fa.mode, "auto | exact (CAD-like mesh) | scan")->check(CLI::IsMember({"auto", "exact", "scan"}));
+
   std::string bz_strokes, bz_out;
   auto* beautify = cli.add_subcommand("beautify", "Beautify strokes into ranked candidates (line, arc, ellipse, ...)");
   beautify->add_option("--strokes", bz_strokes, "Strokes JSON ({units: mm, strokes: [{points: [[x, y, t_ms, p], ...]}]})")
@@ -229,6 +299,7 @@ int main(int argc, char** argv) {
 
   if (render->parsed()) return run_render(ra);
   if (beautify->parsed()) return run_beautify(bz_strokes, bz_out);
+  if (features->parsed()) return run_features(fa);
   if (view->parsed()) return app::run_viewer(va);
   if (cut->parsed()) {
     ca.has_move_out = move_opt->count() > 0;

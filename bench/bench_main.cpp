@@ -2,6 +2,7 @@
 // Panels of 1M faces are generated into the build tree on first use (not committed).
 #include "tapeline/engine/renderer.hpp"
 #include "tapeline/geometry/beautify.hpp"
+#include "tapeline/geometry/feature_curves.hpp"
 #include "tapeline/geometry/mesh_io.hpp"
 #include "tapeline/geometry/panel_generator.hpp"
 #include "tapeline/geometry/scissor.hpp"
@@ -127,6 +128,34 @@ void BM_Scissor(benchmark::State& state) {
   state.counters["min_angle"] = angle;
 }
 BENCHMARK(BM_Scissor)->Arg(60'000)->Arg(1'000'000)->Arg(4'000'000)->UseManualTime()->Unit(benchmark::kMillisecond)->Iterations(5);
+
+// Feature-curve extraction on the CAD-like panels (issue target: <= 20 ms / 400 ms / 2 s at 60k / 1M / 4M)
+// and on a 60k scan-like panel with 0.05 mm noise (the scale-aware path).
+void BM_ExtractFeatures(benchmark::State& state) {
+  const auto& mesh = panel(size_t(state.range(0)));
+  std::size_t curves = 0;
+  bool exact = false;
+  for (auto _ : state) {
+    auto set = geometry::extract_feature_curves(mesh);
+    if (!set) { state.SkipWithError(set.error().c_str()); return; }
+    curves = set->curves.size();
+    exact = set->exact_mesh;
+  }
+  state.counters["curves"] = double(curves);
+  state.SetLabel(exact ? "exact path" : "scan path");
+}
+BENCHMARK(BM_ExtractFeatures)->Arg(60'000)->Arg(1'000'000)->Arg(4'000'000)->Unit(benchmark::kMillisecond)->Iterations(3);
+
+void BM_ExtractFeaturesScan60k(benchmark::State& state) {
+  static auto scan = geometry::generate_panel(geometry::default_panel_design(),
+      {.target_faces = 60'000, .seed = 3, .triangulation = geometry::Triangulation::scan, .scan_noise_mm = 0.05});
+  if (!scan) { state.SkipWithError(scan.error().c_str()); return; }
+  for (auto _ : state) {
+    auto set = geometry::extract_feature_curves(scan->mesh);
+    benchmark::DoNotOptimize(set);
+  }
+}
+BENCHMARK(BM_ExtractFeaturesScan60k)->Unit(benchmark::kMillisecond)->Iterations(1);
 
 // Decoding real pen reports (the XP-Pen Artist 16 Pro pressure recording, 7,803 reports), items/s = reports/s.
 void BM_DecodePenReports(benchmark::State& state) {

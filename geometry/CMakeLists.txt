@@ -9,7 +9,8 @@ add_library(tapeline_geometry
   src/stroke.cpp
   src/primitive_fit.cpp
   src/beautify.cpp
-  src/stroke_io.cpp)
+  src/stroke_io.cpp
+  src/feature_curves.cpp)
 add_library(tapeline::geometry ALIAS tapeline_geometry)
 target_include_directories(tapeline_geometry PUBLIC include)
 target_compile_definitions(tapeline_geometry PUBLIC _USE_MATH_DEFINES)

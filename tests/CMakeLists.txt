@@ -10,7 +10,8 @@ add_executable(geometry_tests
   geometry/scissor_test.cpp
   geometry/stroke_test.cpp
   geometry/primitive_fit_test.cpp
-  geometry/beautify_test.cpp)
+  geometry/beautify_test.cpp
+  geometry/feature_curves_test.cpp)
 target_include_directories(geometry_tests PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/include ${CMAKE_CURRENT_SOURCE_DIR}/support)
 target_link_libraries(geometry_tests PRIVATE tapeline::geometry nlohmann_json::nlohmann_json GTest::gtest_main tapeline::warnings)
 gtest_discover_tests(geometry_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
@@ -70,6 +71,15 @@ add_test(NAME cli.beautify_fields COMMAND ${CMAKE_COMMAND} -DCANDIDATES=${TAPELI
 set_tests_properties(cli.beautify_fields PROPERTIES DEPENDS cli.beautify)
 add_test(NAME cli.beautify_missing COMMAND ${cli} beautify --strokes ${CMAKE_BINARY_DIR}/nope.json --out ${TAPELINE_TEST_OUTPUT_DIR}/c.json)
 set_tests_properties(cli.beautify_missing PROPERTIES PASS_REGULAR_EXPRESSION "nope.json: cannot open stroke file")
+
+add_test(NAME cli.features COMMAND ${cli} features --mesh ${CMAKE_SOURCE_DIR}/assets/panel/panel.ply
+  --out ${TAPELINE_TEST_OUTPUT_DIR}/features.json)
+set_tests_properties(cli.features PROPERTIES PASS_REGULAR_EXPRESSION "extracted [0-9]+ curves \\(1 sharp, [0-9]+ fillet boundaries, 1 outline\\).*exact path.*wrote .*features.json")
+add_test(NAME cli.features_import COMMAND ${cli} features --mesh ${CMAKE_SOURCE_DIR}/assets/panel/panel.ply
+  --import ${TAPELINE_TEST_OUTPUT_DIR}/features.json --out ${TAPELINE_TEST_OUTPUT_DIR}/features_again.json)
+set_tests_properties(cli.features_import PROPERTIES PASS_REGULAR_EXPRESSION "imported [0-9]+ curves" DEPENDS cli.features)
+add_test(NAME cli.features_missing COMMAND ${cli} features --mesh ${CMAKE_BINARY_DIR}/nope.ply)
+set_tests_properties(cli.features_missing PROPERTIES PASS_REGULAR_EXPRESSION "nope.ply: no such file")
 
 # The app window: a real Vulkan swapchain under Xvfb (depth 24: depth 16 offers no surface formats).
 add_test(NAME view.xvfb_swapchain COMMAND xvfb-run -a -s "-screen 0 1280x1024x24" ${cli} view

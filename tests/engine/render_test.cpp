@@ -4,6 +4,7 @@
 #include "test_paths.hpp"
 
 #include "tapeline/engine/renderer.hpp"
+#include "tapeline/geometry/feature_curves.hpp"
 #include "tapeline/geometry/mesh_io.hpp"
 #include "tapeline/geometry/scissor.hpp"
 
@@ -160,6 +161,36 @@ TEST_F(Render, FeatureCurvesOverlay) {
   EXPECT_GT(red, 300u) << "the sharp crease line (red) spans the panel";
   EXPECT_GT(blue, 1000u) << "fillet boundaries (blue)";
   auto g = test::compare_golden(img, "panel_curves", kLines);
+  EXPECT_TRUE(g.ok) << g.message;
+}
+
+// The default panel with the curves extract_feature_curves finds (not the ground truth).
+TEST_F(Render, ExtractedFeatureCurves) {
+  auto set = geometry::extract_feature_curves(*s_panel);
+  ASSERT_TRUE(set) << set.error();
+  engine::Frame f;
+  f.camera = driver(640.0f / 260.0f);
+  f.meshes.push_back({.mesh = s_panel_id});
+  for (const auto& c : set->curves) {
+    engine::CurveDraw d;
+    d.closed = c.closed;
+    d.color = c.type == geometry::FeatureCurveType::sharp     ? glm::vec4(0.85f, 0.16f, 0.12f, 1)
+              : c.type == geometry::FeatureCurveType::outline ? glm::vec4(0.1f, 0.1f, 0.1f, 1)
+                                                              : glm::vec4(0.1f, 0.4f, 0.85f, 1);
+    d.width_px = 2.0f;
+    for (const auto& p : c.points) d.points.emplace_back(float(p.x), float(p.y), float(p.z));
+    f.curves.push_back(std::move(d));
+  }
+  const auto img = render(f, 640, 260);
+  size_t red = 0, blue = 0;
+  for (size_t i = 0; i < size_t(img.width) * img.height; ++i) {
+    const int r = img.rgba[i * 4], g = img.rgba[i * 4 + 1], b = img.rgba[i * 4 + 2];
+    red += r > 170 && g < 90 && b < 90;
+    blue += b > 170 && r < 90;
+  }
+  EXPECT_GT(red, 300u) << "the sharp crease (red) spans the panel";
+  EXPECT_GT(blue, 1000u) << "fillet boundaries (blue)";
+  auto g = test::compare_golden(img, "panel_extracted_curves", kLines);
   EXPECT_TRUE(g.ok) << g.message;
 }
 

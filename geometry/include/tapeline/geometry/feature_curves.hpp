@@ -1,0 +1,138 @@
+// Feature curves of a panel: sharp lines, fillet boundaries and the outline (hole rims included), extracted
+// from a mesh, or imported from CAD; and their projection onto the imaging plane.
+//
+// Extraction (scale-aware, so a noisy flat scan does not produce features):
+//   1. face normals averaged over `normal_radius_mm` (geodesic, through neighbouring faces);
+//   2. curvature across every edge from those normals; faces bending tighter than `max_radius_mm` are
+//      "curved"; the borders between curved and flat faces, and the mesh boundary, are chained;
+//   3. every border point is re-located on the surface's cross-section: the face-normal angle profile
+//      across the border is fitted by flat–ramp–flat (least squares, binned), whose breakpoints are the
+//      fillet boundaries; a ramp narrower than `sharp_width_mm` is a sharp line at its middle. This puts
+//      curves between mesh vertices on irregular, noisy scans;
+//   4. chains are split at corners and junctions, fragments shorter than `min_length_mm` dropped, gaps up
+//      to `bridge_gap_mm` bridged, duplicates (both borders of a sharp line) merged; points are smoothed
+//      along the curve and projected back onto the mesh.
+// Supports: any triangle mesh (non-manifold parts, holes, several components); no features at all (an
+// empty set); single triangles.
+// Does not support: features narrower than the averaging radius on both sides (two fillets closer than
+// `normal_radius_mm`), classification of convex vs concave (not needed for snapping).
+#pragma once
+
+#include "tapeline/geometry/imaging_plane.hpp"
+#include "tapeline/geometry/mesh.hpp"
+
+#include <glm/glm.hpp>
+#include <tl/expected.hpp>
+
+#include <memory>
+#include <string>
+#include <vector>
+
+namespace tapeline::geometry {
+
+enum class FeatureCurveType { sharp, fillet_boundary, outline, imported };
+const char* to_string(FeatureCurveType t);
+
+struct FeatureCurve {
+  int id = 0;
+  FeatureCurveType type = FeatureCurveType::sharp;
+  bool closed = false;
+  std::vector<glm::dvec3> points;  // mm, on the mesh; closed curves do not repeat the first point
+  double length_mm = 0.0;
+  double fillet_radius_mm = 0.0;   // fillet boundaries: the radius the cross-section fit found, mm
+};
+
+struct FeatureCurveSet {
+  std::vector<FeatureCurve> curves;
+  bool exact_mesh = false;         // the CAD-like path ran (features on mesh edges)
+  double median_dihedral_deg = 0.0;  // over the interior edges: ~0 on CAD meshes, the noise level on scans
+  double extract_ms = 0.0;         // time taken
+  double normal_radius_mm = 0.0;   // the averaging radius used
+};
+
+enum class FeatureMode {
+  automatic,  // exact when the median dihedral angle is below exact_median_dihedral_deg, else scan
+  exact,      // CAD-like mesh: flat is exactly flat, features are chains of mesh edges
+  scan,       // noisy/irregular mesh: scale-aware normals and cross-section re-location
+};
+
+struct FeatureOptions {
+  FeatureMode mode = FeatureMode::automatic;
+  double exact_median_dihedral_deg = 0.5;   // median dihedral below this: a CAD-like mesh, degrees
+  double bend_angle_deg = 0.5;       // exact path: a face normal this far from its vertex's mean bends it, degrees
+  double normal_radius_mm = 0.0;     // normal averaging radius, mm; 0 = 1.2 × the median edge length
+  double max_radius_mm = 80.0;       // surfaces bending tighter than this radius are features, mm
+  double sharp_width_mm = 0.6;       // a cross-section ramp narrower than this is a sharp line, mm
+  double profile_half_width_mm = 0.0;  // cross-section window each side, mm; 0 = 4 × normal_radius_mm
+  double profile_bin_mm = 0.25;      // cross-section profile bin, mm
+  double min_length_mm = 8.0;        // shorter curves are dropped, mm
+  double bridge_gap_mm = 3.0;        // chain ends closer than this (and pointing at each other) join, mm
+  double merge_distance_mm = 0.5;    // curves running within this of each other are one curve, mm
+  double corner_angle_deg = 50.0;    // chains split where they turn more than this within `corner_span_mm`
+  double corner_span_mm = 3.0;       // mm
+  double point_spacing_mm = 1.0;     // output point spacing, mm
+  int smoothing_iterations = 2;      // along-curve smoothing passes (points re-projected onto the mesh)
+  bool refine = true;                // step 3 (off: curves follow mesh edges, for comparison)
+};
+
+// Errors: a mesh with no faces, or non-finite vertices.
+tl::expected<FeatureCurveSet, std::string> extract_feature_curves(const PanelMesh& mesh, const FeatureOptions& options = {});
+
+// Curves file (the schema `tapeline features` writes and the import reads):
+// { "units": "mm", "curves": [ { "id": n, "type": "sharp" | "fillet_boundary" | "outline" | "imported",
+//   "closed": bool, "points": [[x, y, z], ...] } ] }
+std::string feature_curves_json(const FeatureCurveSet& set);
+
+struct ImportOptions {
+  double snap_tolerance_mm = 1.0;  // points farther than this from the mesh are reported, mm
+};
+
+struct ImportReport {
+  FeatureCurveSet set;              // the curves, snapped onto the mesh (type imported unless the file says)
+  std::size_t points = 0;
+  std::size_t far_points = 0;       // points farther than snap_tolerance_mm from the mesh
+  double max_distance_mm = 0.0;     // largest snap distance
+  std::vector<std::string> warnings;  // one per curve with far points: "curve 3: 12 of 200 points farther than ..."
+};
+
+// Imports curves exported from CAD: the JSON schema above, or an OBJ file's polylines (`l` elements over
+// its `v` vertices). Points are snapped to the closest point of the mesh. Errors name the file and line.
+tl::expected<ImportReport, std::string> import_feature_curves(const std::string& path, const PanelMesh& mesh,
+                                                             const ImportOptions& options = {});
+
+// Closest point of the mesh (brute force over a face grid built once); for import and tests.
+class ClosestPointIndex {
+ public:
+  explicit ClosestPointIndex(const PanelMesh& mesh);
+  ~ClosestPointIndex();
+  ClosestPointIndex(ClosestPointIndex&&) noexcept;
+  ClosestPointIndex& operator=(ClosestPointIndex&&) noexcept;
+  struct Hit {
+    glm::dvec3 point{0.0};
+    double distance_mm = 0.0;
+    int face = -1;
+  };
+  [[nodiscard]] Hit closest(const glm::dvec3& p) const;
+  struct Impl;
+
+ private:
+  std::unique_ptr<Impl> m_impl;
+};
+
+// A curve on the imaging plane, with the way back to the surface: uv[i] is points3d[i] projected.
+struct ProjectedCurve {
+  int id = 0;
+  FeatureCurveType type = FeatureCurveType::sharp;
+  bool closed = false;
+  std::vector<glm::dvec2> uv;          // mm on the plane
+  std::vector<glm::dvec3> points3d;    // mm, the curve's own points
+  std::vector<double> depth_mm;        // along the view direction, for occlusion decisions
+  // The 3D point at arc-length parameter t in [0, 1] of the 2D curve (linear between samples).
+  [[nodiscard]] glm::dvec3 lift(double t) const;
+  // The 3D point of the 2D curve nearest to uv (what a snapped stroke point maps back to).
+  [[nodiscard]] glm::dvec3 lift_nearest(glm::dvec2 uv) const;
+};
+
+std::vector<ProjectedCurve> project_curves(const FeatureCurveSet& set, const ImagingPlane& plane);
+
+}  // namespace tapeline::geometry

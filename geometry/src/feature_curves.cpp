@@ -1,0 +1,849 @@
+// Feature-curve extraction, import and projection (see the header for the method).
+#include "tapeline/geometry/feature_curves.hpp"
+
+#include "format.hpp"
+
+#include <nlohmann/json.hpp>
+
+#include <algorithm>
+#include <cassert>
+#include <chrono>
+#include <cmath>
+#include <fstream>
+#include <limits>
+#include <numbers>
+#include <sstream>
+#include <unordered_map>
+
+namespace tapeline::geometry {
+
+using detail::fmt;
+
+namespace {
+
+constexpr double kPi = std::numbers::pi;
+constexpr double kInf = std::numeric_limits<double>::infinity();
+// A ramp turning less than this is no feature (flat noise the smoothing let through).
+constexpr double kMinTurnRad = 5.0 * kPi / 180.0;
+
+glm::dvec3 g(const OpenMesh::Vec3d& p) { return {p[0], p[1], p[2]}; }
+
+// Closest point on triangle abc to p (Ericson, Real-Time Collision Detection 5.1.5).
+glm::dvec3 closest_on_triangle(const glm::dvec3& p, const glm::dvec3& a, const glm::dvec3& b, const glm::dvec3& c) {
+  const glm::dvec3 ab = b - a, ac = c - a, ap = p - a;
+  const double d1 = glm::dot(ab, ap), d2 = glm::dot(ac, ap);
+  if (d1 <= 0 && d2 <= 0) return a;
+  const glm::dvec3 bp = p - b;
+  const double d3 = glm::dot(ab, bp), d4 = glm::dot(ac, bp);
+  if (d3 >= 0 && d4 <= d3) return b;
+  const double vc = d1 * d4 - d3 * d2;
+  if (vc <= 0 && d1 >= 0 && d3 <= 0) return a + ab * (d1 / (d1 - d3));
+  const glm::dvec3 cp = p - c;
+  const double d5 = glm::dot(ab, cp), d6 = glm::dot(ac, cp);
+  if (d6 >= 0 && d5 <= d6) return c;
+  const double vb = d5 * d2 - d1 * d6;
+  if (vb <= 0 && d2 >= 0 && d6 <= 0) return a + ac * (d2 / (d2 - d6));
+  const double va = d3 * d6 - d5 * d4;
+  if (va <= 0 && (d4 - d3) >= 0 && (d5 - d6) >= 0) return b + (c - b) * ((d4 - d3) / ((d4 - d3) + (d5 - d6)));
+  const double denom = 1.0 / (va + vb + vc);
+  return a + ab * (vb * denom) + ac * (vc * denom);
+}
+
+// Uniform 3-D grid of items with bounding boxes.
+struct Grid3 {
+  glm::dvec3 lo{0.0};
+  double cell = 1.0;
+  int nx = 1, ny = 1, nz = 1;
+  std::vector<uint32_t> start, items;
+  [[nodiscard]] int ix(double v, double o) const { return int(std::floor((v - o) / cell)); }
+  [[nodiscard]] glm::ivec3 at(const glm::dvec3& p) const {
+    return {std::clamp(ix(p.x, lo.x), 0, nx - 1), std::clamp(ix(p.y, lo.y), 0, ny - 1), std::clamp(ix(p.z, lo.z), 0, nz - 1)};
+  }
+  [[nodiscard]] std::size_t id(int x, int y, int z) const { return (std::size_t(z) * std::size_t(ny) + std::size_t(y)) * std::size_t(nx) + std::size_t(x); }
+  template <typename Box>
+  void build(std::size_t n, const glm::dvec3& bmin, const glm::dvec3& bmax, double c, Box&& box) {
+    lo = bmin;
+    const glm::dvec3 ext = bmax - bmin;
+    // At most ~2M cells.
+    cell = std::max({c, std::cbrt(std::max(ext.x * ext.y * ext.z, 1e-9) / 2e6), 1e-9});
+    nx = std::max(1, int(ext.x / cell) + 1);
+    ny = std::max(1, int(ext.y / cell) + 1);
+    nz = std::max(1, int(ext.z / cell) + 1);
+    start.assign(std::size_t(nx) * std::size_t(ny) * std::size_t(nz) + 1, 0);
+    auto each = [&](std::size_t i, auto&& f) {
+      glm::dvec3 a, b;
+      box(i, a, b);
+      const glm::ivec3 ca = at(a), cb = at(b);
+      for (int z = ca.z; z <= cb.z; ++z)
+        for (int y = ca.y; y <= cb.y; ++y)
+          for (int x = ca.x; x <= cb.x; ++x) f(id(x, y, z));
+    };
+    for (std::size_t i = 0; i < n; ++i) each(i, [&](std::size_t k) { ++start[k + 1]; });
+    for (std::size_t k = 1; k < start.size(); ++k) start[k] += start[k - 1];
+    items.resize(start.back());
+    std::vector<uint32_t> fill(start.begin(), start.end() - 1);
+    for (std::size_t i = 0; i < n; ++i) each(i, [&](std::size_t k) { items[fill[k]++] = uint32_t(i); });
+  }
+};
+
+}  // namespace
+
+const char* to_string(FeatureCurveType t) {
+  switch (t) {
+    case FeatureCurveType::sharp: return "sharp";
+    case FeatureCurveType::fillet_boundary: return "fillet_boundary";
+    case FeatureCurveType::outline: return "outline";
+    case FeatureCurveType::imported: return "imported";
+  }
+  return "?";
+}
+
+// ---- closest point --------------------------------------------------------------------------------------
+struct ClosestPointIndex::Impl {
+  std::vector<std::array<glm::dvec3, 3>> tris;
+  std::vector<int> face_ids;
+  Grid3 grid;
+};
+
+ClosestPointIndex::ClosestPointIndex(const PanelMesh& mesh) : m_impl(std::make_unique<Impl>()) {
+  glm::dvec3 lo(kInf), hi(-kInf);
+  double edge_sum = 0.0;
+  for (auto f : mesh.faces()) {
+    if (mesh.status(f).deleted()) continue;
+    std::array<glm::dvec3, 3> t;
+    int k = 0;
+    for (auto v : mesh.fv_range(f)) t[std::size_t(k++)] = g(mesh.point(v));
+    for (const auto& p : t) {
+      lo = glm::min(lo, p);
+      hi = glm::max(hi, p);
+    }
+    edge_sum += glm::length(t[1] - t[0]);
+    m_impl->tris.push_back(t);
+    m_impl->face_ids.push_back(f.idx());
+  }
+  if (m_impl->tris.empty()) return;
+  const double mean_edge = edge_sum / double(m_impl->tris.size());
+  m_impl->grid.build(m_impl->tris.size(), lo, hi, std::max(2.0 * mean_edge, 1e-6), [&](std::size_t i, glm::dvec3& a, glm::dvec3& b) {
+    const auto& t = m_impl->tris[i];
+    a = glm::min(glm::min(t[0], t[1]), t[2]);
+    b = glm::max(glm::max(t[0], t[1]), t[2]);
+  });
+}
+ClosestPointIndex::~ClosestPointIndex() = default;
+ClosestPointIndex::ClosestPointIndex(ClosestPointIndex&&) noexcept = default;
+ClosestPointIndex& ClosestPointIndex::operator=(ClosestPointIndex&&) noexcept = default;
+
+ClosestPointIndex::Hit ClosestPointIndex::closest(const glm::dvec3& p) const {
+  Hit best{.point = p, .distance_mm = kInf, .face = -1};
+  const auto& gr = m_impl->grid;
+  if (m_impl->tris.empty()) return best;
+  const glm::ivec3 c = gr.at(p);
+  // Distance from p to the grid box (p may be outside).
+  const glm::dvec3 hi = gr.lo + gr.cell * glm::dvec3(double(gr.nx), double(gr.ny), double(gr.nz));
+  const double outside = glm::length(glm::max(glm::dvec3(0.0), glm::max(gr.lo - p, p - hi)));
+  const int max_ring = std::max({gr.nx, gr.ny, gr.nz});
+  for (int r = 0; r <= max_ring; ++r) {
+    for (int z = c.z - r; z <= c.z + r; ++z) {
+      if (z < 0 || z >= gr.nz) continue;
+      for (int y = c.y - r; y <= c.y + r; ++y) {
+        if (y < 0 || y >= gr.ny) continue;
+        for (int x = c.x - r; x <= c.x + r; ++x) {
+          if (x < 0 || x >= gr.nx) continue;
+          if (std::max({std::abs(x - c.x), std::abs(y - c.y), std::abs(z - c.z)}) != r) continue;
+          const std::size_t k = gr.id(x, y, z);
+          for (auto i = gr.start[k]; i < gr.start[k + 1]; ++i) {
+            const auto& t = m_impl->tris[gr.items[i]];
+            const glm::dvec3 q = closest_on_triangle(p, t[0], t[1], t[2]);
+            const double d = glm::length(q - p);
+            if (d < best.distance_mm) best = {.point = q, .distance_mm = d, .face = m_impl->face_ids[gr.items[i]]};
+          }
+        }
+      }
+    }
+    // Everything not yet visited lies in cells at least r + 1 rings out: at least r cells (plus the gap to
+    // the grid when p is outside it) away.
+    if (best.distance_mm <= double(r) * gr.cell + outside) break;
+  }
+  return best;
+}
+
+// ---- extraction -----------------------------------------------------------------------------------------
+namespace {
+
+struct Chain {
+  std::vector<int> vertices;             // mesh vertices along the chain
+  std::vector<int> edges;                // edges[i] joins vertices[i] and vertices[i + 1] (closed: last joins to first)
+  std::vector<glm::dvec3> points;
+  std::vector<glm::dvec3> into_curved;  // per point: unit direction from the flat side into the curved side
+  std::vector<glm::dvec3> normal;       // per point: the flat side's surface normal
+  bool closed = false;
+  bool outline = false;
+};
+
+double polyline_length(const std::vector<glm::dvec3>& p, bool closed) {
+  double l = 0.0;
+  for (std::size_t i = 1; i < p.size(); ++i) l += glm::length(p[i] - p[i - 1]);
+  if (closed && p.size() > 2) l += glm::length(p.front() - p.back());
+  return l;
+}
+
+// Even re-sampling of a 3-D polyline (closed: around the loop), keeping per-point attributes by nearest.
+Chain resample_chain(const Chain& c, double spacing) {
+  Chain out;
+  out.closed = c.closed;
+  out.outline = c.outline;
+  std::vector<glm::dvec3> pts = c.points;
+  std::vector<std::size_t> src(pts.size());
+  for (std::size_t i = 0; i < pts.size(); ++i) src[i] = i;
+  if (c.closed && !pts.empty()) {
+    pts.push_back(pts.front());
+    src.push_back(0);
+  }
+  if (pts.size() < 2) return c;
+  std::vector<double> s(pts.size(), 0.0);
+  for (std::size_t i = 1; i < pts.size(); ++i) s[i] = s[i - 1] + glm::length(pts[i] - pts[i - 1]);
+  const double total = s.back();
+  const std::size_t n = std::max<std::size_t>(2, std::size_t(std::ceil(total / spacing)) + 1);
+  std::size_t j = 1;
+  for (std::size_t k = 0; k < n; ++k) {
+    if (c.closed && k == n - 1) break;  // no repeated point
+    const double t = total * double(k) / double(n - 1);
+    while (j + 1 < pts.size() && s[j] < t) ++j;
+    const double span = s[j] - s[j - 1];
+    const double w = span > 0 ? std::clamp((t - s[j - 1]) / span, 0.0, 1.0) : 0.0;
+    out.points.push_back(glm::mix(pts[j - 1], pts[j], w));
+    const std::size_t a = src[w < 0.5 ? j - 1 : j];
+    if (!c.into_curved.empty()) {
+      out.into_curved.push_back(c.into_curved[a]);
+      out.normal.push_back(c.normal[a]);
+    }
+  }
+  return out;
+}
+
+
+// Chains of edges through vertices (adjacency: vertex -> its chain edges), split where a vertex has a
+// number of chain edges other than two (ends and junctions); the rest are closed loops.
+std::vector<Chain> trace_chains(const PanelMesh& mesh, std::unordered_map<int, std::vector<int>>& adj) {
+  std::vector<Chain> chains;
+  std::unordered_map<int, char> used;
+  auto other = [&](int e, int v) {
+    const auto h = mesh.halfedge_handle(PanelMesh::EdgeHandle(e), 0);
+    const int a = mesh.from_vertex_handle(h).idx();
+    return a == v ? mesh.to_vertex_handle(h).idx() : a;
+  };
+  auto walk = [&](int v, int e) {
+    Chain c;
+    const int start = v;
+    c.vertices.push_back(v);
+    c.points.push_back(g(mesh.point(PanelMesh::VertexHandle(v))));
+    while (e >= 0 && !used[e]) {
+      used[e] = 1;
+      c.edges.push_back(e);
+      v = other(e, v);
+      if (v == start) {
+        c.closed = true;
+        break;
+      }
+      c.vertices.push_back(v);
+      c.points.push_back(g(mesh.point(PanelMesh::VertexHandle(v))));
+      const auto& es = adj[v];
+      e = -1;
+      if (es.size() == 2)
+        for (int x : es)
+          if (!used[x]) e = x;
+    }
+    return c;
+  };
+  // Deterministic order: sorted vertex ids.
+  std::vector<int> keys;
+  keys.reserve(adj.size());
+  for (const auto& [v, es] : adj) keys.push_back(v);
+  std::sort(keys.begin(), keys.end());
+  for (int v : keys)
+    if (adj[v].size() != 2)
+      for (int e : adj[v])
+        if (!used[e]) chains.push_back(walk(v, e));
+  for (int v : keys)
+    for (int e : adj[v])
+      if (!used[e]) chains.push_back(walk(v, e));
+  return chains;
+}
+
+struct RawCurve {
+  std::vector<glm::dvec3> points;
+  bool closed = false;
+  FeatureCurveType type = FeatureCurveType::fillet_boundary;
+  double radius = 0.0;
+};
+
+// Clean-up: optional smoothing (re-projected onto the mesh), duplicates merged, short fragments dropped.
+void finish_curves(std::vector<RawCurve>& curves, const FeatureOptions& o, FeatureCurveSet& set,
+                   const ClosestPointIndex* closest) {
+  if (closest) {
+    for (auto& c : curves) {
+      if (c.type == FeatureCurveType::outline) continue;
+      for (int it = 0; it < o.smoothing_iterations; ++it) {
+        std::vector<glm::dvec3> next = c.points;
+        const std::size_t n = c.points.size();
+        for (std::size_t i = 0; i < n; ++i) {
+          if (!c.closed && (i == 0 || i + 1 == n)) continue;
+          const auto& a = c.points[(i + n - 1) % n];
+          const auto& b = c.points[(i + 1) % n];
+          next[i] = closest->closest(0.25 * a + 0.5 * c.points[i] + 0.25 * b).point;
+        }
+        c.points = std::move(next);
+      }
+    }
+  }
+  // Outlines first, then longest first; stretches of a curve within merge distance of accepted ones go.
+  std::stable_sort(curves.begin(), curves.end(), [](const RawCurve& a, const RawCurve& b) {
+    if ((a.type == FeatureCurveType::outline) != (b.type == FeatureCurveType::outline))
+      return a.type == FeatureCurveType::outline;
+    return polyline_length(a.points, a.closed) > polyline_length(b.points, b.closed);
+  });
+  std::vector<glm::dvec3> accepted_pts;
+  std::unordered_map<int64_t, std::vector<uint32_t>> hash;
+  const double hc = std::max(o.merge_distance_mm, 1e-6);
+  auto cell = [&](const glm::dvec3& p) {
+    return glm::i64vec3(int64_t(std::floor(p.x / hc)), int64_t(std::floor(p.y / hc)), int64_t(std::floor(p.z / hc)));
+  };
+  auto key = [](glm::i64vec3 c) { return (c.x * 73856093) ^ (c.y * 19349663) ^ (c.z * 83492791); };
+  auto near_accepted = [&](const glm::dvec3& p) {
+    const auto c = cell(p);
+    for (int64_t dz = -1; dz <= 1; ++dz)
+      for (int64_t dy = -1; dy <= 1; ++dy)
+        for (int64_t dx = -1; dx <= 1; ++dx) {
+          const auto it = hash.find(key(c + glm::i64vec3(dx, dy, dz)));
+          if (it == hash.end()) continue;
+          for (auto i : it->second)
+            if (glm::length(accepted_pts[i] - p) <= o.merge_distance_mm) return true;
+        }
+    return false;
+  };
+  int next_id = int(set.curves.size());
+  for (auto& c : curves) {
+    if (polyline_length(c.points, c.closed) < o.min_length_mm) continue;
+    std::vector<std::vector<glm::dvec3>> pieces(1);
+    std::size_t covered = 0;
+    for (const auto& p : c.points) {
+      if (c.type != FeatureCurveType::outline && near_accepted(p)) {
+        ++covered;
+        if (!pieces.back().empty()) pieces.emplace_back();
+        continue;
+      }
+      pieces.back().push_back(p);
+    }
+    const bool whole = covered == 0;
+    for (auto& piece : pieces) {
+      const bool closed = whole && c.closed;
+      const double l = polyline_length(piece, closed);
+      if (l < o.min_length_mm || piece.size() < 2) continue;
+      for (const auto& p : piece) {
+        hash[key(cell(p))].push_back(uint32_t(accepted_pts.size()));
+        accepted_pts.push_back(p);
+      }
+      set.curves.push_back({.id = next_id++, .type = c.type, .closed = closed, .points = std::move(piece), .length_mm = l,
+                            .fillet_radius_mm = c.radius});
+    }
+  }
+}
+}  // namespace
+
+tl::expected<FeatureCurveSet, std::string> extract_feature_curves(const PanelMesh& mesh, const FeatureOptions& o) {
+  const auto t0 = std::chrono::steady_clock::now();
+  const std::size_t nf = mesh.n_faces();
+  if (nf == 0) return tl::unexpected(std::string("the mesh has no faces"));
+  for (auto v : mesh.vertices()) {
+    const auto& p = mesh.point(v);
+    if (!std::isfinite(p[0]) || !std::isfinite(p[1]) || !std::isfinite(p[2]))
+      return tl::unexpected(fmt("vertex %d is not finite", v.idx()));
+  }
+  // Face normals, centroids, areas.
+  std::vector<glm::dvec3> fn(nf, glm::dvec3(0.0)), fc(nf, glm::dvec3(0.0));
+  std::vector<double> fa(nf, 0.0);
+  std::vector<char> alive(nf, 0);
+  std::vector<double> edge_lengths;
+  for (auto f : mesh.faces()) {
+    if (mesh.status(f).deleted()) continue;
+    glm::dvec3 p[3];
+    int k = 0;
+    for (auto v : mesh.fv_range(f)) {
+      if (k < 3) p[k] = g(mesh.point(v));
+      ++k;
+    }
+    if (k != 3) continue;
+    const glm::dvec3 n = glm::cross(p[1] - p[0], p[2] - p[0]);
+    const double a2 = glm::length(n);
+    const auto i = std::size_t(f.idx());
+    fc[i] = (p[0] + p[1] + p[2]) / 3.0;
+    fa[i] = 0.5 * a2;
+    fn[i] = a2 > 0 ? n / a2 : glm::dvec3(0.0);
+    alive[i] = a2 > 0;
+    if (edge_lengths.size() < 200'000) edge_lengths.push_back(glm::length(p[1] - p[0]));
+  }
+  std::nth_element(edge_lengths.begin(), edge_lengths.begin() + std::ptrdiff_t(edge_lengths.size() / 2), edge_lengths.end());
+  const double median_edge = edge_lengths.empty() ? 1.0 : edge_lengths[edge_lengths.size() / 2];
+  const double rho = o.normal_radius_mm > 0 ? o.normal_radius_mm : 1.2 * median_edge;
+  FeatureCurveSet set;
+  set.normal_radius_mm = rho;
+
+  // Exact (CAD-like) meshes: flat regions are exactly flat, so most dihedral angles are zero and features
+  // are chains of mesh edges. There the bent-vertex rule below finds them exactly and fast; noisy scans
+  // take the scale-aware path.
+  std::vector<double> dihedral(mesh.n_edges(), 0.0);
+  std::vector<double> interior_dihedrals;
+  for (auto e : mesh.edges()) {
+    const auto h = mesh.halfedge_handle(e, 0);
+    const auto f0 = mesh.face_handle(h), f1 = mesh.opposite_face_handle(h);
+    if (!f0.is_valid() || !f1.is_valid() || !alive[std::size_t(f0.idx())] || !alive[std::size_t(f1.idx())]) continue;
+    const double d = std::acos(std::clamp(glm::dot(fn[std::size_t(f0.idx())], fn[std::size_t(f1.idx())]), -1.0, 1.0));
+    dihedral[std::size_t(e.idx())] = d;
+    if (interior_dihedrals.size() < 400'000) interior_dihedrals.push_back(d);
+  }
+  double median_dihedral = 0.0;
+  if (!interior_dihedrals.empty()) {
+    std::nth_element(interior_dihedrals.begin(), interior_dihedrals.begin() + std::ptrdiff_t(interior_dihedrals.size() / 2),
+                     interior_dihedrals.end());
+    median_dihedral = interior_dihedrals[interior_dihedrals.size() / 2];
+  }
+  set.median_dihedral_deg = median_dihedral * 180.0 / kPi;
+  set.exact_mesh = o.mode == FeatureMode::exact ||
+                   (o.mode == FeatureMode::automatic && median_dihedral < o.exact_median_dihedral_deg * kPi / 180.0);
+  const double bend = o.bend_angle_deg * kPi / 180.0;
+  if (set.exact_mesh) {
+    // Bent vertices: some incident face normal deviates from the vertex's mean normal by >= bend.
+    std::vector<char> bent(mesh.n_vertices(), 0);
+    for (auto v : mesh.vertices()) {
+      glm::dvec3 mean(0.0);
+      for (auto f : mesh.vf_range(v))
+        if (alive[std::size_t(f.idx())]) mean += fa[std::size_t(f.idx())] * fn[std::size_t(f.idx())];
+      const double l = glm::length(mean);
+      if (!(l > 0)) continue;
+      mean /= l;
+      for (auto f : mesh.vf_range(v))
+        if (alive[std::size_t(f.idx())] && glm::dot(mean, fn[std::size_t(f.idx())]) < std::cos(bend)) bent[std::size_t(v.idx())] = 1;
+    }
+    std::unordered_map<int, std::vector<int>> adj[3];  // sharp, fillet boundary, outline
+    for (auto e : mesh.edges()) {
+      if (mesh.status(e).deleted()) continue;
+      const auto h = mesh.halfedge_handle(e, 0), ho = mesh.halfedge_handle(e, 1);
+      const auto f0 = mesh.face_handle(h), f1 = mesh.face_handle(ho);
+      const bool b0 = f0.is_valid() && alive[std::size_t(f0.idx())], b1 = f1.is_valid() && alive[std::size_t(f1.idx())];
+      const int v0 = mesh.from_vertex_handle(h).idx(), v1 = mesh.to_vertex_handle(h).idx();
+      int kind = -1;
+      if (b0 != b1) {
+        kind = 2;
+      } else if (b0 && b1 && dihedral[std::size_t(e.idx())] >= bend && bent[std::size_t(v0)] && bent[std::size_t(v1)]) {
+        const bool o0 = bent[std::size_t(mesh.to_vertex_handle(mesh.next_halfedge_handle(h)).idx())];
+        const bool o1 = bent[std::size_t(mesh.to_vertex_handle(mesh.next_halfedge_handle(ho)).idx())];
+        if (!o0 && !o1) kind = 0;
+        else if (o0 != o1) kind = 1;
+      }
+      if (kind < 0) continue;
+      adj[kind][v0].push_back(e.idx());
+      adj[kind][v1].push_back(e.idx());
+    }
+    const FeatureCurveType types[3] = {FeatureCurveType::sharp, FeatureCurveType::fillet_boundary, FeatureCurveType::outline};
+    std::vector<RawCurve> raw_curves;
+    for (int k = 0; k < 3; ++k)
+      for (auto& chain : trace_chains(mesh, adj[k]))
+        raw_curves.push_back({chain.points, chain.closed, types[k], 0.0});  // exact: the mesh's own vertices
+    finish_curves(raw_curves, o, set, nullptr);
+    set.extract_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+    return set;
+  }
+
+  // 1. Normals averaged over a geodesic neighbourhood (faces reached through edges, centroids within rho).
+  std::vector<glm::dvec3> sn(nf, glm::dvec3(0.0));
+  {
+    std::vector<uint32_t> stamp(nf, 0), queue;
+    for (std::size_t i = 0; i < nf; ++i) {
+      if (!alive[i]) continue;
+      glm::dvec3 sum(0.0);
+      queue.assign(1, uint32_t(i));
+      stamp[i] = uint32_t(i + 1);
+      for (std::size_t q = 0; q < queue.size(); ++q) {
+        const uint32_t f = queue[q];
+        sum += fa[f] * fn[f];
+        for (auto h : mesh.fh_range(PanelMesh::FaceHandle(int(f)))) {
+          const auto o2 = mesh.opposite_face_handle(h);
+          if (!o2.is_valid()) continue;
+          const auto gidx = uint32_t(o2.idx());
+          if (stamp[gidx] == uint32_t(i + 1) || !alive[gidx]) continue;
+          stamp[gidx] = uint32_t(i + 1);
+          if (glm::length(fc[gidx] - fc[i]) <= rho) queue.push_back(gidx);
+        }
+      }
+      const double l = glm::length(sum);
+      sn[i] = l > 0 ? sum / l : fn[i];
+    }
+  }
+  // 2. Curved faces: smoothed normals turning faster than 1 / max_radius across an edge.
+  const double kappa_min = 1.0 / o.max_radius_mm;
+  std::vector<char> curved(nf, 0);
+  for (auto e : mesh.edges()) {
+    const auto h = mesh.halfedge_handle(e, 0);
+    const auto f0 = mesh.face_handle(h), f1 = mesh.opposite_face_handle(h);
+    if (!f0.is_valid() || !f1.is_valid()) continue;
+    const auto a = std::size_t(f0.idx()), b = std::size_t(f1.idx());
+    if (!alive[a] || !alive[b]) continue;
+    const double angle = std::acos(std::clamp(glm::dot(sn[a], sn[b]), -1.0, 1.0));
+    const double dist = std::max(glm::length(fc[a] - fc[b]), 1e-9);
+    if (angle / dist >= kappa_min) curved[a] = curved[b] = 1;
+  }
+  // Border edges: curved | flat, and the mesh boundary.
+  std::unordered_map<int, std::vector<int>> adj_border, adj_outline;  // vertex -> edges
+  for (auto e : mesh.edges()) {
+    if (mesh.status(e).deleted()) continue;
+    const auto h = mesh.halfedge_handle(e, 0);
+    const auto f0 = mesh.face_handle(h), f1 = mesh.opposite_face_handle(h);
+    const bool b0 = f0.is_valid() && alive[std::size_t(f0.idx())], b1 = f1.is_valid() && alive[std::size_t(f1.idx())];
+    const auto v0 = mesh.from_vertex_handle(h).idx(), v1 = mesh.to_vertex_handle(h).idx();
+    if (b0 != b1) {
+      adj_outline[v0].push_back(e.idx());
+      adj_outline[v1].push_back(e.idx());
+    } else if (b0 && b1 && curved[std::size_t(f0.idx())] != curved[std::size_t(f1.idx())]) {
+      adj_border[v0].push_back(e.idx());
+      adj_border[v1].push_back(e.idx());
+    }
+  }
+  // Chains, with per point the direction into the curved side and the flat side's normal.
+  auto frames = [&](Chain& c) {
+    for (std::size_t i = 0; i < c.points.size(); ++i) {
+      const int edge = c.edges[std::min(i, c.edges.size() - 1)];
+      const auto h = mesh.halfedge_handle(PanelMesh::EdgeHandle(edge), 0);
+      PanelMesh::FaceHandle fcurved = mesh.face_handle(h), fflat = mesh.opposite_face_handle(h);
+      if (!curved[std::size_t(fcurved.idx())]) std::swap(fcurved, fflat);
+      const glm::dvec3 a = g(mesh.point(mesh.from_vertex_handle(h))), b = g(mesh.point(mesh.to_vertex_handle(h)));
+      const glm::dvec3 t = glm::normalize(b - a);
+      const glm::dvec3 n = sn[std::size_t(fflat.idx())];
+      glm::dvec3 u = glm::cross(n, t);
+      if (glm::dot(u, fc[std::size_t(fcurved.idx())] - 0.5 * (a + b)) < 0) u = -u;
+      const double ul = glm::length(u);
+      c.into_curved.push_back(ul > 0 ? u / ul : glm::dvec3(0.0));
+      c.normal.push_back(n);
+    }
+  };
+  std::vector<Chain> chains = trace_chains(mesh, adj_border);
+  for (auto& c : chains) frames(c);
+  std::vector<Chain> outlines = trace_chains(mesh, adj_outline);
+
+  // 3. Cross-section re-location of every border point.
+  const ClosestPointIndex closest(mesh);
+  const double W = o.profile_half_width_mm > 0 ? o.profile_half_width_mm : std::max(4.0 * rho, 6.0);
+  const double along = std::max(rho, 1.0);
+  Grid3 centroid_grid;
+  {
+    glm::dvec3 lo(kInf), hi(-kInf);
+    for (std::size_t i = 0; i < nf; ++i)
+      if (alive[i]) {
+        lo = glm::min(lo, fc[i]);
+        hi = glm::max(hi, fc[i]);
+      }
+    centroid_grid.build(nf, lo, hi, W, [&](std::size_t i, glm::dvec3& a, glm::dvec3& b) {
+      a = b = alive[i] ? fc[i] : lo;
+    });
+  }
+  const double bin = o.profile_bin_mm;
+  const int nbins = std::max(4, int(std::ceil(2.0 * W / bin)));
+  struct Refined {
+    bool ok = false;
+    glm::dvec3 point{0.0};
+    bool sharp = false;
+    double radius = 0.0;
+  };
+  const auto nb = static_cast<std::size_t>(nbins);
+  std::vector<double> bw(nb), bt(nb), btt(nb);
+  auto refine = [&](const glm::dvec3& p, const glm::dvec3& u, const glm::dvec3& n) -> Refined {
+    Refined r;
+    if (glm::length(u) < 0.5) return r;
+    const glm::dvec3 t = glm::normalize(glm::cross(u, n));
+    std::fill(bw.begin(), bw.end(), 0.0);
+    std::fill(bt.begin(), bt.end(), 0.0);
+    std::fill(btt.begin(), btt.end(), 0.0);
+    const glm::ivec3 a = centroid_grid.at(p - glm::dvec3(W)), b = centroid_grid.at(p + glm::dvec3(W));
+    for (int z = a.z; z <= b.z; ++z)
+      for (int y = a.y; y <= b.y; ++y)
+        for (int x = a.x; x <= b.x; ++x) {
+          const std::size_t k = centroid_grid.id(x, y, z);
+          for (auto i = centroid_grid.start[k]; i < centroid_grid.start[k + 1]; ++i) {
+            const uint32_t f = centroid_grid.items[i];
+            if (!alive[f]) continue;
+            const glm::dvec3 d = fc[f] - p;
+            const double s = glm::dot(d, u);
+            if (std::abs(glm::dot(d, t)) > along || std::abs(s) >= W || std::abs(glm::dot(d, n)) > W) continue;
+            const double theta = std::atan2(glm::dot(fn[f], u), glm::dot(fn[f], n));
+            const auto bi = std::size_t(std::clamp(int((s + W) / bin), 0, nbins - 1));
+            bw[bi] += fa[f];
+            bt[bi] += fa[f] * theta;
+            btt[bi] += fa[f] * theta * theta;
+          }
+        }
+    // Prefix sums over bins (bin centre s_j), for the flat–ramp–flat least squares.
+    std::vector<double> P0(std::size_t(nbins) + 1, 0.0), P1 = P0, P2 = P0, T0 = P0, T1 = P0, TT = P0;
+    for (int j = 0; j < nbins; ++j) {
+      const double s = -W + (j + 0.5) * bin;
+      const auto J = std::size_t(j);
+      P0[J + 1] = P0[J] + bw[J];
+      P1[J + 1] = P1[J] + bw[J] * s;
+      P2[J + 1] = P2[J] + bw[J] * s * s;
+      T0[J + 1] = T0[J] + bt[J];
+      T1[J + 1] = T1[J] + bt[J] * s;
+      TT[J + 1] = TT[J] + btt[J];
+    }
+    if (P0.back() <= 0) return r;
+    double best = kInf;
+    int b1 = -1, b2 = -1;
+    double best_a = 0, best_b = 0;
+    // Our side's breakpoint lies near the border: within [-rho, 2 rho] of it.
+    const int k1lo = std::max(1, int((W - rho) / bin)), k1hi = std::min(nbins - 1, int((W + 2.0 * rho) / bin));
+    for (int k1 = k1lo; k1 <= k1hi; ++k1) {
+      const double e1 = -W + k1 * bin;
+      for (int k2 = k1; k2 < nbins; ++k2) {
+        const double e2 = -W + k2 * bin, len = e2 - e1;
+        const auto K1 = std::size_t(k1), K2 = std::size_t(k2);
+        const double wl = P0[K1], tl = T0[K1];
+        const double wr = P0.back() - P0[K2], tr = T0.back() - T0[K2];
+        double A00 = wl, A01 = 0, A11 = wr, r0 = tl, r1 = tr;
+        if (k2 > k1) {
+          // Mid bins: lambda = (s - e1) / len.
+          const double s0 = P0[K2] - P0[K1], s1 = P1[K2] - P1[K1], s2 = P2[K2] - P2[K1];
+          const double m0 = T0[K2] - T0[K1], m1 = T1[K2] - T1[K1];
+          const double l1 = (s1 - e1 * s0) / len, l2 = (s2 - 2 * e1 * s1 + e1 * e1 * s0) / (len * len);
+          const double lt = (m1 - e1 * m0) / len;
+          A00 += s0 - 2 * l1 + l2;
+          A01 += l1 - l2;
+          A11 += l2;
+          r0 += m0 - lt;
+          r1 += lt;
+        }
+        const double det = A00 * A11 - A01 * A01;
+        if (!(det > 1e-18)) continue;
+        const double av = (A11 * r0 - A01 * r1) / det, bv = (A00 * r1 - A01 * r0) / det;
+        const double sse = TT.back() - 2 * (av * r0 + bv * r1) + av * av * A00 + 2 * av * bv * A01 + bv * bv * A11;
+        if (sse < best) {
+          best = sse;
+          b1 = k1;
+          b2 = k2;
+          best_a = av;
+          best_b = bv;
+        }
+      }
+    }
+    if (b1 < 0 || std::abs(best_b - best_a) < kMinTurnRad) return r;
+    const double e1 = -W + b1 * bin, e2 = -W + b2 * bin;
+    r.sharp = e2 - e1 < o.sharp_width_mm;
+    const double s = r.sharp ? 0.5 * (e1 + e2) : e1;
+    r.radius = r.sharp ? 0.0 : (e2 - e1) / std::abs(best_b - best_a);
+    r.point = closest.closest(p + s * u).point;
+    r.ok = true;
+    return r;
+  };
+
+  std::vector<RawCurve> curves;
+  for (const auto& raw : chains) {
+    const Chain c = resample_chain(raw, o.point_spacing_mm);
+    if (!o.refine) {
+      curves.push_back({c.points, c.closed, FeatureCurveType::fillet_boundary, 0.0});
+      continue;
+    }
+    RawCurve cur;
+    int sharp_votes = 0, votes = 0;
+    double radius_sum = 0;
+    auto flush = [&](bool closed) {
+      if (cur.points.size() >= 2) {
+        cur.closed = closed;
+        cur.type = 2 * sharp_votes > votes ? FeatureCurveType::sharp : FeatureCurveType::fillet_boundary;
+        cur.radius = votes - sharp_votes > 0 ? radius_sum / double(votes - sharp_votes) : 0.0;
+        curves.push_back(cur);
+      }
+      cur = {};
+      sharp_votes = votes = 0;
+      radius_sum = 0;
+    };
+    bool broken = false;
+    for (std::size_t i = 0; i < c.points.size(); ++i) {
+      const auto rr = refine(c.points[i], c.into_curved[i], c.normal[i]);
+      if (!rr.ok) {
+        flush(false);
+        broken = true;
+        continue;
+      }
+      cur.points.push_back(rr.point);
+      ++votes;
+      sharp_votes += rr.sharp ? 1 : 0;
+      if (!rr.sharp) radius_sum += rr.radius;
+    }
+    flush(c.closed && !broken);
+  }
+  for (const auto& c : outlines) curves.push_back({c.points, c.closed, FeatureCurveType::outline, 0.0});
+
+  // 4. Clean-up.
+  finish_curves(curves, o, set, &closest);
+  set.extract_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+  return set;
+}
+
+// ---- files ------------------------------------------------------------------------------------------------
+std::string feature_curves_json(const FeatureCurveSet& set) {
+  nlohmann::ordered_json j;
+  j["units"] = "mm";
+  auto& arr = j["curves"] = nlohmann::ordered_json::array();
+  for (const auto& c : set.curves) {
+    nlohmann::ordered_json o;
+    o["id"] = c.id;
+    o["type"] = to_string(c.type);
+    o["closed"] = c.closed;
+    o["length_mm"] = c.length_mm;
+    if (c.type == FeatureCurveType::fillet_boundary) o["fillet_radius_mm"] = c.fillet_radius_mm;
+    auto& pts = o["points"] = nlohmann::ordered_json::array();
+    for (const auto& p : c.points) pts.push_back({p.x, p.y, p.z});
+    arr.push_back(o);
+  }
+  return j.dump() + "\n";
+}
+
+tl::expected<ImportReport, std::string> import_feature_curves(const std::string& path, const PanelMesh& mesh,
+                                                             const ImportOptions& options) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) return tl::unexpected(path + ": cannot open curves file");
+  const std::string text((std::istreambuf_iterator<char>(in)), {});
+  std::vector<FeatureCurve> raw;
+  const bool is_obj = path.size() >= 4 && (path.ends_with(".obj") || path.ends_with(".OBJ"));
+  if (is_obj) {
+    std::vector<glm::dvec3> verts;
+    std::istringstream ss(text);
+    std::string line;
+    int lineno = 0;
+    while (std::getline(ss, line)) {
+      ++lineno;
+      std::istringstream ls(line);
+      std::string tag;
+      ls >> tag;
+      if (tag == "v") {
+        glm::dvec3 p;
+        if (!(ls >> p.x >> p.y >> p.z) || !std::isfinite(p.x) || !std::isfinite(p.y) || !std::isfinite(p.z))
+          return tl::unexpected(fmt("%s:%d: a vertex needs three finite numbers", path.c_str(), lineno));
+        verts.push_back(p);
+      } else if (tag == "l") {
+        FeatureCurve c{.id = int(raw.size()), .type = FeatureCurveType::imported};
+        std::string tok;
+        std::vector<long> idx;
+        while (ls >> tok) {
+          const long i = std::strtol(tok.c_str(), nullptr, 10);  // "12/7" -> 12
+          const long n = long(verts.size());
+          const long k = i < 0 ? n + i : i - 1;
+          if (i == 0 || k < 0 || k >= n)
+            return tl::unexpected(fmt("%s:%d: polyline index %s is not a vertex defined above", path.c_str(), lineno, tok.c_str()));
+          idx.push_back(k);
+        }
+        if (idx.size() < 2) return tl::unexpected(fmt("%s:%d: a polyline needs at least 2 vertices", path.c_str(), lineno));
+        if (idx.size() > 2 && idx.front() == idx.back()) {
+          c.closed = true;
+          idx.pop_back();
+        }
+        for (long k : idx) c.points.push_back(verts[std::size_t(k)]);
+        raw.push_back(std::move(c));
+      }
+    }
+  } else {
+    const auto j = nlohmann::json::parse(text, nullptr, false);
+    if (j.is_discarded()) return tl::unexpected(path + ": not valid JSON");
+    if (!j.is_object() || !j.contains("curves") || !j["curves"].is_array())
+      return tl::unexpected(path + ": expected { \"units\": \"mm\", \"curves\": [...] }");
+    if (j.contains("units") && j["units"] != "mm") return tl::unexpected(path + ": units must be \"mm\"");
+    for (std::size_t ci = 0; ci < j["curves"].size(); ++ci) {
+      const auto& c = j["curves"][ci];
+      if (!c.is_object() || !c.contains("points") || !c["points"].is_array())
+        return tl::unexpected(fmt("%s: curve %zu has no \"points\" array", path.c_str(), ci));
+      FeatureCurve fcv{.id = int(ci), .type = FeatureCurveType::imported, .closed = c.value("closed", false)};
+      const std::string type = c.contains("type") && c["type"].is_string() ? c["type"].get<std::string>() : "imported";
+      if (type == "sharp") fcv.type = FeatureCurveType::sharp;
+      if (type == "fillet_boundary") fcv.type = FeatureCurveType::fillet_boundary;
+      if (type == "outline") fcv.type = FeatureCurveType::outline;
+      for (std::size_t pi = 0; pi < c["points"].size(); ++pi) {
+        const auto& p = c["points"][pi];
+        if (!p.is_array() || p.size() != 3 || !p[0].is_number() || !p[1].is_number() || !p[2].is_number())
+          return tl::unexpected(fmt("%s: curve %zu point %zu is not [x, y, z]", path.c_str(), ci, pi));
+        const glm::dvec3 q(p[0].get<double>(), p[1].get<double>(), p[2].get<double>());
+        if (!std::isfinite(q.x) || !std::isfinite(q.y) || !std::isfinite(q.z))
+          return tl::unexpected(fmt("%s: curve %zu point %zu is not finite", path.c_str(), ci, pi));
+        fcv.points.push_back(q);
+      }
+      if (fcv.points.size() < 2) return tl::unexpected(fmt("%s: curve %zu has fewer than 2 points", path.c_str(), ci));
+      raw.push_back(std::move(fcv));
+    }
+  }
+  if (mesh.n_faces() == 0) return tl::unexpected(path + ": the mesh has no faces to snap the curves to");
+  ImportReport report;
+  const ClosestPointIndex index(mesh);
+  for (auto& c : raw) {
+    std::size_t far = 0;
+    for (auto& p : c.points) {
+      const auto hit = index.closest(p);
+      report.max_distance_mm = std::max(report.max_distance_mm, hit.distance_mm);
+      if (hit.distance_mm > options.snap_tolerance_mm) ++far;
+      p = hit.point;
+    }
+    report.points += c.points.size();
+    report.far_points += far;
+    if (far)
+      report.warnings.push_back(fmt("curve %d: %zu of %zu points were farther than %.3g mm from the mesh", c.id, far,
+                                    c.points.size(), options.snap_tolerance_mm));
+    c.length_mm = polyline_length(c.points, c.closed);
+    report.set.curves.push_back(std::move(c));
+  }
+  return report;
+}
+
+// ---- projection -------------------------------------------------------------------------------------------
+std::vector<ProjectedCurve> project_curves(const FeatureCurveSet& set, const ImagingPlane& plane) {
+  std::vector<ProjectedCurve> out;
+  for (const auto& c : set.curves) {
+    ProjectedCurve p{.id = c.id, .type = c.type, .closed = c.closed, .uv = {}, .points3d = c.points, .depth_mm = {}};
+    for (const auto& q : c.points) {
+      p.uv.push_back(plane.to_plane(q));
+      p.depth_mm.push_back(plane.depth(q));
+    }
+    out.push_back(std::move(p));
+  }
+  return out;
+}
+
+glm::dvec3 ProjectedCurve::lift(double t) const {
+  assert(!uv.empty() && uv.size() == points3d.size());
+  if (uv.size() == 1) return points3d[0];
+  std::vector<double> s(uv.size(), 0.0);
+  for (std::size_t i = 1; i < uv.size(); ++i) s[i] = s[i - 1] + glm::length(uv[i] - uv[i - 1]);
+  const double target = std::clamp(t, 0.0, 1.0) * s.back();
+  const auto it = std::lower_bound(s.begin(), s.end(), target);
+  const std::size_t j = std::max<std::size_t>(1, std::size_t(it - s.begin()));
+  if (j >= s.size()) return points3d.back();
+  const double span = s[j] - s[j - 1];
+  const double w = span > 0 ? (target - s[j - 1]) / span : 0.0;
+  return glm::mix(points3d[j - 1], points3d[j], w);
+}
+
+glm::dvec3 ProjectedCurve::lift_nearest(glm::dvec2 q) const {
+  assert(!uv.empty());
+  double best = kInf;
+  glm::dvec3 out = points3d[0];
+  const std::size_t n = uv.size();
+  const std::size_t segs = closed ? n : n - 1;
+  if (n == 1) return out;
+  for (std::size_t i = 0; i < segs; ++i) {
+    const std::size_t j = (i + 1) % n;
+    const glm::dvec2 ab = uv[j] - uv[i];
+    const double l2 = glm::dot(ab, ab);
+    const double t = l2 > 0 ? std::clamp(glm::dot(q - uv[i], ab) / l2, 0.0, 1.0) : 0.0;
+    const double d = glm::length(q - (uv[i] + t * ab));
+    if (d < best) {
+      best = d;
+      out = glm::mix(points3d[i], points3d[j], t);
+    }
+  }
+  return out;
+}
+
+}  // namespace tapeline::geometry

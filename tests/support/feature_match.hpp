@@ -1,0 +1,91 @@
+// Length-weighted precision / recall of extracted curves against ground-truth curves, with a match
+// tolerance: both sides are densified, every sample is matched to the nearest sample of the other side.
+#pragma once
+
+#include <glm/glm.hpp>
+
+#include <cmath>
+#include <limits>
+#include <unordered_map>
+#include <vector>
+
+namespace tapeline::test {
+
+struct MatchFigures {
+  double precision = 0.0;        // extracted length within tolerance of the truth / extracted length
+  double recall = 0.0;           // truth length within tolerance of the extraction / truth length
+  double mean_distance_mm = 0.0; // mean distance of matched extracted samples to the truth
+  double extracted_mm = 0.0, truth_mm = 0.0;
+};
+
+inline std::vector<glm::dvec3> densify(const std::vector<std::vector<glm::dvec3>>& curves, const std::vector<bool>& closed,
+                                       double step) {
+  std::vector<glm::dvec3> out;
+  for (std::size_t c = 0; c < curves.size(); ++c) {
+    const auto& p = curves[c];
+    const std::size_t n = p.size();
+    const std::size_t segs = closed[c] && n > 2 ? n : (n ? n - 1 : 0);
+    if (n == 1) out.push_back(p[0]);
+    for (std::size_t i = 0; i < segs; ++i) {
+      const glm::dvec3 a = p[i], b = p[(i + 1) % n];
+      const int k = std::max(1, int(std::ceil(glm::length(b - a) / step)));
+      for (int j = 0; j < k; ++j) out.push_back(glm::mix(a, b, double(j) / k));
+    }
+  }
+  return out;
+}
+
+class PointHash {
+ public:
+  PointHash(const std::vector<glm::dvec3>& pts, double cell) : m_pts(pts), m_cell(cell) {
+    for (std::size_t i = 0; i < pts.size(); ++i) m_map[key(cell_of(pts[i]))].push_back(i);
+  }
+  // Distance to the nearest point, or infinity beyond `radius`.
+  [[nodiscard]] double nearest(const glm::dvec3& p, double radius) const {
+    const glm::ivec3 c = cell_of(p);
+    const int r = int(std::ceil(radius / m_cell));
+    double best = std::numeric_limits<double>::infinity();
+    for (int dz = -r; dz <= r; ++dz)
+      for (int dy = -r; dy <= r; ++dy)
+        for (int dx = -r; dx <= r; ++dx) {
+          const auto it = m_map.find(key(c + glm::ivec3(dx, dy, dz)));
+          if (it == m_map.end()) continue;
+          for (auto i : it->second) best = std::min(best, glm::length(m_pts[i] - p));
+        }
+    return best <= radius ? best : std::numeric_limits<double>::infinity();
+  }
+
+ private:
+  [[nodiscard]] glm::ivec3 cell_of(const glm::dvec3& p) const {
+    return {int(std::floor(p.x / m_cell)), int(std::floor(p.y / m_cell)), int(std::floor(p.z / m_cell))};
+  }
+  static long long key(glm::ivec3 c) { return (static_cast<long long>(c.x) * 73856093LL) ^ (static_cast<long long>(c.y) * 19349663LL) ^ (static_cast<long long>(c.z) * 83492791LL); }
+  const std::vector<glm::dvec3>& m_pts;
+  double m_cell;
+  std::unordered_map<long long, std::vector<std::size_t>> m_map;
+};
+
+inline MatchFigures match_curves(const std::vector<glm::dvec3>& extracted, const std::vector<glm::dvec3>& truth,
+                                 double tolerance, double step) {
+  MatchFigures m;
+  const PointHash th(truth, tolerance), eh(extracted, tolerance);
+  std::size_t matched = 0;
+  double sum = 0.0;
+  for (const auto& p : extracted) {
+    const double d = th.nearest(p, tolerance);
+    if (std::isfinite(d)) {
+      ++matched;
+      sum += d;
+    }
+  }
+  std::size_t recalled = 0;
+  for (const auto& p : truth) recalled += std::isfinite(eh.nearest(p, tolerance)) ? 1u : 0u;
+  m.precision = extracted.empty() ? 0.0 : double(matched) / double(extracted.size());
+  m.recall = truth.empty() ? 1.0 : double(recalled) / double(truth.size());
+  m.mean_distance_mm = matched ? sum / double(matched) : 0.0;
+  m.extracted_mm = double(extracted.size()) * step;
+  m.truth_mm = double(truth.size()) * step;
+  return m;
+}
+
+}  // namespace tapeline::test
