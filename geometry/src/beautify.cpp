@@ -22,6 +22,10 @@ constexpr double kInf = std::numeric_limits<double>::infinity();
 constexpr double kParallelSin = 0.087;  // sin(5°)
 // A stroke shorter than this many bounding-box diagonals cannot be a closed outline (a circle is 2.2).
 constexpr double kClosedMinLengthRatio = 1.6;
+// Scoring caps point-to-candidate distances at this fraction of the stroke size (error term 3 × 0.25: far
+// beyond any candidate worth showing), so hopeless candidates cost no more than good ones.
+constexpr double kScoreDistanceCap = 0.25;
+constexpr std::size_t kUncoveredProbes = 96;
 
 using detail::fmt;
 
@@ -85,11 +89,13 @@ class SegmentGrid {
     for (std::size_t s = 0; s < segs; ++s) each_cell(s, [&](std::size_t c) { m_items[fill[c]++] = std::uint32_t(s); });
   }
 
-  [[nodiscard]] double nearest(glm::dvec2 p) const {
+  // Distance to the polyline, or `cap` when it is farther than that (the search stops there).
+  [[nodiscard]] double nearest(glm::dvec2 p, double cap = kInf) const {
     const int px = int(std::floor((p.x - m_lo.x) / m_cell)), py = int(std::floor((p.y - m_lo.y) / m_cell));
-    if (px < 0 || py < 0 || px >= m_nx || py >= m_ny) return brute(p);
+    if (px < 0 || py < 0 || px >= m_nx || py >= m_ny) return std::min(brute(p), cap);
     double best = kInf;
     for (int r = 0; r <= std::max(m_nx, m_ny); ++r) {
+      if (double(r - 1) * m_cell >= cap) return std::min(best, cap);
       for (int y = py - r; y <= py + r; ++y) {
         if (y < 0 || y >= m_ny) continue;
         const bool edge_row = y == py - r || y == py + r;
@@ -582,8 +588,10 @@ void score(Candidate& c, double complexity, const Context& cx) {
   const SegmentGrid grid(poly, cx.size / 24.0);
   double sum2 = 0.0, maxd = 0.0;
   std::size_t on = 0;
+  // Beyond a quarter of the size a candidate is hopeless anyway: its distances are capped there.
+  const double cap = kScoreDistanceCap * cx.size;
   for (const auto& p : cx.scoring) {
-    const double d = grid.nearest(p);
+    const double d = grid.nearest(p, cap);
     sum2 += d * d;
     maxd = std::max(maxd, d);
     if (d <= cx.fit.coverage_tolerance_mm) ++on;
@@ -591,9 +599,13 @@ void score(Candidate& c, double complexity, const Context& cx) {
   c.quality = {.rms_mm = std::sqrt(sum2 / double(cx.scoring.size())), .max_mm = maxd,
                .coverage = double(on) / double(cx.scoring.size())};
   // Fraction of the candidate's length that is far from anything drawn.
+  // (Long candidate polylines are probed on at most kUncoveredProbes of their segments.)
   double total = 0.0, far = 0.0;
-  for (std::size_t i = 0; i + 1 < poly.size(); ++i) {
-    const double l = glm::length(poly[i + 1] - poly[i]);
+  const std::size_t stride = std::max<std::size_t>(1, poly.size() / kUncoveredProbes);
+  for (std::size_t i = 0; i + 1 < poly.size(); i += stride) {
+    const std::size_t j = std::min(i + stride, poly.size() - 1);
+    double l = 0.0;
+    for (std::size_t k = i; k < j; ++k) l += glm::length(poly[k + 1] - poly[k]);
     total += l;
     if (!cx.scoring_grid.within(0.5 * (poly[i] + poly[i + 1]), cx.uncovered_tolerance_mm)) far += l;
   }
@@ -832,11 +844,15 @@ tl::expected<CandidateList, std::string> beautify(const Stroke& stroke, const Be
     const bool full = e->closed || closed;
     const double flat = e->semi_minor_mm < o.flat_ellipse_ratio * e->semi_major_mm ? o.flat_ellipse_penalty : 0.0;
     Candidate best = ellipse_candidate(*e, full, ns);
-    score(best, o.segment_penalty + o.circle_penalty + o.ellipse_penalty + flat, cx);
+    // A shallow elliptic arc is, like a shallow circular arc, a line drawn with a sag.
+    score(best, o.segment_penalty + o.circle_penalty + o.ellipse_penalty + flat + (full ? 0.0 : shallow(e->sweep_param)), cx);
     list.candidates.push_back(std::move(best));
     if (full ? std::abs(e->sweep_param) < 2.0 * kPi : std::abs(e->sweep_param) >= kPi) {
       Candidate other = ellipse_candidate(*e, !full, ns);
-      score(other, o.segment_penalty + o.circle_penalty + o.ellipse_penalty + o.alternative_penalty + flat, cx);
+      score(other,
+            o.segment_penalty + o.circle_penalty + o.ellipse_penalty + o.alternative_penalty + flat +
+                (full ? shallow(e->sweep_param) : 0.0),
+            cx);
       list.candidates.push_back(std::move(other));
     }
   }
@@ -853,13 +869,30 @@ tl::expected<CandidateList, std::string> beautify(const Stroke& stroke, const Be
     for (auto b : segs[k]->breaks) breaks.push_back(coarse.work_index[b]);
     if (std::adjacent_find(breaks.begin(), breaks.end(), [](auto a, auto b) { return b <= a + 2; }) != breaks.end())
       continue;
-    if (auto c = build_composite(piece_points, breaks, segs[k]->arc, closed, cx)) {
+    // The segmentation as found, and for the chosen count (when it has arcs) its all-lines reading: the
+    // same corners, straight sides — a hand-drawn side bulges.
+    const std::vector<bool> all_lines(segs[k]->arc.size(), false);
+    const bool has_arcs = k == best_k && std::find(segs[k]->arc.begin(), segs[k]->arc.end(), true) != segs[k]->arc.end();
+    const std::vector<bool>* readings[2] = {&segs[k]->arc, has_arcs ? &all_lines : nullptr};
+    for (const std::vector<bool>* arcs : readings) {
+      if (!arcs) continue;
+      auto c = build_composite(piece_points, breaks, *arcs, closed, cx);
+      if (!c) continue;
       const double fillets = c->param("fillet_count");
+      double shallow_arcs = 0.0;
+      for (const auto& seg : c->segments)
+        if (seg.kind == CandidateKind::arc) shallow_arcs += shallow(seg.param("sweep_deg") * kPi / 180.0);
       score(*c,
             o.segment_penalty * (double(k) - fillets) + o.arc_segment_penalty * (c->param("arc_count") - fillets) +
-                o.fillet_penalty * fillets + o.weak_corner_penalty * c->param("weak_corners"),
+                o.fillet_penalty * fillets + o.weak_corner_penalty * c->param("weak_corners") +
+                o.composite_shallow_weight * shallow_arcs,
             cx);
-      list.candidates.push_back(std::move(*c));
+      // The same composite twice (no arcs to replace) is not a second candidate.
+      bool duplicate = false;
+      for (const auto& other : list.candidates)
+        duplicate = duplicate || (other.kind == CandidateKind::composite && other.label == c->label &&
+                                  std::abs(other.score - c->score) < 1e-12);
+      if (!duplicate) list.candidates.push_back(std::move(*c));
     }
   }
   // The free-form fallback, always offered.
@@ -884,7 +917,10 @@ tl::expected<CandidateList, std::string> beautify(const Stroke& stroke, const Be
                 {"max_deviation_mm", bs.max_deviation_mm}};
     c.points = bs.spline.sample(std::max<std::size_t>(ns, 4 * bs.spline.control.size()));
     c.spline = std::move(bs.spline);
-    score(c, o.freeform_penalty + o.freeform_control_penalty * double(c.spline->control.size()), cx);
+    score(c,
+          o.freeform_penalty + o.freeform_control_penalty * double(c.spline->control.size()) +
+              (closed ? o.closed_freeform_penalty : 0.0),
+          cx);
     list.candidates.push_back(std::move(c));
   }
   std::stable_sort(list.candidates.begin(), list.candidates.end(),

@@ -313,7 +313,7 @@ BSplineFit fit_bspline(std::span<const glm::dvec2> points, const BSplineFitOptio
     best = {.spline = std::move(spline), .max_deviation_mm = max_dev,
             .rms_deviation_mm = std::sqrt(sum2 / double(points.size()))};
     if (max_dev <= options.tolerance_mm || n >= cap || n >= points.size() + 2) break;
-    n = std::min(cap, n < 8 ? 2 * n : n + n / 2);
+    n = std::min(cap, 2 * n - 2);  // about doubles the knot spans each round
   }
   return best;
 }

@@ -275,21 +275,23 @@ TEST(BeautifyRealStrokes, HeldOutFigures) {
 
   // Issue acceptance figures in comments; floors are this version's (rounded down).
   const Floor floors[] = {
-      {"$1/circle", 0.94, 0.99},          // acceptance: top-1 circle/ellipse >= 0.97 (not met)
-      {"$1/rectangle", 0.78, 0.94},       // acceptance: right segment count >= 0.85 (not met)
-      {"$1/triangle", 0.84, 0.97},        // acceptance: >= 0.85 (not met)
-      {"$1/left_sq_bracket", 0.90, 0.94}, // acceptance: >= 0.70 (met)
-      {"$1/right_sq_bracket", 0.90, 0.95},
-      {"$1/check", 0.75, 0.98},           // acceptance: >= 0.70 (met)
-      {"$1/caret", 0.93, 0.98},
-      {"$1/left_curly_brace", 0.90, 0.98},
-      {"QuickDraw/line", 0.85, 0.95},     // acceptance: top-1 line >= 0.95 (not met)
-      {"QuickDraw/circle", 0.94, 0.99},
-      {"QuickDraw/square", 0.78, 0.93},
-      {"QuickDraw/triangle", 0.79, 0.99},
-      {"QuickDraw/squiggle", 0.70, 0.99}, // acceptance: free-form first >= 0.80 (not met)
+      {"$1/circle", 0.96, 0.99},          // acceptance: top-1 circle/ellipse >= 0.97 (not met: 0.967)
+      {"$1/rectangle", 0.92, 0.95},       // acceptance: right segment count >= 0.85 (met)
+      {"$1/triangle", 0.94, 0.98},        // acceptance: >= 0.85 (met)
+      {"$1/left_sq_bracket", 0.95, 0.98}, // acceptance: >= 0.70 (met)
+      {"$1/right_sq_bracket", 0.98, 0.99},
+      {"$1/check", 0.77, 0.99},           // acceptance: >= 0.70 (met)
+      {"$1/caret", 0.96, 0.99},
+      {"$1/left_curly_brace", 0.88, 0.98},
+      {"QuickDraw/line", 0.88, 0.95},     // acceptance: top-1 line >= 0.95 (not met)
+      {"QuickDraw/circle", 0.97, 0.99},
+      {"QuickDraw/square", 0.90, 0.94},
+      {"QuickDraw/triangle", 0.87, 0.99},
+      {"QuickDraw/squiggle", 0.79, 0.96}, // acceptance: free-form first >= 0.80 (met: 0.800)
       {"QuickDraw/hurricane", 0.9, 0.99}, // acceptance: >= 0.80 (met)
   };
+
+
 
   for (const auto& f : floors) {
     ASSERT_TRUE(stats.count(f.key)) << f.key;
@@ -300,7 +302,7 @@ TEST(BeautifyRealStrokes, HeldOutFigures) {
   // Circles: a circle within the top 2, and the fitted radius (acceptance: >= 0.95 and within 2%, both met).
   for (const char* k : {"$1/circle", "QuickDraw/circle"}) {
     const auto& s = stats.at(k);
-    EXPECT_GE(double(s.top2_circle) / s.n, std::string(k) == "$1/circle" ? 0.95 : 0.90) << k;
+    EXPECT_GE(double(s.top2_circle) / s.n, 0.95) << k;
     EXPECT_EQ(s.radius_ok, s.n) << k << ": worst radius error " << s.worst_radius_error;
   }
 }

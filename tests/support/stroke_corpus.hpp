@@ -231,6 +231,15 @@ inline std::map<std::string, ClassStats> evaluate(const std::vector<CorpusStroke
 inline std::string format_stats(const std::map<std::string, ClassStats>& stats) {
   std::string out;
   char line[256];
+  int pooled_n = 0, pooled_top3 = 0;
+  for (const auto& [k, s] : stats)
+    if (std::count(k.begin(), k.end(), '/') == 1) {
+      pooled_n += s.n;
+      pooled_top3 += s.top3_intended;
+    }
+  std::snprintf(line, sizeof line, "intended within the top 3, all classes pooled: %.1f%% of %d strokes\n",
+                100.0 * pooled_top3 / std::max(1, pooled_n), pooled_n);
+  out += line;
   std::snprintf(line, sizeof line, "%-34s %5s %7s %7s %7s %9s\n", "class", "n", "top1", "top3", "circ2", "radius");
   out += line;
   for (const auto& [k, s] : stats) {

@@ -87,7 +87,7 @@ struct BeautifyOptions {
   std::size_t freeform_fit_points = 256;       // the free-form B-spline approximates this many
   std::size_t ellipse_fit_points = 96;         // the ellipse's geometric refinement uses at most this many
   int ellipse_iterations = 12;                 // and at most this many Levenberg–Marquardt steps
-  std::size_t scoring_points = 128;            // candidates are scored against this many prepared points
+  std::size_t scoring_points = 96;             // candidates are scored against this many prepared points
   double segmentation_spacing_fraction = 1.0 / 40.0;  // corner search spacing, fraction of size (ShortStraw)
   std::size_t segmentation_max_points = 120;   // corner search uses at most this many points
   std::size_t max_segments = 12;               // composites have at most this many segments
@@ -107,6 +107,7 @@ struct BeautifyOptions {
   double ellipse_penalty = 0.02;               // extra score of an ellipse over a circle's
   double shallow_arc_deg = 60.0;               // arcs sweeping less than this read as lines drawn with a sag:
   double shallow_arc_penalty = 0.08;           //   they pay up to this much extra (linearly, at 0°)
+  double composite_shallow_weight = 0.0;       // arcs inside composites pay this share of the shallow penalty
   double flat_ellipse_ratio = 0.3;             // ellipses flatter than this axis ratio b/a
   double flat_ellipse_penalty = 0.03;          //   pay this much extra
   double weak_corner_deg = 20.0;               // a line–line corner turning less than this
@@ -121,6 +122,7 @@ struct BeautifyOptions {
   double fillet_penalty = 0.008;               // score of a fillet (an arc tangent to lines on both sides):
                                                //   a rounded corner, cheaper than a side
   double relative_window = 0.2;                // a best ellipse's circle comes second if it scores within this
+  double closed_freeform_penalty = 0.03;       // ... plus this when the stroke closes (a loop is rarely free-form)
   double freeform_control_penalty = 0.0005;    // ... plus this much per B-spline control point
   double freeform_tolerance_fraction = 0.004;  // B-spline deviation tolerance, fraction of size,
   double freeform_jitter_factor = 3.0;         //   or this many times the RMS jitter smoothing removed

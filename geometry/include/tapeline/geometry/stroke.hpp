@@ -112,7 +112,7 @@ struct BSplineFit {
 };
 
 // Least-squares clamped cubic B-spline through the end points, chord-length parameterised, uniform knots;
-// the knot count doubles (then grows by half) until the deviation tolerance holds or the cap is reached.
+// the knot spans double each round until the deviation tolerance holds or the cap is reached.
 // Input: >= 2 points.
 BSplineFit fit_bspline(std::span<const glm::dvec2> points, const BSplineFitOptions& options = {});
 
