@@ -819,6 +819,15 @@ tl::expected<CandidateList, std::string> beautify(const Stroke& stroke, const Be
     score(c, o.segment_penalty, cx);
     list.candidates.push_back(std::move(c));
   }
+  // Total turning of a sampled open curve, radians: what "shallow" means for any arc, elliptic or not.
+  auto turning = [](const std::vector<glm::dvec2>& pts) {
+    double t = 0.0;
+    for (std::size_t i = 2; i < pts.size(); ++i) {
+      const glm::dvec2 a = pts[i - 1] - pts[i - 2], b = pts[i] - pts[i - 1];
+      if (glm::dot(a, a) > 0 && glm::dot(b, b) > 0) t += std::abs(std::atan2(cross(a, b), glm::dot(a, b)));
+    }
+    return t;
+  };
   auto shallow = [&](double sweep_rad) {
     const double sweep = std::abs(deg(sweep_rad));
     return sweep < o.shallow_arc_deg ? o.shallow_arc_penalty * (1.0 - sweep / o.shallow_arc_deg) : 0.0;
@@ -845,13 +854,13 @@ tl::expected<CandidateList, std::string> beautify(const Stroke& stroke, const Be
     const double flat = e->semi_minor_mm < o.flat_ellipse_ratio * e->semi_major_mm ? o.flat_ellipse_penalty : 0.0;
     Candidate best = ellipse_candidate(*e, full, ns);
     // A shallow elliptic arc is, like a shallow circular arc, a line drawn with a sag.
-    score(best, o.segment_penalty + o.circle_penalty + o.ellipse_penalty + flat + (full ? 0.0 : shallow(e->sweep_param)), cx);
+    score(best, o.segment_penalty + o.circle_penalty + o.ellipse_penalty + flat + (full ? 0.0 : shallow(turning(best.points))), cx);
     list.candidates.push_back(std::move(best));
     if (full ? std::abs(e->sweep_param) < 2.0 * kPi : std::abs(e->sweep_param) >= kPi) {
       Candidate other = ellipse_candidate(*e, !full, ns);
       score(other,
             o.segment_penalty + o.circle_penalty + o.ellipse_penalty + o.alternative_penalty + flat +
-                (full ? shallow(e->sweep_param) : 0.0),
+                (full ? shallow(turning(other.points)) : 0.0),
             cx);
       list.candidates.push_back(std::move(other));
     }
