@@ -155,6 +155,22 @@ TEST(FeatureCurves, DegenerateInput) {
   EXPECT_NEAR(fs->curves[0].length_mm, 200.0, 1e-9);
 }
 
+// Non-manifold parts: three sheets on one edge (a T-junction), and two components sharing one vertex.
+TEST(FeatureCurves, NonManifoldInputGivesAResult) {
+  TriangleSoup soup;
+  soup.points = {{0, 0, 0}, {10, 0, 0}, {5, 8, 0}, {5, -8, 0}, {5, 0, 8}, {20, 0, 0}, {15, 8, 0}};
+  soup.triangles = {{0, 1, 2}, {1, 0, 3}, {0, 1, 4}, {1, 5, 6}};
+  PanelMesh mesh;
+  auto built = build_mesh_into(soup, mesh, {});
+  ASSERT_TRUE(built) << built.error();
+  auto set = extract_feature_curves(mesh, {.min_length_mm = 1.0});
+  ASSERT_TRUE(set) << set.error();
+  for (const auto& c : set->curves) {
+    EXPECT_GE(c.points.size(), 2u);
+    for (const auto& p : c.points) EXPECT_TRUE(std::isfinite(p.x) && std::isfinite(p.y) && std::isfinite(p.z));
+  }
+}
+
 TEST(FeatureCurves, ImportSnapsAndReports) {
   PanelMesh mesh;
   ASSERT_TRUE(load_mesh_into((fs::path(test::kSourceDir) / "assets/panel/panel.ply").string(), mesh));
