@@ -421,6 +421,8 @@ struct Context {
   FitOptions fit;                       // with the coverage tolerance in mm
   std::vector<glm::dvec2> scoring;      // prepared stroke points candidates are measured against
   SegmentGrid scoring_grid;             // over `scoring`, for "is this part of a candidate drawn?"
+  SegmentGrid stroke_grid;              // over the fit samples (finer), for distances to the drawing
+  std::vector<glm::dvec2> fit_points;   // the fit samples themselves
   double uncovered_tolerance_mm = 0.0;
 };
 
@@ -614,6 +616,143 @@ void score(Candidate& c, double complexity, const Context& cx) {
             cx.o.max_deviation_weight * std::max(0.0, c.quality.max_mm / cx.size - cx.o.corner_max_deviation_fraction);
 }
 
+// The rounded reading of a lines-only composite: every corner the drawing cuts by more than
+// `fillet_min_fraction` of the size gets the fillet tangent to both lines whose middle passes where the
+// drawing does (radius from the corner's distance to the stroke and the corner angle). Lines are trimmed
+// to the tangent points, so every fillet joins tangentially (G1) by construction.
+std::optional<Candidate> filleted(const Candidate& lines, const Context& cx) {
+  const std::size_t k = lines.segments.size();
+  if (k < 2) return std::nullopt;
+  for (const auto& sgm : lines.segments)
+    if (sgm.kind != CandidateKind::line) return std::nullopt;
+  const bool closed = lines.closed;
+  std::vector<glm::dvec2> a(k), b(k);
+  for (std::size_t i = 0; i < k; ++i) {
+    a[i] = lines.segments[i].points.front();
+    b[i] = lines.segments[i].points.back();
+  }
+  // Refit each side to the drawing away from the corners (a rounded corner pulls a fitted side inwards),
+  // then re-intersect neighbouring sides.
+  {
+    std::vector<std::vector<glm::dvec2>> side(k);
+    const double keep_out = 0.25;  // fraction of each side's length at both ends left out
+    for (const auto& q : cx.fit_points) {
+      std::size_t best = 0;
+      double bd = kInf, bt = 0.0;
+      for (std::size_t i = 0; i < k; ++i) {
+        const glm::dvec2 ab = b[i] - a[i];
+        const double l2 = glm::dot(ab, ab);
+        const double t = l2 > 0 ? std::clamp(glm::dot(q - a[i], ab) / l2, 0.0, 1.0) : 0.0;
+        const double d = glm::length(q - (a[i] + t * ab));
+        if (d < bd) {
+          bd = d;
+          best = i;
+          bt = t;
+        }
+      }
+      if (bt > keep_out && bt < 1.0 - keep_out) side[best].push_back(q);
+    }
+    std::vector<glm::dvec2> dir(k), mid(k);
+    for (std::size_t i = 0; i < k; ++i) {
+      dir[i] = unit(b[i] - a[i]);
+      mid[i] = 0.5 * (a[i] + b[i]);
+      if (side[i].size() >= 4)
+        if (auto f = fit_line(side[i], cx.fit)) {
+          glm::dvec2 d = unit(f->end - f->start);
+          if (glm::dot(d, dir[i]) < 0) d = -d;
+          dir[i] = d;
+          mid[i] = 0.5 * (f->start + f->end);
+        }
+    }
+    auto meet = [&](std::size_t i, std::size_t j, glm::dvec2 fallback) {
+      const double den = cross(dir[i], dir[j]);
+      if (std::abs(den) < kParallelSin) return fallback;
+      const double u = cross(mid[j] - mid[i], dir[j]) / den;
+      return mid[i] + u * dir[i];
+    };
+    std::vector<glm::dvec2> na = a, nb = b;
+    for (std::size_t j = 0; j + 1 < k || (closed && j < k); ++j) {
+      const std::size_t i2 = (j + 1) % k;
+      const glm::dvec2 x = meet(j, i2, b[j]);
+      nb[j] = x;
+      na[i2] = x;
+    }
+    if (!closed) {  // open ends: project the original ends onto the refitted sides
+      na[0] = mid[0] + glm::dot(a[0] - mid[0], dir[0]) * dir[0];
+      nb[k - 1] = mid[k - 1] + glm::dot(b[k - 1] - mid[k - 1], dir[k - 1]) * dir[k - 1];
+    }
+    a = na;
+    b = nb;
+  }
+  struct Corner {
+    bool used = false;
+    ExactArc arc;
+    glm::dvec2 t1{0.0}, t2{0.0};
+  };
+  std::vector<Corner> corners(k);
+  std::size_t count = 0;
+  double rmin = kInf, rmax = 0.0;
+  const std::size_t njoin = closed ? k : k - 1;
+  std::vector<double> trim_start(k, 0.0), trim_end(k, 0.0);
+  for (std::size_t j = 0; j < njoin; ++j) {
+    const std::size_t i2 = (j + 1) % k;
+    const glm::dvec2 p = b[j];
+    const glm::dvec2 u1 = unit(b[j] - a[j]), u2 = unit(b[i2] - a[i2]);
+    const double phi = std::acos(std::clamp(glm::dot(-u1, u2), -1.0, 1.0));  // interior angle
+    if (phi < 10.0 * kPi / 180.0 || phi > 170.0 * kPi / 180.0) continue;
+    const double d = cx.stroke_grid.nearest(p);
+    if (d < cx.o.fillet_min_fraction * cx.size) continue;
+    double r = d / (1.0 / std::sin(phi / 2.0) - 1.0);
+    double tlen = r / std::tan(phi / 2.0);
+    const double room = 0.45 * std::min(glm::length(b[j] - a[j]), glm::length(b[i2] - a[i2]));
+    if (tlen > room) {
+      tlen = room;
+      r = tlen * std::tan(phi / 2.0);
+    }
+    Corner c;
+    c.used = true;
+    c.t1 = p - u1 * tlen;
+    c.t2 = p + u2 * tlen;
+    const glm::dvec2 bis = unit(u2 - u1);
+    const glm::dvec2 centre = p + bis * (r / std::sin(phi / 2.0));
+    const double sign = cross(u1, u2) > 0 ? 1.0 : -1.0;
+    c.arc = {.center = centre, .radius = r, .start = std::atan2(c.t1.y - centre.y, c.t1.x - centre.x), .sweep = 0.0};
+    c.arc.sweep = sweep_towards(centre, c.t1, c.t2, sign);
+    corners[j] = c;
+    ++count;
+    rmin = std::min(rmin, r);
+    rmax = std::max(rmax, r);
+  }
+  if (count == 0) return std::nullopt;
+  Candidate out;
+  out.kind = CandidateKind::composite;
+  out.closed = closed;
+  for (std::size_t i = 0; i < k; ++i) {
+    const std::size_t before = i == 0 ? (closed ? k - 1 : k) : i - 1;  // corner index ending at this line's start
+    const glm::dvec2 s0 = before < k && corners[before].used ? corners[before].t2 : a[i];
+    const glm::dvec2 s1 = corners[i].used ? corners[i].t1 : b[i];
+    out.segments.push_back(line_candidate(s0, s1, 2));
+    if (i + 1 < k || closed) out.joins.push_back(corners[i].used ? Join::tangent : Join::corner);
+    if (corners[i].used) {
+      Candidate arc = arc_candidate(corners[i].arc, false, 2);
+      arc.points = sample_arc(corners[i].arc, std::max<std::size_t>(6, std::size_t(std::abs(corners[i].arc.sweep) / (2 * kPi) * 96)));
+      out.segments.push_back(std::move(arc));
+      if (i + 1 < k || closed) out.joins.push_back(Join::tangent);
+    }
+  }
+  for (const auto& sgm : out.segments) {
+    const auto& pts = sgm.points;
+    out.points.insert(out.points.end(), out.points.empty() ? pts.begin() : pts.begin() + 1, pts.end());
+  }
+  out.label = rmax - rmin < 0.05 * rmax
+                  ? fmt("%zu lines, %zu fillets R %.1f mm%s", k, count, 0.5 * (rmin + rmax), closed ? ", closed" : "")
+                  : fmt("%zu lines, %zu fillets R %.1f–%.1f mm%s", k, count, rmin, rmax, closed ? ", closed" : "");
+  out.params = {{"segment_count", double(out.segments.size())}, {"line_count", double(k)},
+                {"arc_count", double(count)}, {"tangent_joins", double(2 * count)}, {"weak_corners", 0.0},
+                {"fillet_count", double(count)}};
+  return out;
+}
+
 // Index (into p) of the point closest to q among p[lo, hi).
 std::pair<std::size_t, double> closest_in(std::span<const glm::dvec2> p, glm::dvec2 q, std::size_t lo, std::size_t hi) {
   std::size_t best = lo;
@@ -803,6 +942,8 @@ tl::expected<CandidateList, std::string> beautify(const Stroke& stroke, const Be
   cx.scoring = smooth_subsample(o.scoring_points);
   cx.scoring_grid = SegmentGrid(cx.scoring, cx.uncovered_tolerance_mm);
   const auto fit_pts = smooth_subsample(o.fit_points);
+  cx.stroke_grid = SegmentGrid(fit_pts, cx.size / 32.0);
+  cx.fit_points = fit_pts;
   // Composite pieces take evenly spaced smoothed samples of their own span of the work sequence.
   const auto piece_points = [&](std::size_t from, std::size_t to) {
     std::vector<glm::dvec2> out;
@@ -903,6 +1044,19 @@ tl::expected<CandidateList, std::string> beautify(const Stroke& stroke, const Be
                                   std::abs(other.score - c->score) < 1e-12);
       if (!duplicate) list.candidates.push_back(std::move(*c));
     }
+  }
+  // The rounded reading of the best lines-only composite.
+  {
+    const Candidate* best_lines = nullptr;
+    for (const auto& c : list.candidates)
+      if (c.kind == CandidateKind::composite && c.param("arc_count") == 0.0 && (!best_lines || c.score < best_lines->score))
+        best_lines = &c;
+    if (best_lines)
+      if (auto f = filleted(*best_lines, cx)) {
+        const double k = f->param("line_count"), fillets = f->param("fillet_count");
+        score(*f, o.segment_penalty * k + o.fillet_penalty * fillets + o.weak_corner_penalty * best_lines->param("weak_corners"), cx);
+        list.candidates.push_back(std::move(*f));
+      }
   }
   // The free-form fallback, always offered.
   {

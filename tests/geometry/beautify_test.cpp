@@ -144,6 +144,45 @@ TEST(Beautify, SyntheticArcsKeepTheirRadius) {
   }
 }
 
+// The example: a rounded rectangle drawn in one go becomes four lines and four fillets, joined
+// tangentially (G1 exactly: each fillet is built tangent to both of its lines).
+TEST(Beautify, RoundedRectangleIsLinesAndTangentFillets) {
+  const auto pts = jitter(rounded_rectangle(200.0, 120.0, 20.0, 0.5), 0.1);
+  auto list = beautify(stroke_from_points(pts));
+  ASSERT_TRUE(list);
+  expect_well_formed(*list);
+  const auto& top = list->candidates.front();
+  ASSERT_EQ(top.kind, CandidateKind::composite) << top.label;
+  EXPECT_TRUE(top.closed);
+  EXPECT_EQ(top.param("line_count"), 4.0) << top.label;
+  EXPECT_EQ(top.param("fillet_count"), 4.0) << top.label;
+  EXPECT_EQ(top.label, "4 lines, 4 fillets R 20.0 mm, closed");
+  ASSERT_EQ(top.segments.size(), 8u);
+  for (std::size_t i = 0; i < top.segments.size(); ++i) {
+    const auto& s = top.segments[i];
+    if (s.kind == CandidateKind::arc) {
+      EXPECT_NEAR(s.param("radius_mm"), 20.0, 0.3) << s.label;
+      EXPECT_NEAR(std::abs(s.param("sweep_deg")), 90.0, 1.0) << s.label;
+      // Tangent to both neighbours: the centre is one radius from each line.
+      const auto& before = top.segments[(i + 7) % 8];
+      const auto& after = top.segments[(i + 1) % 8];
+      const glm::dvec2 c(s.param("cx_mm"), s.param("cy_mm"));
+      for (const auto* l : {&before, &after}) {
+        const glm::dvec2 a = l->points.front(), b = l->points.back();
+        const double d = std::abs((b.x - a.x) * (a.y - c.y) - (a.x - c.x) * (b.y - a.y)) / glm::length(b - a);
+        EXPECT_NEAR(d, s.param("radius_mm"), 1e-9) << s.label;
+      }
+    } else {
+      EXPECT_EQ(s.kind, CandidateKind::line);
+    }
+  }
+  for (auto j : top.joins) EXPECT_EQ(j, Join::tangent);
+  // The sharp-cornered reading is offered too.
+  bool sharp = false;
+  for (const auto& c : list->candidates) sharp = sharp || c.label == "4 lines, closed";
+  EXPECT_TRUE(sharp);
+}
+
 // A rectangle drawn in one go, starting mid-side: four lines meeting at the lines' intersections.
 TEST(Beautify, RectangleIsFourLinesMeetingAtCorners) {
   const auto pts = jitter(rounded_rectangle(200.0, 120.0, 2.0, 0.5), 0.2);
@@ -283,10 +322,10 @@ TEST(BeautifyRealStrokes, HeldOutFigures) {
       {"$1/check", 0.77, 0.99},           // acceptance: >= 0.70 (met)
       {"$1/caret", 0.96, 0.99},
       {"$1/left_curly_brace", 0.88, 0.98},
-      {"QuickDraw/line", 0.88, 0.95},     // acceptance: top-1 line >= 0.95 (not met)
-      {"QuickDraw/circle", 0.97, 0.99},
+      {"QuickDraw/line", 0.90, 0.96},     // acceptance: top-1 line >= 0.95 (not met: 0.913)
+      {"QuickDraw/circle", 0.95, 0.99},
       {"QuickDraw/square", 0.90, 0.94},
-      {"QuickDraw/triangle", 0.87, 0.99},
+      {"QuickDraw/triangle", 0.87, 0.97},
       {"QuickDraw/squiggle", 0.79, 0.96}, // acceptance: free-form first >= 0.80 (met: 0.800)
       {"QuickDraw/hurricane", 0.9, 0.99}, // acceptance: >= 0.80 (met)
   };

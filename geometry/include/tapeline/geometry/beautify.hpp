@@ -119,8 +119,10 @@ struct BeautifyOptions {
   double corner_max_deviation_fraction = 0.025;  // a composite that strays further than this (fraction of
                                                //   size) from the drawing is also offered finer
   double max_deviation_weight = 0.0;           // score per unit of (max deviation / size) beyond that
-  double fillet_penalty = 0.008;               // score of a fillet (an arc tangent to lines on both sides):
+  double fillet_penalty = 0.003;               // score of a fillet (an arc tangent to lines on both sides):
                                                //   a rounded corner, cheaper than a side
+  double fillet_min_fraction = 0.012;          // a corner the drawing cuts by more than this (fraction of size)
+                                               //   gets a fillet in the rounded reading of a composite
   double relative_window = 0.2;                // a best ellipse's circle comes second if it scores within this
   double closed_freeform_penalty = 0.03;       // ... plus this when the stroke closes (a loop is rarely free-form)
   double freeform_control_penalty = 0.0005;    // ... plus this much per B-spline control point
