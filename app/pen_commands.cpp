@@ -1,5 +1,6 @@
 #include "pen_commands.hpp"
 
+#include "tapeline/geometry/mesh_io.hpp"
 #include "tapeline/input/hid_descriptor.hpp"
 #include "tapeline/input/hid_recording.hpp"
 
@@ -12,7 +13,6 @@
 #include <chrono>
 #include <csignal>
 #include <cstdio>
-#include <fstream>
 #include <iostream>
 #include <mutex>
 #include <thread>
@@ -189,14 +189,7 @@ int pen_record(const std::string& out, double seconds) {
   source->reset();  // gives the device back (kernel driver reattached)
   std::lock_guard lock(mutex);
   if (rec.events.empty()) return fail("the tablet sent no reports (move the pen over it while recording)");
-  const std::string text = input::format_hid_recording(rec);
-  const std::string tmp = out + ".tmp";
-  {
-    std::ofstream f(tmp, std::ios::binary);
-    f << text;
-    if (!f) return fail(out + ": cannot write");
-  }
-  if (std::rename(tmp.c_str(), out.c_str()) != 0) return fail(out + ": cannot write");
+  if (auto ok = geometry::write_text_atomic(out, input::format_hid_recording(rec)); !ok) return fail(ok.error());
   std::cout << "wrote " << out << " (" << rec.events.size() << " reports from " << rec.name << ")\n";
   return 0;
 }

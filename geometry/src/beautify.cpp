@@ -49,12 +49,19 @@ std::vector<double> arc_lengths(std::span<const glm::dvec2> p) {
 }
 
 
-double point_segment_distance(glm::dvec2 p, glm::dvec2 a, glm::dvec2 b) {
+// Closest point of segment ab to p: its parameter t in [0, 1] and the distance.
+struct SegmentHit {
+  double t = 0.0;
+  double distance = 0.0;
+};
+SegmentHit closest_on_segment(glm::dvec2 p, glm::dvec2 a, glm::dvec2 b) {
   const glm::dvec2 ab = b - a;
   const double l2 = glm::dot(ab, ab);
   const double t = l2 > 0.0 ? std::clamp(glm::dot(p - a, ab) / l2, 0.0, 1.0) : 0.0;
-  return glm::length(p - (a + t * ab));
+  return {t, glm::length(p - (a + t * ab))};
 }
+
+double point_segment_distance(glm::dvec2 p, glm::dvec2 a, glm::dvec2 b) { return closest_on_segment(p, a, b).distance; }
 
 
 // Uniform grid over a polyline's segments: nearest distance and "within r" queries in O(1) expected.
@@ -640,14 +647,11 @@ std::optional<Candidate> filleted(const Candidate& lines, const Context& cx) {
       std::size_t best = 0;
       double bd = kInf, bt = 0.0;
       for (std::size_t i = 0; i < k; ++i) {
-        const glm::dvec2 ab = b[i] - a[i];
-        const double l2 = glm::dot(ab, ab);
-        const double t = l2 > 0 ? std::clamp(glm::dot(q - a[i], ab) / l2, 0.0, 1.0) : 0.0;
-        const double d = glm::length(q - (a[i] + t * ab));
-        if (d < bd) {
-          bd = d;
+        const auto hit = closest_on_segment(q, a[i], b[i]);
+        if (hit.distance < bd) {
+          bd = hit.distance;
           best = i;
-          bt = t;
+          bt = hit.t;
         }
       }
       if (bt > keep_out && bt < 1.0 - keep_out) side[best].push_back(q);

@@ -16,12 +16,12 @@ tl::expected<std::unique_ptr<ReplaySource>, std::string> ReplaySource::open(cons
 tl::expected<std::unique_ptr<ReplaySource>, std::string> ReplaySource::open(HidRecording recording,
                                                                             const std::string& name,
                                                                             const ReplayOptions& options) {
-  // Validate before starting the thread, so the error reaches the caller.
-  if (auto s = PenStream::from_descriptor(recording.descriptor, options.device,
-                                         {.vendor_id = recording.vendor_id, .product_id = recording.product_id});
-      !s)
-    return tl::unexpected(name + ": " + s.error());
+  // Built before the thread starts, so an error reaches the caller.
+  auto stream = PenStream::from_descriptor(recording.descriptor, options.device,
+                                           {.vendor_id = recording.vendor_id, .product_id = recording.product_id});
+  if (!stream) return tl::unexpected(name + ": " + stream.error());
   std::unique_ptr<ReplaySource> r(new ReplaySource());
+  r->m_stream = std::move(*stream);
   r->m_name = name;
   r->m_recording = std::move(recording);
   r->m_options = options;
@@ -35,8 +35,7 @@ ReplaySource::~ReplaySource() {
 }
 
 void ReplaySource::run() {
-  auto stream = PenStream::from_descriptor(m_recording.descriptor, m_options.device,
-                                          {.vendor_id = m_recording.vendor_id, .product_id = m_recording.product_id});
+  auto& stream = m_stream;
   m_queue.push({.kind = PenEventKind::device_added, .device = m_options.device, .sample = {}});
   const auto start = std::chrono::steady_clock::now();
   const uint64_t t0 = m_recording.events.empty() ? 0 : m_recording.events.front().time_us;

@@ -137,6 +137,23 @@ TEST_F(Render, WireframeCloseUpOfTheClusterHoodCorner) {
   EXPECT_TRUE(g.ok) << g.message;
 }
 
+namespace {
+// A driver's-view render with feature curves drawn (red sharp, blue fillet boundaries): both kinds show,
+// and the image matches its golden.
+void expect_feature_overlay(const engine::Image& img, const char* golden) {
+  size_t red = 0, blue = 0;
+  for (size_t i = 0; i < size_t(img.width) * img.height; ++i) {
+    const int r = img.rgba[i * 4], g = img.rgba[i * 4 + 1], b = img.rgba[i * 4 + 2];
+    red += r > 170 && g < 90 && b < 90;
+    blue += b > 170 && r < 90;
+  }
+  EXPECT_GT(red, 300u) << golden << ": the sharp crease line (red) spans the panel";
+  EXPECT_GT(blue, 1000u) << golden << ": fillet boundaries (blue)";
+  auto g = test::compare_golden(img, golden, kLines);
+  EXPECT_TRUE(g.ok) << g.message;
+}
+}  // namespace
+
 TEST_F(Render, FeatureCurvesOverlay) {
   std::ifstream in(fs::path(test::kSourceDir) / "assets/panel/ground_truth.json");
   auto j = nlohmann::json::parse(in);
@@ -151,17 +168,7 @@ TEST_F(Render, FeatureCurvesOverlay) {
     for (const auto& p : c["points"]) d.points.emplace_back(float(p[0]), float(p[1]), float(p[2]));
     f.curves.push_back(std::move(d));
   }
-  const auto img = render(f, 640, 260);
-  size_t red = 0, blue = 0;
-  for (size_t i = 0; i < size_t(img.width) * img.height; ++i) {
-    const int r = img.rgba[i * 4], g = img.rgba[i * 4 + 1], b = img.rgba[i * 4 + 2];
-    red += r > 170 && g < 90 && b < 90;
-    blue += b > 170 && r < 90;
-  }
-  EXPECT_GT(red, 300u) << "the sharp crease line (red) spans the panel";
-  EXPECT_GT(blue, 1000u) << "fillet boundaries (blue)";
-  auto g = test::compare_golden(img, "panel_curves", kLines);
-  EXPECT_TRUE(g.ok) << g.message;
+  expect_feature_overlay(render(f, 640, 260), "panel_curves");
 }
 
 // The default panel with the curves extract_feature_curves finds (not the ground truth).
@@ -181,17 +188,7 @@ TEST_F(Render, ExtractedFeatureCurves) {
     for (const auto& p : c.points) d.points.emplace_back(float(p.x), float(p.y), float(p.z));
     f.curves.push_back(std::move(d));
   }
-  const auto img = render(f, 640, 260);
-  size_t red = 0, blue = 0;
-  for (size_t i = 0; i < size_t(img.width) * img.height; ++i) {
-    const int r = img.rgba[i * 4], g = img.rgba[i * 4 + 1], b = img.rgba[i * 4 + 2];
-    red += r > 170 && g < 90 && b < 90;
-    blue += b > 170 && r < 90;
-  }
-  EXPECT_GT(red, 300u) << "the sharp crease (red) spans the panel";
-  EXPECT_GT(blue, 1000u) << "fillet boundaries (blue)";
-  auto g = test::compare_golden(img, "panel_extracted_curves", kLines);
-  EXPECT_TRUE(g.ok) << g.message;
+  expect_feature_overlay(render(f, 640, 260), "panel_extracted_curves");
 }
 
 TEST_F(Render, StanfordBunnyScan) {

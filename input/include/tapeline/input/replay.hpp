@@ -4,12 +4,14 @@
 #pragma once
 
 #include "tapeline/input/hid_recording.hpp"
+#include "tapeline/input/pen_stream.hpp"
 #include "tapeline/input/pen_source.hpp"
 
 #include <tl/expected.hpp>
 
 #include <atomic>
 #include <memory>
+#include <optional>
 #include <string>
 #include <thread>
 
@@ -41,6 +43,7 @@ class ReplaySource final : public PenSource {
   void run();
   std::string m_name;
   HidRecording m_recording;
+  std::optional<PenStream> m_stream;  // built and checked in open(); fed on the thread
   ReplayOptions m_options;
   PenEventQueue m_queue{1 << 14};
   std::atomic<bool> m_stop{false}, m_finished{false};
