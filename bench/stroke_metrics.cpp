@@ -32,11 +32,21 @@ int main(int argc, char** argv) {
       {"uncovered_weight", &o.uncovered_weight}, {"alternative_penalty", &o.alternative_penalty},
       {"split_gain", &o.split_gain}, {"arc_gain", &o.arc_gain}, {"hook_fraction", &o.hook_fraction}, {"hook_min_turn_deg", &o.hook_min_turn_deg},
       {"closed_gap_fraction", &o.closed_gap_fraction}, {"fillet_min_fraction", &o.fillet_min_fraction}, {"closed_freeform_penalty", &o.closed_freeform_penalty}, {"composite_shallow_weight", &o.composite_shallow_weight}, {"fillet_penalty", &o.fillet_penalty}, {"max_deviation_weight", &o.max_deviation_weight}, {"corner_max_deviation_fraction", &o.corner_max_deviation_fraction}, {"freeform_control_penalty", &o.freeform_control_penalty}, {"freeform_jitter_factor", &o.freeform_jitter_factor}, {"shallow_arc_penalty", &o.shallow_arc_penalty}, {"shallow_arc_deg", &o.shallow_arc_deg}, {"flat_ellipse_penalty", &o.flat_ellipse_penalty}, {"weak_corner_penalty", &o.weak_corner_penalty}, {"closed_sweep_turns", &o.closed_sweep_turns}, {"relative_window", &o.relative_window}, {"smooth_join_deg", &o.smooth_join_deg}};
+  std::map<std::string, std::size_t*> counts = {
+      {"fit_points", &o.fit_points}, {"piece_fit_points", &o.piece_fit_points},
+      {"freeform_fit_points", &o.freeform_fit_points}, {"ellipse_fit_points", &o.ellipse_fit_points},
+      {"scoring_points", &o.scoring_points}, {"segmentation_max_points", &o.segmentation_max_points},
+      {"max_segments", &o.max_segments}};
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
     const auto eq = a.find('=');
     if (eq == std::string::npos) continue;
-    const auto it = knobs.find(a.substr(0, eq));
+    const std::string name = a.substr(0, eq);
+    if (const auto c = counts.find(name); c != counts.end()) {
+      *c->second = std::size_t(std::stoul(a.substr(eq + 1)));
+      continue;
+    }
+    const auto it = knobs.find(name);
     if (it == knobs.end()) { std::fprintf(stderr, "unknown knob %s\n", a.c_str()); return 2; }
     *it->second = std::stod(a.substr(eq + 1));
   }

@@ -233,7 +233,8 @@ std::vector<std::optional<Segmentation>> segment_all(std::span<const glm::dvec2>
       const Moments m = prefix[j + 1] - prefix[i];
       const double ls = line_sse(m);
       double c = ls;
-      if (j - i >= 4) {
+      // An arc costs at least its gain term: it can only win where the line leaves more than that.
+      if (j - i >= 4 && ls > double(j - i + 1) * arc_gain2) {
         const auto k = kasa_sse(m);
         const double arc_cost = k.sse + double(j - i + 1) * arc_gain2;
         if (arc_cost < ls && k.radius < o.arc_max_radius_fraction) {
@@ -283,7 +284,15 @@ std::vector<std::optional<Segmentation>> segment_all(std::span<const glm::dvec2>
     out[k] = std::move(s);
   };
   record(1, prev);
+  // The caller picks the k minimising sse / n + split_gain² k, uses its neighbour k + 1, and the fewest
+  // pieces within corner_max_deviation_fraction: once all of those are known and split_gain² k alone
+  // exceeds the best objective, no larger k can matter, and the search stops.
+  const double gain2 = o.split_gain * o.split_gain;
+  double best_j = out[1] ? out[1]->sse / double(n) + gain2 : kInf;
+  std::size_t best_k = 1;
+  bool dev_found = false;
   for (std::size_t k = 2; k <= kmax; ++k) {
+    if (k >= best_k + 2 && dev_found && gain2 * double(k) > best_j) break;
     std::fill(cur.begin(), cur.end(), kInf);
     for (std::size_t j = k * kMinGap; j < n; ++j) {
       double best = kInf;
@@ -300,6 +309,14 @@ std::vector<std::optional<Segmentation>> segment_all(std::span<const glm::dvec2>
       back[k][j] = arg;
     }
     record(k, cur);
+    if (out[k]) {
+      const double j = out[k]->sse / double(n) + gain2 * double(k);
+      if (j < best_j) {
+        best_j = j;
+        best_k = k;
+      }
+      dev_found = dev_found || out[k]->max_deviation <= o.corner_max_deviation_fraction;
+    }
     std::swap(prev, cur);
   }
   return out;
@@ -591,16 +608,83 @@ std::optional<Candidate> build_composite(const PiecePoints& piece_points, const 
   return comp;
 }
 
+// One exact piece of a line, arc, circle or composite candidate, read back from its parameters, so that
+// scoring measures distances to the exact geometry (cheaply) instead of to its sampled polyline.
+struct Element {
+  bool arc = false;
+  glm::dvec2 a{0.0}, b{0.0};    // end points (line: from a to b; arc: start and end)
+  glm::dvec2 c{0.0};            // arc centre
+  double r = 0.0;               // arc radius
+  glm::dvec2 d0{0.0}, d1{0.0};  // arc: unit directions from the centre to its start and end
+  double sign = 1.0;            // arc: +1 counter-clockwise
+  bool full = false;            // arc: the whole circle
+  bool big = false;             // arc: sweeps more than half a turn
+};
+
+void add_elements(const Candidate& c, std::vector<Element>& out, bool& exact) {
+  const double to_rad = kPi / 180.0;
+  switch (c.kind) {
+    case CandidateKind::line:
+      out.push_back({.a = {c.param("x0_mm"), c.param("y0_mm")}, .b = {c.param("x1_mm"), c.param("y1_mm")}});
+      break;
+    case CandidateKind::circle:
+    case CandidateKind::arc: {
+      Element e{.arc = true, .c = {c.param("cx_mm"), c.param("cy_mm")}, .r = c.param("radius_mm")};
+      if (c.kind == CandidateKind::circle) {
+        e.full = true;
+      } else {
+        const double s0 = c.param("start_deg") * to_rad, sw = c.param("sweep_deg") * to_rad;
+        e.d0 = {std::cos(s0), std::sin(s0)};
+        e.d1 = {std::cos(s0 + sw), std::sin(s0 + sw)};
+        e.a = e.c + e.r * e.d0;
+        e.b = e.c + e.r * e.d1;
+        e.sign = sw >= 0 ? 1.0 : -1.0;
+        e.big = std::abs(sw) > kPi;
+        e.full = std::abs(sw) >= 2.0 * kPi;
+      }
+      out.push_back(e);
+      break;
+    }
+    case CandidateKind::composite:
+      for (const auto& s : c.segments) add_elements(s, out, exact);
+      break;
+    default:
+      exact = false;
+  }
+}
+
+double element_distance(const Element& e, glm::dvec2 p) {
+  if (!e.arc) return point_segment_distance(p, e.a, e.b);
+  const glm::dvec2 v = p - e.c;
+  bool inside = e.full;
+  if (!inside) {
+    // Within the swept wedge: between d0 and d1 turning with `sign` (or outside the complementary wedge).
+    const bool in_small = e.sign * cross(e.d0, v) >= 0.0 && e.sign * cross(v, e.d1) >= 0.0;
+    const bool in_rest = e.sign * cross(e.d1, v) > 0.0 && e.sign * cross(v, e.d0) > 0.0;
+    inside = e.big ? !in_rest : in_small;
+  }
+  if (inside) return std::abs(glm::length(v) - e.r);
+  return std::min(glm::length(p - e.a), glm::length(p - e.b));
+}
+
 // Fills quality and score. `complexity` is the simplicity penalty of the candidate's kind.
 void score(Candidate& c, double complexity, const Context& cx) {
   const auto& poly = c.points;
-  const SegmentGrid grid(poly, cx.size / 24.0);
+  std::vector<Element> elements;
+  bool exact = true;
+  add_elements(c, elements, exact);
+  const SegmentGrid grid = exact ? SegmentGrid() : SegmentGrid(poly, cx.size / 24.0);
   double sum2 = 0.0, maxd = 0.0;
   std::size_t on = 0;
   // Beyond a quarter of the size a candidate is hopeless anyway: its distances are capped there.
   const double cap = kScoreDistanceCap * cx.size;
   for (const auto& p : cx.scoring) {
-    const double d = grid.nearest(p, cap);
+    double d = cap;
+    if (exact) {
+      for (const auto& e : elements) d = std::min(d, element_distance(e, p));
+    } else {
+      d = grid.nearest(p, cap);
+    }
     sum2 += d * d;
     maxd = std::max(maxd, d);
     if (d <= cx.fit.coverage_tolerance_mm) ++on;
@@ -811,7 +895,9 @@ tl::expected<CandidateList, std::string> beautify(const Stroke& stroke, const Be
   for (const auto& s : stroke.samples) raw.push_back(s.position);
 
   // Preparation: even re-sampling, size.
-  const Resampled fine = resample(raw, o.resample);
+  ResampleOptions prep = o.resample;
+  prep.max_points = std::min(prep.max_points, std::max<std::size_t>(o.prepared_max_points, 16));
+  const Resampled fine = resample(raw, prep);
   glm::dvec2 lo(kInf), hi(-kInf);
   for (const auto& p : fine.points) {
     lo = glm::min(lo, p);

@@ -365,19 +365,16 @@ tl::expected<EllipseFit, std::string> fit_ellipse(std::span<const glm::dvec2> pt
   e.center = f.mean + e.center * f.scale;
   e.semi_major_mm *= f.scale;
   e.semi_minor_mm *= f.scale;
-  // Parameter sweep following the points.
-  double prev = ellipse_foot(e, pts[0]).param_rad;
-  e.start_param = prev;
+  // Parameter sweep following the points: the last evaluation's foot parameters (swapping the axes or
+  // turning the ellipse by a half turn shifts every parameter alike, so differences stay), and its
+  // distances (scaled back to millimetres) for the quality.
+  e.start_param = wrap(ellipse_foot(e, pts[0]).param_rad);
   double total = 0.0;
-  for (std::size_t i = 1; i < pts.size(); ++i) {
-    const double tp = ellipse_foot(e, pts[i]).param_rad;
-    total += wrap(tp - prev);
-    prev = tp;
-  }
-  e.start_param = wrap(e.start_param);
+  for (std::size_t i = 1; i < pts.size(); ++i) total += wrap(t_cur[i] - t_cur[i - 1]);
   e.sweep_param = total;
   e.closed = std::abs(total) >= o.closed_sweep_turns * 2.0 * kPi;
-  e.quality = quality_of(pts, o, [&](glm::dvec2 p) { return ellipse_foot(e, p).distance_mm; });
+  std::size_t next = 0;
+  e.quality = quality_of(pts, o, [&](glm::dvec2) { return d_cur[next++] * f.scale; });
   return e;
 }
 

@@ -239,6 +239,8 @@ BSplineFit fit_bspline(std::span<const glm::dvec2> points, const BSplineFitOptio
   for (auto& x : u) x = total > 0.0 ? x / total : 0.0;
 
   BSplineFit best;
+  std::vector<std::size_t> first_of;
+  std::vector<double> basis_of;
   std::size_t n = options.min_control_points;
   const std::size_t cap = std::max(options.max_control_points, options.min_control_points);
   for (;;) {
@@ -252,10 +254,14 @@ BSplineFit fit_bspline(std::span<const glm::dvec2> points, const BSplineFitOptio
     auto add = [&](std::size_t i, std::size_t j, double v) {  // unknown indices, j <= i
       band[i * (bw + 1) + (i - j)] += v;
     };
-    double nb[8];
+    // Each point's span and basis functions, kept for the deviation check below.
+    first_of.resize(points.size());
+    basis_of.resize(points.size() * std::size_t(p + 1));
     for (std::size_t k = 0; k < points.size(); ++k) {
       const std::size_t s = find_span(spline.knots, n, p, u[k]);
+      double* nb = &basis_of[k * std::size_t(p + 1)];
       basis(spline.knots, s, p, u[k], nb);
+      first_of[k] = s - p;
       glm::dvec2 r = points[k];
       const std::size_t first = s - p;
       for (int a = 0; a <= p; ++a) {
@@ -306,7 +312,9 @@ BSplineFit fit_bspline(std::span<const glm::dvec2> points, const BSplineFitOptio
 
     double max_dev = 0.0, sum2 = 0.0;
     for (std::size_t k = 0; k < points.size(); ++k) {
-      const double d = glm::length(spline.evaluate(u[k]) - points[k]);
+      glm::dvec2 at(0.0);
+      for (int a = 0; a <= p; ++a) at += basis_of[k * std::size_t(p + 1) + std::size_t(a)] * spline.control[first_of[k] + std::size_t(a)];
+      const double d = glm::length(at - points[k]);
       max_dev = std::max(max_dev, d);
       sum2 += d * d;
     }

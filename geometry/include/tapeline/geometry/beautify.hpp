@@ -82,10 +82,13 @@ struct BeautifyOptions {
   ResampleOptions resample{};                  // preparation: even spacing (0.1 mm)
   SmoothOptions smooth{};                      // preparation: Savitzky–Golay (pinned at corners and ends)
   double smooth_window_fraction = 0.01;        // the smoothing window is at least this fraction of size
+  std::size_t prepared_max_points = 4096;      // strokes longer than this many re-sampling spacings (410 mm
+                                               // at 0.1 mm) are prepared more coarsely: every fit below uses
+                                               // far fewer points, and the working set stays small
   std::size_t fit_points = 256;                // fits use at most this many evenly spaced prepared points
   std::size_t piece_fit_points = 96;           // each piece of a composite is fitted to at most this many
-  std::size_t freeform_fit_points = 256;       // the free-form B-spline approximates this many
-  std::size_t ellipse_fit_points = 96;         // the ellipse's geometric refinement uses at most this many
+  std::size_t freeform_fit_points = 128;       // the free-form B-spline approximates this many
+  std::size_t ellipse_fit_points = 64;         // the ellipse's geometric refinement uses at most this many
   int ellipse_iterations = 12;                 // and at most this many Levenberg–Marquardt steps
   std::size_t scoring_points = 96;             // candidates are scored against this many prepared points
   double segmentation_spacing_fraction = 1.0 / 40.0;  // corner search spacing, fraction of size (ShortStraw)
