@@ -4,6 +4,8 @@
 
 #include <cstdio>
 #include <cstring>
+#include <cstdlib>
+#include <algorithm>
 
 int main(int argc, char** argv) {
   using namespace tapeline::test;
@@ -17,9 +19,52 @@ int main(int argc, char** argv) {
       std::printf("%s (%zu samples)\n", cs.path.c_str(), cs.stroke.samples.size());
       if (!list) { std::printf("  error: %s\n", list.error().c_str()); continue; }
       for (const auto& c : list->candidates)
+      {
         std::printf("  %.4f  %-12s %s  rms %.2f cov %.2f\n", c.score, std::string(to_string(c.kind)).c_str(), c.label.c_str(),
                     c.quality.rms_mm, c.quality.coverage);
+        if (std::getenv("SHOW_SEGMENTS"))
+          for (const auto& seg : c.segments)
+            std::printf("        %s\n", seg.label.c_str());
+      }
     }
+    return 0;
+  }
+  if (argc > 1 && std::strcmp(argv[1], "sides") == 0) {
+    // How much hand-drawn straight sides bow: the sweep of a circle fitted to each side of the intended
+    // polygon reading of the tuning subjects' rectangles and triangles (what "shallow" must cover).
+    auto corpus = load_dollar1(TAPELINE_STROKE_DATA_DIR, [](const std::string& s) { return s < "s07"; });
+    std::vector<double> sweeps;
+    for (const auto& cs : corpus) {
+      if (cs.cls != "rectangle" && cs.cls != "triangle") continue;
+      auto list = tapeline::geometry::beautify(cs.stroke);
+      if (!list) continue;
+      const tapeline::geometry::Candidate* poly = nullptr;
+      for (const auto& c : list->candidates)
+        if (!poly && intended(cs.cls, c) && c.param("arc_count") == 0.0) poly = &c;
+      if (!poly) continue;
+      std::vector<glm::dvec2> raw;
+      for (const auto& p : cs.stroke.samples) raw.push_back(p.position);
+      const auto even = tapeline::geometry::resample(raw, {.spacing_mm = 1.0}).points;
+      for (const auto& seg : poly->segments) {
+        const glm::dvec2 a(seg.param("x0_mm"), seg.param("y0_mm")), b(seg.param("x1_mm"), seg.param("y1_mm"));
+        const glm::dvec2 ab = b - a;
+        std::vector<glm::dvec2> side;
+        for (const auto& q : even) {
+          const double t = glm::dot(q - a, ab) / glm::dot(ab, ab);
+          if (t < 0.1 || t > 0.9) continue;
+          const double d = std::abs(ab.x * (q.y - a.y) - ab.y * (q.x - a.x)) / glm::length(ab);
+          if (d < 0.15 * glm::length(ab)) side.push_back(q);
+        }
+        if (side.size() < 10) continue;
+        auto c = tapeline::geometry::fit_circle(side, {});
+        // The bow over the whole side: the fitted circle's curvature times the side's length.
+        sweeps.push_back(c ? glm::length(ab) / c->radius_mm * 180.0 / 3.14159265358979 : 0.0);
+      }
+    }
+    std::sort(sweeps.begin(), sweeps.end());
+    for (double q : {0.5, 0.75, 0.9, 0.95, 0.975, 0.99})
+      std::printf("sides: %4.1f%% bow within %.1f deg\n", 100 * q, sweeps[std::size_t(q * double(sweeps.size() - 1))]);
+    std::printf("(%zu sides)\n", sweeps.size());
     return 0;
   }
   const bool held_out = argc > 1 && std::strcmp(argv[1], "held-out") == 0;
@@ -31,7 +76,7 @@ int main(int argc, char** argv) {
       {"ellipse_penalty", &o.ellipse_penalty}, {"freeform_penalty", &o.freeform_penalty},
       {"uncovered_weight", &o.uncovered_weight}, {"alternative_penalty", &o.alternative_penalty},
       {"split_gain", &o.split_gain}, {"arc_gain", &o.arc_gain}, {"hook_fraction", &o.hook_fraction}, {"hook_min_turn_deg", &o.hook_min_turn_deg},
-      {"closed_gap_fraction", &o.closed_gap_fraction}, {"fillet_min_fraction", &o.fillet_min_fraction}, {"closed_freeform_penalty", &o.closed_freeform_penalty}, {"composite_shallow_weight", &o.composite_shallow_weight}, {"fillet_penalty", &o.fillet_penalty}, {"max_deviation_weight", &o.max_deviation_weight}, {"corner_max_deviation_fraction", &o.corner_max_deviation_fraction}, {"freeform_control_penalty", &o.freeform_control_penalty}, {"freeform_jitter_factor", &o.freeform_jitter_factor}, {"shallow_arc_penalty", &o.shallow_arc_penalty}, {"shallow_arc_deg", &o.shallow_arc_deg}, {"flat_ellipse_penalty", &o.flat_ellipse_penalty}, {"weak_corner_penalty", &o.weak_corner_penalty}, {"closed_sweep_turns", &o.closed_sweep_turns}, {"relative_window", &o.relative_window}, {"smooth_join_deg", &o.smooth_join_deg}};
+      {"closed_gap_fraction", &o.closed_gap_fraction}, {"fillet_min_fraction", &o.fillet_min_fraction}, {"closed_freeform_penalty", &o.closed_freeform_penalty}, {"composite_shallow_weight", &o.composite_shallow_weight}, {"fillet_penalty", &o.fillet_penalty}, {"max_deviation_weight", &o.max_deviation_weight}, {"corner_max_deviation_fraction", &o.corner_max_deviation_fraction}, {"freeform_control_penalty", &o.freeform_control_penalty}, {"freeform_jitter_factor", &o.freeform_jitter_factor}, {"shallow_arc_penalty", &o.shallow_arc_penalty}, {"shallow_arc_deg", &o.shallow_arc_deg}, {"simplified_polygon_penalty", &o.simplified_polygon_penalty}, {"shallow_arc_full_deg", &o.shallow_arc_full_deg}, {"flat_ellipse_penalty", &o.flat_ellipse_penalty}, {"weak_corner_penalty", &o.weak_corner_penalty}, {"weak_corner_deg", &o.weak_corner_deg}, {"closed_sweep_turns", &o.closed_sweep_turns}, {"relative_window", &o.relative_window}, {"smooth_join_deg", &o.smooth_join_deg}};
   std::map<std::string, std::size_t*> counts = {
       {"fit_points", &o.fit_points}, {"piece_fit_points", &o.piece_fit_points},
       {"freeform_fit_points", &o.freeform_fit_points}, {"ellipse_fit_points", &o.ellipse_fit_points},

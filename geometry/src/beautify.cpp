@@ -202,7 +202,7 @@ struct Segmentation {
 
 // Optimal splits of `pts` (already normalised by size) into k = 1..kmax pieces.
 std::vector<std::optional<Segmentation>> segment_all(std::span<const glm::dvec2> pts, std::size_t kmax,
-                                                     const BeautifyOptions& o) {
+                                                     const BeautifyOptions& o, bool allow_arcs = true) {
   const std::size_t n = pts.size();
   std::vector<Moments> prefix(n + 1);
 
@@ -234,7 +234,7 @@ std::vector<std::optional<Segmentation>> segment_all(std::span<const glm::dvec2>
       const double ls = line_sse(m);
       double c = ls;
       // An arc costs at least its gain term: it can only win where the line leaves more than that.
-      if (j - i >= 4 && ls > double(j - i + 1) * arc_gain2) {
+      if (allow_arcs && j - i >= 4 && ls > double(j - i + 1) * arc_gain2) {
         const auto k = kasa_sse(m);
         const double arc_cost = k.sse + double(j - i + 1) * arc_gain2;
         if (arc_cost < ls && k.radius < o.arc_max_radius_fraction) {
@@ -972,9 +972,10 @@ tl::expected<CandidateList, std::string> beautify(const Stroke& stroke, const Be
   Coarse coarse;
   const glm::dvec2 centre = 0.5 * (lo + hi);
   std::size_t best_k = 1;
+  std::vector<glm::dvec2> norm;
   for (int pass = 0; pass < 3; ++pass) {
     coarse = coarse_of(widx);
-    std::vector<glm::dvec2> norm(coarse.points.size());
+    norm.assign(coarse.points.size(), glm::dvec2(0.0));
     for (std::size_t i = 0; i < norm.size(); ++i) norm[i] = (coarse.points[i] - centre) / cx.size;
     segs = norm.size() >= 3 ? segment_all(norm, o.max_segments, o) : std::vector<std::optional<Segmentation>>{};
     double best_j = kInf;
@@ -1061,7 +1062,9 @@ tl::expected<CandidateList, std::string> beautify(const Stroke& stroke, const Be
   };
   auto shallow = [&](double sweep_rad) {
     const double sweep = std::abs(deg(sweep_rad));
-    return sweep < o.shallow_arc_deg ? o.shallow_arc_penalty * (1.0 - sweep / o.shallow_arc_deg) : 0.0;
+    if (sweep >= o.shallow_arc_deg) return 0.0;
+    if (sweep <= o.shallow_arc_full_deg) return o.shallow_arc_penalty;
+    return o.shallow_arc_penalty * (o.shallow_arc_deg - sweep) / (o.shallow_arc_deg - o.shallow_arc_full_deg);
   };
   if (auto c = fit_circle(fit_pts, cx.fit); c && c->radius_mm < o.arc_max_radius_fraction * cx.size) {
     const bool full = c->closed || closed;
@@ -1103,36 +1106,82 @@ tl::expected<CandidateList, std::string> beautify(const Stroke& stroke, const Be
     if (segs[k] && segs[k]->max_deviation <= o.corner_max_deviation_fraction) dev_k = k;
   std::vector<std::size_t> ks{best_k, best_k + 1, best_k - 1};
   if (std::find(ks.begin(), ks.end(), dev_k) == ks.end()) ks.push_back(dev_k);
+  std::vector<std::pair<std::vector<std::size_t>, std::vector<bool>>> built_splits;
+  // Builds, scores and adds the composite of one segmentation (breaks index the coarse sequence).
+  auto add_composite = [&](const std::vector<std::size_t>& coarse_breaks, const std::vector<bool>& arcs,
+                           double extra = 0.0) {
+    std::vector<std::size_t> breaks;
+    for (auto b : coarse_breaks) breaks.push_back(coarse.work_index[b]);
+    if (std::adjacent_find(breaks.begin(), breaks.end(), [](auto a, auto b) { return b <= a + 2; }) != breaks.end())
+      return;
+    // The same split read the same way twice is one candidate.
+    for (const auto& [b, a] : built_splits)
+      if (b == coarse_breaks && a == arcs) return;
+    built_splits.emplace_back(coarse_breaks, arcs);
+    auto c = build_composite(piece_points, breaks, arcs, closed, cx);
+    if (!c) return;
+    const double k = double(arcs.size());
+    const double fillets = c->param("fillet_count");
+    double shallow_arcs = 0.0;
+    for (const auto& seg : c->segments)
+      if (seg.kind == CandidateKind::arc) shallow_arcs += shallow(seg.param("sweep_deg") * kPi / 180.0);
+    score(*c,
+          o.segment_penalty * (k - fillets) + o.arc_segment_penalty * (c->param("arc_count") - fillets) +
+              o.fillet_penalty * fillets + o.weak_corner_penalty * c->param("weak_corners") +
+              o.composite_shallow_weight * shallow_arcs + extra,
+          cx);
+    // The same composite twice (no arcs to replace, or the same corners found twice) is one candidate.
+    bool duplicate = false;
+    for (const auto& other : list.candidates)
+      duplicate = duplicate || (other.kind == CandidateKind::composite && other.label == c->label &&
+                                std::abs(other.score - c->score) < 1e-12);
+    if (!duplicate) list.candidates.push_back(std::move(*c));
+  };
   for (std::size_t k : ks) {
     if (k < 2 || k >= segs.size() || !segs[k]) continue;
-    std::vector<std::size_t> breaks;
-    for (auto b : segs[k]->breaks) breaks.push_back(coarse.work_index[b]);
-    if (std::adjacent_find(breaks.begin(), breaks.end(), [](auto a, auto b) { return b <= a + 2; }) != breaks.end())
-      continue;
     // The segmentation as found, and for the chosen count (when it has arcs) its all-lines reading: the
     // same corners, straight sides — a hand-drawn side bulges.
-    const std::vector<bool> all_lines(segs[k]->arc.size(), false);
+    add_composite(segs[k]->breaks, segs[k]->arc);
     const bool has_arcs = k == best_k && std::find(segs[k]->arc.begin(), segs[k]->arc.end(), true) != segs[k]->arc.end();
-    const std::vector<bool>* readings[2] = {&segs[k]->arc, has_arcs ? &all_lines : nullptr};
-    for (const std::vector<bool>* arcs : readings) {
-      if (!arcs) continue;
-      auto c = build_composite(piece_points, breaks, *arcs, closed, cx);
-      if (!c) continue;
-      const double fillets = c->param("fillet_count");
-      double shallow_arcs = 0.0;
-      for (const auto& seg : c->segments)
-        if (seg.kind == CandidateKind::arc) shallow_arcs += shallow(seg.param("sweep_deg") * kPi / 180.0);
-      score(*c,
-            o.segment_penalty * (double(k) - fillets) + o.arc_segment_penalty * (c->param("arc_count") - fillets) +
-                o.fillet_penalty * fillets + o.weak_corner_penalty * c->param("weak_corners") +
-                o.composite_shallow_weight * shallow_arcs,
-            cx);
-      // The same composite twice (no arcs to replace) is not a second candidate.
-      bool duplicate = false;
-      for (const auto& other : list.candidates)
-        duplicate = duplicate || (other.kind == CandidateKind::composite && other.label == c->label &&
-                                  std::abs(other.score - c->score) < 1e-12);
-      if (!duplicate) list.candidates.push_back(std::move(*c));
+    if (has_arcs) add_composite(segs[k]->breaks, std::vector<bool>(segs[k]->arc.size(), false));
+  }
+  // The simplified polygon: the best split into lines only, with its weak corners straightened (a bend
+  // in a hand-drawn side is a slip, not a corner). The best lines-only split itself is not offered: it
+  // beats the intended two lines of checks and the arcs of braces on the tuning subjects.
+  if (norm.size() >= 3 && o.simplified_polygon) {
+    const auto lines = segment_all(norm, o.max_segments, o, false);
+    double best_j = kInf;
+    std::size_t best_kl = 0;
+    for (std::size_t k = 2; k < lines.size(); ++k) {
+      if (!lines[k]) continue;
+      const double j = lines[k]->sse / double(norm.size()) + o.split_gain * o.split_gain * double(k);
+      if (j < best_j) {
+        best_j = j;
+        best_kl = k;
+      }
+    }
+    if (best_kl >= 3 && lines[best_kl]) {
+      std::vector<std::size_t> b = lines[best_kl]->breaks;
+      bool merged = false;
+      // Corners turning less than weak_corner_deg straightened, weakest first.
+      for (bool again = true; again && b.size() >= 4;) {
+        again = false;
+        std::size_t pick = 0;
+        double weakest = o.weak_corner_deg;
+        for (std::size_t i = 1; i + 1 < b.size(); ++i) {
+          const glm::dvec2 u = unit(norm[b[i]] - norm[b[i - 1]]), v = unit(norm[b[i + 1]] - norm[b[i]]);
+          const double turn = deg(std::acos(std::clamp(glm::dot(u, v), -1.0, 1.0)));
+          if (turn < weakest) {
+            weakest = turn;
+            pick = i;
+          }
+        }
+        if (pick) {
+          b.erase(b.begin() + std::ptrdiff_t(pick));
+          merged = again = true;
+        }
+      }
+      if (merged && b.size() >= 3) add_composite(b, std::vector<bool>(b.size() - 1, false), o.simplified_polygon_penalty);
     }
   }
   // The rounded reading of the best lines-only composite.

@@ -109,7 +109,10 @@ struct BeautifyOptions {
   double circle_penalty = 0.004;               // extra score of a circle/arc over a line
   double ellipse_penalty = 0.02;               // extra score of an ellipse over a circle's
   double shallow_arc_deg = 60.0;               // arcs sweeping less than this read as lines drawn with a sag:
-  double shallow_arc_penalty = 0.08;           //   they pay up to this much extra (linearly, at 0°)
+  double shallow_arc_penalty = 0.08;           //   they pay up to this much extra,
+  double shallow_arc_full_deg = 40.0;          //   all of it up to this sweep, then linearly less (90% of
+                                               //   the tuning subjects' polygon sides bow less than 41°:
+                                               //   `stroke_metrics sides`)
   double composite_shallow_weight = 0.0;       // arcs inside composites pay this share of the shallow penalty
   double flat_ellipse_ratio = 0.3;             // ellipses flatter than this axis ratio b/a
   double flat_ellipse_penalty = 0.03;          //   pay this much extra
@@ -119,6 +122,9 @@ struct BeautifyOptions {
   double uncovered_weight = 0.15;              // score per unit fraction of candidate length not drawn
   double uncovered_tolerance_fraction = 0.08;  // "drawn" = within this fraction of size of the stroke
   double alternative_penalty = 0.016;           // the closed reading of an open stroke, or vice versa
+  bool simplified_polygon = true;              // also offer the best lines-only split without its weak
+                                               //   corners (those turning < weak_corner_deg),
+  double simplified_polygon_penalty = 0.016;   //   as a second reading: it pays this much extra
   double corner_max_deviation_fraction = 0.025;  // a composite that strays further than this (fraction of
                                                //   size) from the drawing is also offered finer
   double max_deviation_weight = 0.0;           // score per unit of (max deviation / size) beyond that
