@@ -1066,6 +1066,15 @@ tl::expected<CandidateList, std::string> beautify(const Stroke& stroke, const Be
     if (sweep <= o.shallow_arc_full_deg) return o.shallow_arc_penalty;
     return o.shallow_arc_penalty * (o.shallow_arc_deg - sweep) / (o.shallow_arc_deg - o.shallow_arc_full_deg);
   };
+  // A loop: the stroke closes, or turns (signed, so waves cancel) round once — not several times, as
+  // spirals and looped scribbles do.
+  double signed_turn = 0.0;
+  for (std::size_t i = 2; i < fit_pts.size(); ++i) {
+    const glm::dvec2 a = fit_pts[i - 1] - fit_pts[i - 2], b = fit_pts[i] - fit_pts[i - 1];
+    if (glm::dot(a, a) > 0 && glm::dot(b, b) > 0) signed_turn += std::atan2(cross(a, b), glm::dot(a, b));
+  }
+  const bool loop = closed || (std::abs(signed_turn) >= o.closed_sweep_turns * 2.0 * kPi &&
+                               std::abs(signed_turn) <= o.loop_max_turns * 2.0 * kPi);
   if (auto c = fit_circle(fit_pts, cx.fit); c && c->radius_mm < o.arc_max_radius_fraction * cx.size) {
     const bool full = c->closed || closed;
     const ExactArc a{.center = c->center, .radius = c->radius_mm, .start = c->start_rad, .sweep = c->sweep_rad};
@@ -1221,7 +1230,7 @@ tl::expected<CandidateList, std::string> beautify(const Stroke& stroke, const Be
     c.spline = std::move(bs.spline);
     score(c,
           o.freeform_penalty + o.freeform_control_penalty * double(c.spline->control.size()) +
-              (closed ? o.closed_freeform_penalty : 0.0),
+              (loop ? o.closed_freeform_penalty : 0.0),
           cx);
     list.candidates.push_back(std::move(c));
   }

@@ -134,6 +134,7 @@ struct BeautifyOptions {
                                                //   gets a fillet in the rounded reading of a composite
   double relative_window = 0.2;                // a best ellipse's circle comes second if it scores within this
   double closed_freeform_penalty = 0.03;       // ... plus this when the stroke closes (a loop is rarely free-form)
+  double loop_max_turns = 1.5;                 //   or turns round (signed) by closed_sweep_turns up to this
   double freeform_control_penalty = 0.0005;    // ... plus this much per B-spline control point
   double freeform_tolerance_fraction = 0.004;  // B-spline deviation tolerance, fraction of size,
   double freeform_jitter_factor = 3.0;         //   or this many times the RMS jitter smoothing removed
