@@ -4,6 +4,7 @@
 
 #include <cstdio>
 #include <cstring>
+#include <cmath>
 #include <cstdlib>
 #include <algorithm>
 
@@ -24,7 +25,7 @@ int main(int argc, char** argv) {
                     c.quality.rms_mm, c.quality.coverage);
         if (std::getenv("SHOW_SEGMENTS"))
           for (const auto& seg : c.segments)
-            std::printf("        %s\n", seg.label.c_str());
+            std::printf("        %s  angle %.1f\n", seg.label.c_str(), seg.param("angle_deg"));
       }
     }
     return 0;
@@ -65,6 +66,33 @@ int main(int argc, char** argv) {
     for (double q : {0.5, 0.75, 0.9, 0.95, 0.975, 0.99})
       std::printf("sides: %4.1f%% bow within %.1f deg\n", 100 * q, sweeps[std::size_t(q * double(sweeps.size() - 1))]);
     std::printf("(%zu sides)\n", sweeps.size());
+    return 0;
+  }
+  if (argc > 1 && std::strcmp(argv[1], "corners") == 0) {
+    // How sharply the corners people mean turn: every line-line corner of the intended polygon reading
+    // of the tuning subjects' rectangles, triangles, brackets, checks and carets (what "weak" must avoid).
+    auto corpus = load_dollar1(TAPELINE_STROKE_DATA_DIR, [](const std::string& s) { return s < "s07"; });
+    std::vector<double> turns;
+    for (const auto& cs : corpus) {
+      if (cs.cls == "circle" || cs.cls == "left_curly_brace") continue;
+      auto list = tapeline::geometry::beautify(cs.stroke);
+      if (!list) continue;
+      const tapeline::geometry::Candidate* poly = nullptr;
+      for (const auto& c : list->candidates)
+        if (!poly && intended(cs.cls, c) && c.param("arc_count") == 0.0) poly = &c;
+      if (!poly) continue;
+      const auto& seg = poly->segments;
+      const std::size_t joins = poly->closed ? seg.size() : seg.size() - 1;
+      for (std::size_t j = 0; j < joins; ++j) {
+        const double a = seg[j].param("angle_deg"), b = seg[(j + 1) % seg.size()].param("angle_deg");
+        double t = std::abs(std::fmod(b - a + 540.0, 360.0) - 180.0);
+        turns.push_back(t);
+      }
+    }
+    std::sort(turns.begin(), turns.end());
+    for (double q : {0.001, 0.005, 0.01, 0.025, 0.05, 0.1, 0.5})
+      std::printf("corners: %5.1f%% turn less than %.1f deg\n", 100 * q, turns[std::size_t(q * double(turns.size() - 1))]);
+    std::printf("(%zu corners)\n", turns.size());
     return 0;
   }
   const bool held_out = argc > 1 && std::strcmp(argv[1], "held-out") == 0;

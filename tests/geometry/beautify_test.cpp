@@ -319,10 +319,10 @@ TEST(BeautifyRealStrokes, HeldOutFigures) {
       {"$1/triangle", 0.94, 0.98},        // acceptance: >= 0.85 (met)
       {"$1/left_sq_bracket", 0.95, 0.98}, // acceptance: >= 0.70 (met)
       {"$1/right_sq_bracket", 0.98, 0.99},
-      {"$1/check", 0.76, 0.99},           // acceptance: >= 0.70 (met)
+      {"$1/check", 0.78, 0.99},           // acceptance: >= 0.70 (met)
       {"$1/caret", 0.96, 0.99},
       {"$1/left_curly_brace", 0.88, 0.98},
-      {"QuickDraw/line", 0.93, 0.96},     // acceptance: top-1 line >= 0.95 (not met: 0.932)
+      {"QuickDraw/line", 0.95, 0.96},     // acceptance: top-1 line >= 0.95 (met: 0.951)
       {"QuickDraw/circle", 0.95, 0.99},
       {"QuickDraw/square", 0.90, 0.94},
       {"QuickDraw/triangle", 0.87, 0.97},

@@ -116,8 +116,11 @@ struct BeautifyOptions {
   double composite_shallow_weight = 0.0;       // arcs inside composites pay this share of the shallow penalty
   double flat_ellipse_ratio = 0.3;             // ellipses flatter than this axis ratio b/a
   double flat_ellipse_penalty = 0.03;          //   pay this much extra
-  double weak_corner_deg = 20.0;               // a line–line corner turning less than this
-  double weak_corner_penalty = 0.03;           //   is not a corner the drawer meant: it pays this
+  double weak_corner_deg = 35.0;               // a line–line corner turning less than this is not one the
+                                               //   drawer meant (every corner of the tuning subjects'
+                                               //   polygons turns >= 39°: `stroke_metrics corners`);
+  double weak_corner_penalty = 0.04;           //   it pays this, two segments' worth, so that a bent line
+                                               //   never wins on simplicity against the straight one
   double freeform_penalty = 0.1;               // score of the free-form fallback (plus its own error)
   double uncovered_weight = 0.15;              // score per unit fraction of candidate length not drawn
   double uncovered_tolerance_fraction = 0.08;  // "drawn" = within this fraction of size of the stroke
