@@ -667,6 +667,20 @@ double element_distance(const Element& e, glm::dvec2 p) {
   return std::min(glm::length(p - e.a), glm::length(p - e.b));
 }
 
+// Two composites of the same pieces whose every piece starts and ends within `tolerance` (mm) of the
+// other's: one shape, found twice.
+bool same_shape(const Candidate& a, const Candidate& b, double tolerance) {
+  if (a.kind != CandidateKind::composite || b.kind != CandidateKind::composite) return false;
+  if (a.closed != b.closed || a.segments.size() != b.segments.size()) return false;
+  for (std::size_t i = 0; i < a.segments.size(); ++i) {
+    const auto& p = a.segments[i].points;
+    const auto& q = b.segments[i].points;
+    if (a.segments[i].kind != b.segments[i].kind || p.empty() || q.empty()) return false;
+    if (glm::length(p.front() - q.front()) > tolerance || glm::length(p.back() - q.back()) > tolerance) return false;
+  }
+  return true;
+}
+
 // Fills quality and score. `complexity` is the simplicity penalty of the candidate's kind.
 void score(Candidate& c, double complexity, const Context& cx) {
   const auto& poly = c.points;
@@ -1139,12 +1153,13 @@ tl::expected<CandidateList, std::string> beautify(const Stroke& stroke, const Be
               o.fillet_penalty * fillets + o.weak_corner_penalty * c->param("weak_corners") +
               o.composite_shallow_weight * shallow_arcs + extra,
           cx);
-    // The same composite twice (no arcs to replace, or the same corners found twice) is one candidate.
-    bool duplicate = false;
-    for (const auto& other : list.candidates)
-      duplicate = duplicate || (other.kind == CandidateKind::composite && other.label == c->label &&
-                                std::abs(other.score - c->score) < 1e-12);
-    if (!duplicate) list.candidates.push_back(std::move(*c));
+    // The same composite twice (corners found again a sample or two away) is one candidate: the better.
+    for (auto& other : list.candidates)
+      if (same_shape(other, *c, o.duplicate_tolerance_fraction * cx.size)) {
+        if (c->score < other.score) other = std::move(*c);
+        return;
+      }
+    list.candidates.push_back(std::move(*c));
   };
   for (std::size_t k : ks) {
     if (k < 2 || k >= segs.size() || !segs[k]) continue;
@@ -1169,6 +1184,8 @@ tl::expected<CandidateList, std::string> beautify(const Stroke& stroke, const Be
         best_kl = k;
       }
     }
+    if (closed && o.closed_polygon && best_kl >= 3 && lines[best_kl])
+      add_composite(lines[best_kl]->breaks, std::vector<bool>(best_kl, false), o.closed_polygon_penalty);
     if (best_kl >= 3 && lines[best_kl]) {
       std::vector<std::size_t> b = lines[best_kl]->breaks;
       bool merged = false;

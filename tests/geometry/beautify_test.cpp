@@ -315,20 +315,21 @@ TEST(BeautifyRealStrokes, HeldOutFigures) {
   // Issue acceptance figures in comments; floors are this version's (rounded down).
   const Floor floors[] = {
       {"$1/circle", 0.98, 0.99},          // acceptance: top-1 circle/ellipse >= 0.97 (met: 0.987)
-      {"$1/rectangle", 0.92, 0.95},       // acceptance: right segment count >= 0.85 (met)
+      {"$1/rectangle", 0.95, 0.98},       // acceptance: right segment count >= 0.85 (met)
       {"$1/triangle", 0.94, 0.98},        // acceptance: >= 0.85 (met)
-      {"$1/left_sq_bracket", 0.95, 0.98}, // acceptance: >= 0.70 (met)
+      {"$1/left_sq_bracket", 0.96, 0.98}, // acceptance: >= 0.70 (met)
       {"$1/right_sq_bracket", 0.98, 0.99},
       {"$1/check", 0.78, 0.99},           // acceptance: >= 0.70 (met)
-      {"$1/caret", 0.96, 0.99},
-      {"$1/left_curly_brace", 0.88, 0.98},
-      {"QuickDraw/line", 0.95, 0.96},     // acceptance: top-1 line >= 0.95 (met: 0.951)
+      {"$1/caret", 0.97, 0.99},
+      {"$1/left_curly_brace", 0.89, 0.99},
+      {"QuickDraw/line", 0.95, 0.98},     // acceptance: top-1 line >= 0.95 (met: 0.951)
       {"QuickDraw/circle", 0.95, 0.99},
-      {"QuickDraw/square", 0.90, 0.94},
-      {"QuickDraw/triangle", 0.87, 0.97},
-      {"QuickDraw/squiggle", 0.79, 0.93}, // acceptance: free-form first >= 0.80 (met: 0.800)
+      {"QuickDraw/square", 0.97, 0.97},
+      {"QuickDraw/triangle", 0.87, 0.95},
+      {"QuickDraw/squiggle", 0.79, 0.96}, // acceptance: free-form first >= 0.80 (met: 0.800)
       {"QuickDraw/hurricane", 0.9, 0.99}, // acceptance: >= 0.80 (met)
   };
+
 
 
 
