@@ -10,26 +10,6 @@
 
 int main(int argc, char** argv) {
   using namespace tapeline::test;
-  if (argc > 2 && std::strcmp(argv[1], "show") == 0) {
-    auto all = load_dollar1(TAPELINE_STROKE_DATA_DIR, [](const std::string&) { return true; });
-    auto qd = load_quickdraw(TAPELINE_STROKE_DATA_DIR, {"line", "circle", "square", "triangle", "squiggle", "hurricane", "moon", "zigzag"});
-    all.insert(all.end(), qd.begin(), qd.end());
-    for (const auto& cs : all) {
-      if (cs.path.find(argv[2]) == std::string::npos) continue;
-      auto list = tapeline::geometry::beautify(cs.stroke);
-      std::printf("%s (%zu samples)\n", cs.path.c_str(), cs.stroke.samples.size());
-      if (!list) { std::printf("  error: %s\n", list.error().c_str()); continue; }
-      for (const auto& c : list->candidates)
-      {
-        std::printf("  %.4f  %-12s %s  rms %.2f cov %.2f\n", c.score, std::string(to_string(c.kind)).c_str(), c.label.c_str(),
-                    c.quality.rms_mm, c.quality.coverage);
-        if (std::getenv("SHOW_SEGMENTS"))
-          for (const auto& seg : c.segments)
-            std::printf("        %s  angle %.1f\n", seg.label.c_str(), seg.param("angle_deg"));
-      }
-    }
-    return 0;
-  }
   if (argc > 1 && std::strcmp(argv[1], "sides") == 0) {
     // How much hand-drawn straight sides bow: the sweep of a circle fitted to each side of the intended
     // polygon reading of the tuning subjects' rectangles and triangles (what "shallow" must cover).
@@ -72,7 +52,7 @@ int main(int argc, char** argv) {
     // How sharply the corners people mean turn: every line-line corner of the intended polygon reading
     // of the tuning subjects' rectangles, triangles, brackets, checks and carets (what "weak" must avoid).
     auto corpus = load_dollar1(TAPELINE_STROKE_DATA_DIR, [](const std::string& s) { return s < "s07"; });
-    std::vector<double> turns;
+    std::vector<double> turns, pieces;
     for (const auto& cs : corpus) {
       if (cs.cls == "circle" || cs.cls == "left_curly_brace") continue;
       auto list = tapeline::geometry::beautify(cs.stroke);
@@ -82,6 +62,9 @@ int main(int argc, char** argv) {
         if (!poly && intended(cs.cls, c) && c.param("arc_count") == 0.0) poly = &c;
       if (!poly) continue;
       const auto& seg = poly->segments;
+      double total = 0.0;
+      for (const auto& g : seg) total += g.param("length_mm");
+      for (const auto& g : seg) pieces.push_back(g.param("length_mm") / total);
       const std::size_t joins = poly->closed ? seg.size() : seg.size() - 1;
       for (std::size_t j = 0; j < joins; ++j) {
         const double a = seg[j].param("angle_deg"), b = seg[(j + 1) % seg.size()].param("angle_deg");
@@ -89,6 +72,9 @@ int main(int argc, char** argv) {
         turns.push_back(t);
       }
     }
+    std::sort(pieces.begin(), pieces.end());
+    for (double q : {0.001, 0.005, 0.01, 0.025, 0.05, 0.1, 0.5})
+      std::printf("pieces: %5.1f%% shorter than %.3f of the polygon\n", 100 * q, pieces[std::size_t(q * double(pieces.size() - 1))]);
     std::sort(turns.begin(), turns.end());
     for (double q : {0.001, 0.005, 0.01, 0.025, 0.05, 0.1, 0.5})
       std::printf("corners: %5.1f%% turn less than %.1f deg\n", 100 * q, turns[std::size_t(q * double(turns.size() - 1))]);
@@ -104,7 +90,7 @@ int main(int argc, char** argv) {
       {"ellipse_penalty", &o.ellipse_penalty}, {"freeform_penalty", &o.freeform_penalty},
       {"uncovered_weight", &o.uncovered_weight}, {"alternative_penalty", &o.alternative_penalty},
       {"split_gain", &o.split_gain}, {"arc_gain", &o.arc_gain}, {"hook_fraction", &o.hook_fraction}, {"hook_min_turn_deg", &o.hook_min_turn_deg},
-      {"closed_gap_fraction", &o.closed_gap_fraction}, {"fillet_min_fraction", &o.fillet_min_fraction}, {"closed_freeform_penalty", &o.closed_freeform_penalty}, {"composite_shallow_weight", &o.composite_shallow_weight}, {"fillet_penalty", &o.fillet_penalty}, {"max_deviation_weight", &o.max_deviation_weight}, {"corner_max_deviation_fraction", &o.corner_max_deviation_fraction}, {"freeform_control_penalty", &o.freeform_control_penalty}, {"freeform_jitter_factor", &o.freeform_jitter_factor}, {"shallow_arc_penalty", &o.shallow_arc_penalty}, {"shallow_arc_deg", &o.shallow_arc_deg}, {"simplified_polygon_penalty", &o.simplified_polygon_penalty}, {"shallow_arc_full_deg", &o.shallow_arc_full_deg}, {"flat_ellipse_penalty", &o.flat_ellipse_penalty}, {"weak_corner_penalty", &o.weak_corner_penalty}, {"weak_corner_deg", &o.weak_corner_deg}, {"duplicate_tolerance_fraction", &o.duplicate_tolerance_fraction}, {"closed_polygon_penalty", &o.closed_polygon_penalty}, {"loop_max_turns", &o.loop_max_turns}, {"closed_sweep_turns", &o.closed_sweep_turns}, {"relative_window", &o.relative_window}, {"smooth_join_deg", &o.smooth_join_deg}};
+      {"closed_gap_fraction", &o.closed_gap_fraction}, {"fillet_min_fraction", &o.fillet_min_fraction}, {"closed_freeform_penalty", &o.closed_freeform_penalty}, {"composite_shallow_weight", &o.composite_shallow_weight}, {"fillet_penalty", &o.fillet_penalty}, {"max_deviation_weight", &o.max_deviation_weight}, {"corner_max_deviation_fraction", &o.corner_max_deviation_fraction}, {"freeform_control_penalty", &o.freeform_control_penalty}, {"freeform_jitter_factor", &o.freeform_jitter_factor}, {"shallow_arc_penalty", &o.shallow_arc_penalty}, {"shallow_arc_deg", &o.shallow_arc_deg}, {"simplified_polygon_penalty", &o.simplified_polygon_penalty}, {"shallow_arc_full_deg", &o.shallow_arc_full_deg}, {"flat_ellipse_penalty", &o.flat_ellipse_penalty}, {"weak_corner_penalty", &o.weak_corner_penalty}, {"weak_corner_deg", &o.weak_corner_deg}, {"duplicate_tolerance_fraction", &o.duplicate_tolerance_fraction}, {"polygon_penalty", &o.polygon_penalty}, {"loop_max_turns", &o.loop_max_turns}, {"closed_sweep_turns", &o.closed_sweep_turns}, {"relative_window", &o.relative_window}, {"smooth_join_deg", &o.smooth_join_deg}};
   std::map<std::string, std::size_t*> counts = {
       {"fit_points", &o.fit_points}, {"piece_fit_points", &o.piece_fit_points},
       {"freeform_fit_points", &o.freeform_fit_points}, {"ellipse_fit_points", &o.ellipse_fit_points},
@@ -122,6 +108,26 @@ int main(int argc, char** argv) {
     const auto it = knobs.find(name);
     if (it == knobs.end()) { std::fprintf(stderr, "unknown knob %s\n", a.c_str()); return 2; }
     *it->second = std::stod(a.substr(eq + 1));
+  }
+  if (argc > 2 && std::strcmp(argv[1], "show") == 0) {
+    auto all = load_dollar1(TAPELINE_STROKE_DATA_DIR, [](const std::string&) { return true; });
+    auto qd = load_quickdraw(TAPELINE_STROKE_DATA_DIR, {"line", "circle", "square", "triangle", "squiggle", "hurricane", "moon", "zigzag"});
+    all.insert(all.end(), qd.begin(), qd.end());
+    for (const auto& cs : all) {
+      if (cs.path.find(argv[2]) == std::string::npos) continue;
+      auto list = tapeline::geometry::beautify(cs.stroke, o);
+      std::printf("%s (%zu samples)\n", cs.path.c_str(), cs.stroke.samples.size());
+      if (!list) { std::printf("  error: %s\n", list.error().c_str()); continue; }
+      for (const auto& c : list->candidates)
+      {
+        std::printf("  %.4f  %-12s %s  rms %.2f cov %.2f\n", c.score, std::string(to_string(c.kind)).c_str(), c.label.c_str(),
+                    c.quality.rms_mm, c.quality.coverage);
+        if (std::getenv("SHOW_SEGMENTS"))
+          for (const auto& seg : c.segments)
+            std::printf("        %s  angle %.1f\n", seg.label.c_str(), seg.param("angle_deg"));
+      }
+    }
+    return 0;
   }
   const std::filesystem::path root = TAPELINE_STROKE_DATA_DIR;
   auto corpus = load_dollar1(root, [&](const std::string& s) { return held_out ? s >= "s07" : s < "s07"; });

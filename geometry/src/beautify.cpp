@@ -1169,10 +1169,10 @@ tl::expected<CandidateList, std::string> beautify(const Stroke& stroke, const Be
     const bool has_arcs = k == best_k && std::find(segs[k]->arc.begin(), segs[k]->arc.end(), true) != segs[k]->arc.end();
     if (has_arcs) add_composite(segs[k]->breaks, std::vector<bool>(segs[k]->arc.size(), false));
   }
-  // The simplified polygon: the best split into lines only, with its weak corners straightened (a bend
-  // in a hand-drawn side is a slip, not a corner). The best lines-only split itself is not offered: it
-  // beats the intended two lines of checks and the arcs of braces on the tuning subjects.
-  if (norm.size() >= 3 && o.simplified_polygon) {
+  // Polygon readings: the best split into lines only (hand-drawn sides bulge, so its corners may sit
+  // elsewhere than the line-and-arc split's), and that polygon with its weak corners straightened (a bend
+  // in a hand-drawn side is a slip, not a corner).
+  if (norm.size() >= 3 && (o.polygon || o.simplified_polygon)) {
     const auto lines = segment_all(norm, o.max_segments, o, false);
     double best_j = kInf;
     std::size_t best_kl = 0;
@@ -1184,9 +1184,11 @@ tl::expected<CandidateList, std::string> beautify(const Stroke& stroke, const Be
         best_kl = k;
       }
     }
-    if (closed && o.closed_polygon && best_kl >= 3 && lines[best_kl])
-      add_composite(lines[best_kl]->breaks, std::vector<bool>(best_kl, false), o.closed_polygon_penalty);
-    if (best_kl >= 3 && lines[best_kl]) {
+    // The best lines-only split itself: for closed strokes, and for open ones where it has no more pieces
+    // than the line-and-arc split (more straight pieces than that is a curve drawn in lines).
+    if (o.polygon && best_kl >= 2 && lines[best_kl] && (closed || best_kl <= best_k))
+      add_composite(lines[best_kl]->breaks, std::vector<bool>(best_kl, false), o.polygon_penalty);
+    if (o.simplified_polygon && best_kl >= 3 && lines[best_kl]) {
       std::vector<std::size_t> b = lines[best_kl]->breaks;
       bool merged = false;
       // Corners turning less than weak_corner_deg straightened, weakest first.

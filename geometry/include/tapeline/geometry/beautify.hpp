@@ -130,8 +130,10 @@ struct BeautifyOptions {
   double simplified_polygon_penalty = 0.016;   //   as a second reading: it pays this much extra
   double duplicate_tolerance_fraction = 0.03;  // composites whose pieces all end within this fraction of
                                                //   size of each other's are one candidate (the better)
-  bool closed_polygon = true;                  // a closed stroke is also offered as its best lines-only split
-  double closed_polygon_penalty = 0.016;       //   paying this much extra
+  bool polygon = true;                         // also offer the best lines-only split (closed strokes; open
+                                               //   ones where it has no more pieces than the best
+                                               //   line-and-arc split: more is a curve drawn in lines),
+  double polygon_penalty = 0.016;              //   as a second reading: it pays this much extra
   double corner_max_deviation_fraction = 0.025;  // a composite that strays further than this (fraction of
                                                //   size) from the drawing is also offered finer
   double max_deviation_weight = 0.0;           // score per unit of (max deviation / size) beyond that
