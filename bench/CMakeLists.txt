@@ -15,3 +15,8 @@ add_executable(stroke_metrics stroke_metrics.cpp)
 target_include_directories(stroke_metrics PRIVATE ${CMAKE_SOURCE_DIR}/tests/support)
 target_compile_definitions(stroke_metrics PRIVATE TAPELINE_STROKE_DATA_DIR="${CMAKE_SOURCE_DIR}/../shared/data/strokes")
 target_link_libraries(stroke_metrics PRIVATE tapeline::geometry nlohmann_json::nlohmann_json tapeline::warnings)
+
+# Feature-extraction figures on generated panels (not part of `bench`).
+add_executable(feature_metrics feature_metrics.cpp)
+target_include_directories(feature_metrics PRIVATE ${CMAKE_SOURCE_DIR}/tests/support)
+target_link_libraries(feature_metrics PRIVATE tapeline::geometry tapeline::warnings)

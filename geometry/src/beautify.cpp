@@ -1061,7 +1061,16 @@ tl::expected<CandidateList, std::string> beautify(const Stroke& stroke, const Be
   CandidateList list;
   const std::size_t ns = o.curve_samples;
   if (auto l = fit_line(fit_pts, cx.fit)) {
-    Candidate c = line_candidate(l->start, l->end, ns);
+    // The segment covers the whole drawing (a line gone over twice, out and back, is still the line),
+    // in the direction it was drawn.
+    const glm::dvec2 dir = l->direction;
+    double lo_t = kInf, hi_t = -kInf;
+    for (const auto& p : fit_pts) {
+      const double t = glm::dot(p - l->start, dir);
+      lo_t = std::min(lo_t, t);
+      hi_t = std::max(hi_t, t);
+    }
+    Candidate c = line_candidate(l->start + lo_t * dir, l->start + hi_t * dir, ns);
     score(c, o.segment_penalty, cx);
     list.candidates.push_back(std::move(c));
   }

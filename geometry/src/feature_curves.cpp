@@ -492,6 +492,39 @@ tl::expected<FeatureCurveSet, std::string> extract_feature_curves(const PanelMes
     const double dist = std::max(glm::length(fc[a] - fc[b]), 1e-9);
     if (angle / dist >= kappa_min) curved[a] = curved[b] = 1;
   }
+  // Noise makes small curved patches on flat ground and small flat holes in curved bands: connected
+  // components (through edges) of either kind below min_region_mm2 take the other kind.
+  if (o.min_region_mm2 > 0.0) {
+    std::vector<int> comp(nf, -1);
+    std::vector<uint32_t> stack, members;
+    for (int pass = 0; pass < 2; ++pass) {
+      const char kind = pass == 0 ? 1 : 0;  // curved patches first, then flat holes
+      std::fill(comp.begin(), comp.end(), -1);
+      for (std::size_t s0 = 0; s0 < nf; ++s0) {
+        if (!alive[s0] || curved[s0] != kind || comp[s0] >= 0) continue;
+        members.clear();
+        stack.assign(1, uint32_t(s0));
+        comp[s0] = int(s0);
+        double area = 0.0;
+        while (!stack.empty()) {
+          const uint32_t f = stack.back();
+          stack.pop_back();
+          members.push_back(f);
+          area += fa[f];
+          for (auto h : mesh.fh_range(PanelMesh::FaceHandle(int(f)))) {
+            const auto o2 = mesh.opposite_face_handle(h);
+            if (!o2.is_valid()) continue;
+            const auto gi = std::size_t(o2.idx());
+            if (!alive[gi] || curved[gi] != kind || comp[gi] >= 0) continue;
+            comp[gi] = int(s0);
+            stack.push_back(uint32_t(gi));
+          }
+        }
+        if (area < o.min_region_mm2)
+          for (auto f : members) curved[f] = char(1 - kind);
+      }
+    }
+  }
   // Border edges: curved | flat, and the mesh boundary.
   std::unordered_map<int, std::vector<int>> adj_border, adj_outline;  // vertex -> edges
   for (auto e : mesh.edges()) {

@@ -109,6 +109,7 @@ tl::expected<LineFit, std::string> fit_line(std::span<const glm::dvec2> pts, con
   fit.start = f.mean + glm::dot(pts.front() - f.mean, dir) * dir;
   fit.end = f.mean + glm::dot(pts.back() - f.mean, dir) * dir;
   fit.length_mm = glm::length(fit.end - fit.start);
+  fit.direction = glm::dot(pts.back() - pts.front(), dir) < 0.0 ? -dir : dir;
   fit.quality = quality_of(pts, o, [&](glm::dvec2 p) { return glm::dot(p - f.mean, normal); });
   return fit;
 }

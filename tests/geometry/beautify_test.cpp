@@ -84,6 +84,23 @@ TEST(Beautify, StraightLine) {
   EXPECT_EQ(top.label.rfind("line 13", 0), 0u) << top.label;
 }
 
+// A line gone over out and back: the line still spans the whole drawing (not the short hop between its
+// nearly coincident ends).
+TEST(Beautify, LineDrawnOutAndBackSpansTheDrawing) {
+  std::vector<glm::dvec2> pts;
+  for (int i = 0; i <= 200; ++i) pts.push_back({0.8 * i, 0.02 * i});
+  for (int i = 199; i >= 2; --i) pts.push_back({0.8 * i, 0.02 * i + 1.5});
+  auto list = beautify(stroke_from_points(jitter(pts, 0.05)));
+  ASSERT_TRUE(list) << list.error();
+  expect_well_formed(*list);
+  const Candidate* line = nullptr;
+  for (const auto& c : list->candidates)
+    if (!line && c.kind == CandidateKind::line) line = &c;
+  ASSERT_NE(line, nullptr);
+  EXPECT_NEAR(line->param("length_mm"), 160.0, 1.0) << line->label;
+  EXPECT_EQ(list->candidates.front().kind, CandidateKind::line) << list->candidates.front().label;
+}
+
 TEST(Beautify, CircleRanksFirstWithItsRadius) {
   std::vector<glm::dvec2> pts;
   for (int i = 0; i <= 300; ++i) pts.push_back(42.0 * glm::dvec2(std::cos(2 * kPi * i / 300), std::sin(2 * kPi * i / 300)));
@@ -322,7 +339,7 @@ TEST(BeautifyRealStrokes, HeldOutFigures) {
       {"$1/check", 0.78, 0.99},           // acceptance: >= 0.70 (met)
       {"$1/caret", 0.97, 0.99},
       {"$1/left_curly_brace", 0.89, 0.99},
-      {"QuickDraw/line", 0.95, 0.98},     // acceptance: top-1 line >= 0.95 (met: 0.951)
+      {"QuickDraw/line", 0.96, 0.99},     // acceptance: top-1 line >= 0.95 (met: 0.961)
       {"QuickDraw/circle", 0.95, 0.99},
       {"QuickDraw/square", 0.97, 0.97},
       {"QuickDraw/triangle", 0.87, 0.95},
@@ -339,7 +356,7 @@ TEST(BeautifyRealStrokes, HeldOutFigures) {
     EXPECT_GE(double(s.top1) / s.n, f.top1) << f.key;
     EXPECT_GE(double(s.top3_intended) / s.n, f.top3) << f.key;
   }
-  // The intended reading within the top 3, all classes pooled (acceptance: >= 0.99; not met: 0.989).
+  // The intended reading within the top 3, all classes pooled (acceptance: >= 0.99; not met: 0.9897).
   {
     int n = 0, in3 = 0;
     for (const auto& [k, s] : stats)
@@ -348,7 +365,7 @@ TEST(BeautifyRealStrokes, HeldOutFigures) {
         in3 += s.top3_intended;
       }
     ASSERT_EQ(n, 1458);
-    EXPECT_GE(double(in3) / n, 0.988);
+    EXPECT_GE(double(in3) / n, 0.9895);
   }
   // Circles: a circle within the top 2, and the fitted radius (acceptance: >= 0.95 and within 2%, both met).
   for (const char* k : {"$1/circle", "QuickDraw/circle"}) {

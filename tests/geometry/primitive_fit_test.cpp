@@ -39,6 +39,12 @@ TEST(FitLine, ExactAndExtents) {
   EXPECT_NEAR(f->length_mm, std::sqrt(500.0), kExactMm);
   EXPECT_NEAR(f->quality.rms_mm, 0.0, kExactMm);
   EXPECT_EQ(f->quality.coverage, 1.0);
+  // The direction is the drawing's, unit length, whichever way the points run.
+  EXPECT_NEAR(glm::length(f->direction - glm::normalize(glm::dvec2(2.0, 1.0))), 0.0, kExactMm);
+  std::vector<glm::dvec2> back(pts.rbegin(), pts.rend());
+  const auto r = fit_line(back);
+  ASSERT_TRUE(r);
+  EXPECT_NEAR(glm::length(r->direction + f->direction), 0.0, kExactMm);
   EXPECT_FALSE(fit_line(std::vector<glm::dvec2>{{1, 1}, {1, 1}}));
 }
 

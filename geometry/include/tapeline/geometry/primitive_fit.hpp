@@ -31,6 +31,7 @@ struct FitOptions {
 
 struct LineFit {
   glm::dvec2 start{0.0}, end{0.0};  // mm: the first and last point projected onto the fitted line
+  glm::dvec2 direction{1.0, 0.0};   // unit direction of the line, from start towards end where they differ
   double length_mm = 0.0;
   FitQuality quality;
 };
