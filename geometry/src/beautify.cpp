@@ -226,8 +226,12 @@ std::vector<std::optional<Segmentation>> segment_all(std::span<const glm::dvec2>
   // Objective: mean squared deviation (in size^2) + split_gain^2 per segment; an arc must lower its own
   // piece's mean squared deviation by arc_gain^2 below the line's.
   const double arc_gain2 = o.arc_gain * o.arc_gain;
-  std::vector<double> cost(n * n, kInf);
-  std::vector<char> is_arc(n * n, 0);
+  // Scratch kept per thread: at ~n² = 14,400 entries these would otherwise go back to the system on every
+  // call (glibc trims the heap top) and page-fault in again, costing more than the search itself.
+  thread_local std::vector<double> cost;
+  thread_local std::vector<char> is_arc;
+  cost.assign(n * n, kInf);
+  is_arc.assign(n * n, 0);
   for (std::size_t i = 0; i < n; ++i) {
     for (std::size_t j = i + kMinGap; j < n; ++j) {
       const Moments m = prefix[j + 1] - prefix[i];
@@ -960,6 +964,47 @@ tl::expected<CandidateList, std::string> beautify(const Stroke& stroke, const Be
     for (auto i : c.work_index) c.points.push_back(P[idx[i]]);
     return c;
   };
+  // A closed outline's hooks where the pen came down or lifted: as for open strokes (below), a short end
+  // piece of its corner split turning sharply; they are left out of everything that follows.
+  bool closed_hooks = false;
+  for (int pass = 0; pass < 3 && closed && o.closed_hooks && widx.size() >= 16; ++pass) {
+    bool trimmed = false;
+    const auto c = coarse_of(widx);
+    std::vector<glm::dvec2> q(c.points.size());
+    for (std::size_t i = 0; i < q.size(); ++i) q[i] = (c.points[i] - 0.5 * (lo + hi)) / cx.size;
+    const auto lines = segment_all(q, o.max_segments, o);
+    double best_j = kInf;
+    std::size_t k = 0;
+    for (std::size_t j = 1; j < lines.size(); ++j)
+      if (lines[j] && lines[j]->sse / double(q.size()) + o.split_gain * o.split_gain * double(j) < best_j) {
+        best_j = lines[j]->sse / double(q.size()) + o.split_gain * o.split_gain * double(j);
+        k = j;
+      }
+    if (k >= 3) {
+      const auto& b = lines[k]->breaks;
+      const auto s = arc_lengths(c.points);
+      auto turn_at = [&](std::size_t bi) {
+        const glm::dvec2 a = c.points[b[bi - 1]], m = c.points[b[bi]], e = c.points[b[bi + 1]];
+        return deg(std::acos(std::clamp(glm::dot(unit(m - a), unit(e - m)), -1.0, 1.0)));
+      };
+      // (Off a straight side: a short turn between arcs is the drawing's own shape.)
+      const auto& arc = lines[k]->arc;
+      std::size_t f0 = 0, f1 = widx.size() - 1;
+      if (s[b[1]] < o.hook_fraction * s.back() && turn_at(1) >= o.hook_min_turn_deg && !arc[1]) f0 = c.work_index[b[1]];
+      if (s.back() - s[b[b.size() - 2]] < o.hook_fraction * s.back() && turn_at(b.size() - 2) >= o.hook_min_turn_deg &&
+          !arc[arc.size() - 2])
+        f1 = c.work_index[b[b.size() - 2]];
+      if ((f0 > 0 || f1 < widx.size() - 1) && f1 >= f0 + 16) {
+        widx = std::vector<std::size_t>(widx.begin() + std::ptrdiff_t(f0), widx.begin() + std::ptrdiff_t(f1) + 1);
+        closed_hooks = trimmed = true;
+      }
+    }
+    if (!trimmed) break;  // (a hook out and back is two pieces: the next pass takes the second)
+  }
+  // What the candidates are fitted to and measured against: all of the prepared stroke, or without the
+  // hooks of a closed outline.
+  const std::size_t keep_lo = closed_hooks ? widx.front() : 0, keep_hi = closed_hooks ? widx.back() : n - 1;
+  const std::size_t kept = keep_hi - keep_lo + 1;
   if (closed && widx.size() >= 8) {
     const auto c = coarse_of(widx);
     const std::size_t m = c.points.size();
@@ -1037,10 +1082,10 @@ tl::expected<CandidateList, std::string> beautify(const Stroke& stroke, const Be
   };
   auto smooth_subsample = [&](std::size_t count) {
     std::vector<glm::dvec2> out;
-    if (n <= count) {
-      for (std::size_t i = 0; i < n; ++i) out.push_back(smoothed(i));
+    if (kept <= count) {
+      for (std::size_t i = keep_lo; i <= keep_hi; ++i) out.push_back(smoothed(i));
     } else {
-      for (std::size_t i = 0; i < count; ++i) out.push_back(smoothed(i * (n - 1) / (count - 1)));
+      for (std::size_t i = 0; i < count; ++i) out.push_back(smoothed(keep_lo + i * (kept - 1) / (count - 1)));
     }
     return out;
   };
@@ -1239,9 +1284,9 @@ tl::expected<CandidateList, std::string> beautify(const Stroke& stroke, const Be
     const auto spline_pts = smooth_subsample(o.freeform_fit_points);
     // Hand jitter the smoothing removed: the spline need not follow it.
     double jitter2 = 0.0;
-    const std::size_t probes = std::min<std::size_t>(n, o.scoring_points);
+    const std::size_t probes = std::min<std::size_t>(kept, o.scoring_points);
     for (std::size_t i = 0; i < probes; ++i) {
-      const std::size_t at = probes > 1 ? i * (n - 1) / (probes - 1) : 0;
+      const std::size_t at = keep_lo + (probes > 1 ? i * (kept - 1) / (probes - 1) : 0);
       const glm::dvec2 d = P[at] - smoothed(at);
       jitter2 += glm::dot(d, d);
     }

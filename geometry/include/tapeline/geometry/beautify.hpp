@@ -99,6 +99,7 @@ struct BeautifyOptions {
   double arc_max_radius_fraction = 8.0;        // ... and its radius is below this many sizes
   double hook_fraction = 0.12;                 // an end segment shorter than this fraction of the stroke
   double hook_min_turn_deg = 50.0;             //   that turns at least this much is a hook, and dropped
+  bool closed_hooks = true;                    //   (closed strokes too: an end piece of their polygon)
   double closed_sweep_turns = 0.84;            // a circle/ellipse fit sweeping this many turns is closed
   double closed_gap_fraction = 0.12;           // end gap below this fraction of size: a closed stroke
   double smooth_join_deg = 45.0;               // tangent directions closer than this join tangentially
