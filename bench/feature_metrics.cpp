@@ -6,6 +6,8 @@
 
 #include <cstdio>
 #include <cstring>
+#include <cstdlib>
+#include <cmath>
 #include <map>
 #include <string>
 
@@ -50,6 +52,18 @@ int main(int argc, char** argv) {
   constexpr double kStep = 0.25, kTolerance = 0.5;  // as the tests
   const auto m = tapeline::test::match_curves(tapeline::test::densify(e, ec, kStep), tapeline::test::densify(t, tc, kStep),
                                               kTolerance, kStep);
+  if (std::getenv("PER_CURVE")) {
+    // Recall per truth curve.
+    const auto ext = tapeline::test::densify(e, ec, kStep);
+    const tapeline::test::PointHash eh(ext, kTolerance);
+    for (const auto& c : panel->curves) {
+      const auto pts = tapeline::test::densify({c.points}, {c.closed}, kStep);
+      std::size_t hit = 0;
+      for (const auto& p : pts) hit += std::isfinite(eh.nearest(p, kTolerance)) ? 1u : 0u;
+      std::printf("  truth %2d %-28s r=%5.1f len %7.1f recall %.3f\n", c.id, c.source.c_str(), c.fillet_radius,
+                  double(pts.size()) * kStep, double(hit) / double(std::max<std::size_t>(1, pts.size())));
+    }
+  }
   std::printf("%zu faces, %s path: %zu curves, %.0f ms; precision %.3f recall %.3f mean %.3f mm (extracted %.0f, truth %.0f mm)\n",
               panel->mesh.n_faces(), set->exact_mesh ? "exact" : "scan", set->curves.size(), set->extract_ms, m.precision,
               m.recall, m.mean_distance_mm, m.extracted_mm, m.truth_mm);

@@ -13,6 +13,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <random>
 
 namespace tapeline::geometry {
 namespace {
@@ -92,8 +93,8 @@ TEST(FeatureCurves, NoisyScanPanel) {
   EXPECT_FALSE(set->exact_mesh);
   const auto m = figures(*set, panel->curves);
   report("scan-like panel, noise 0.05 mm", *set, m);
-  EXPECT_GE(m.recall, 0.3);
-  EXPECT_GE(m.precision, 0.12);
+  EXPECT_GE(m.recall, 0.35);
+  EXPECT_GE(m.precision, 0.25);
 }
 
 // The bunny (no sharp features), scaled to a 150 mm scan: no more than a few short false features.
@@ -153,6 +154,42 @@ TEST(FeatureCurves, DegenerateInput) {
   EXPECT_EQ(fs->curves[0].type, FeatureCurveType::outline);
   EXPECT_TRUE(fs->curves[0].closed);
   EXPECT_NEAR(fs->curves[0].length_mm, 200.0, 1e-9);
+}
+
+// A noisy flat plate (the scan path): noise makes small curved patches; they are taken for what they are.
+// Without the patch rule the same plate shows spurious features; with it, at most a few short ones.
+TEST(FeatureCurves, NoisyFlatPlateHasNoFeatures) {
+  constexpr double kNoiseMm = 0.3;  // sigma along the normal on a 2 mm grid: a rough scan of a flat part
+  PanelMesh plate;
+  std::vector<PanelMesh::VertexHandle> v;
+  std::mt19937 rng(7);
+  std::normal_distribution<double> noise(0.0, kNoiseMm);
+  constexpr int kN = 100;
+  for (int y = 0; y <= kN; ++y)
+    for (int x = 0; x <= kN; ++x) v.push_back(plate.add_vertex({2.0 * x, 2.0 * y, noise(rng)}));
+  for (int y = 0; y < kN; ++y)
+    for (int x = 0; x < kN; ++x) {
+      const auto i = std::size_t(y * (kN + 1) + x);
+      plate.add_face(v[i], v[i + 1], v[i + kN + 2]);
+      plate.add_face(v[i], v[i + kN + 2], v[i + kN + 1]);
+    }
+  auto feature_length = [&](const FeatureOptions& o) {
+    auto set = extract_feature_curves(plate, o);
+    EXPECT_TRUE(set) << set.error();
+    double length = 0.0;
+    if (set) {
+      EXPECT_FALSE(set->exact_mesh);
+      for (const auto& c : set->curves)
+        if (c.type != FeatureCurveType::outline) length += c.length_mm;
+    }
+    return length;
+  };
+  const double without = feature_length({.min_region_mm2 = 0.0});
+  const double with = feature_length({});
+  std::printf("noisy flat plate 200 x 200 mm: %.0f mm of false features without the patch rule, %.0f mm with\n",
+              without, with);
+  EXPECT_GT(without, 0.0);
+  EXPECT_LE(with, 0.5 * without);
 }
 
 // Non-manifold parts: three sheets on one edge (a T-junction), and two components sharing one vertex.

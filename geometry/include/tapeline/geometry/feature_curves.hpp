@@ -62,8 +62,8 @@ struct FeatureOptions {
   double bend_angle_deg = 0.5;       // exact path: a face normal this far from its vertex's mean bends it, degrees
   double normal_radius_mm = 0.0;     // normal averaging radius, mm; 0 = 1.2 × the median edge length
   double max_radius_mm = 80.0;       // surfaces bending tighter than this radius are features, mm
-  double min_region_mm2 = 0.0;       // scan path: curved patches (and flat holes in them) smaller than this
-                                     //   are noise, mm²
+  double min_region_mm2 = 100.0;     // scan path: curved patches (and flat holes in them) smaller than this
+                                     //   are noise (a 90° band of a 4 mm fillet along 2 × min_length), mm²
   double sharp_width_mm = 0.6;       // a cross-section ramp narrower than this is a sharp line, mm
   double profile_half_width_mm = 0.0;  // cross-section window each side, mm; 0 = 4 × normal_radius_mm
   double profile_bin_mm = 0.25;      // cross-section profile bin, mm
