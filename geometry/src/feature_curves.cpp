@@ -549,7 +549,30 @@ tl::expected<FeatureCurveSet, std::string> extract_feature_curves(const PanelMes
       PanelMesh::FaceHandle fcurved = mesh.face_handle(h), fflat = mesh.opposite_face_handle(h);
       if (!curved[std::size_t(fcurved.idx())]) std::swap(fcurved, fflat);
       const glm::dvec3 a = g(mesh.point(mesh.from_vertex_handle(h))), b = g(mesh.point(mesh.to_vertex_handle(h)));
-      const glm::dvec3 t = glm::normalize(b - a);
+      // The chain's direction over about ±2 normal radii, not its own (zig-zagging) mesh edge's.
+      const std::size_t np = c.points.size();
+      glm::dvec3 t(0.0);
+      {
+        double back = 0.0, ahead = 0.0;
+        std::size_t lo = i, hi = i;
+        for (std::size_t step = 0; step < np && (back < o.tangent_span_factor * rho || ahead < o.tangent_span_factor * rho); ++step) {
+          const std::size_t lo2 = c.closed ? (lo + np - 1) % np : (lo > 0 ? lo - 1 : lo);
+          const std::size_t hi2 = c.closed ? (hi + 1) % np : std::min(hi + 1, np - 1);
+          if (back < o.tangent_span_factor * rho && lo2 != lo) {
+            back += glm::length(c.points[lo] - c.points[lo2]);
+            lo = lo2;
+          }
+          if (ahead < o.tangent_span_factor * rho && hi2 != hi) {
+            ahead += glm::length(c.points[hi2] - c.points[hi]);
+            hi = hi2;
+          }
+          if ((lo == 0 || c.closed) && (hi == np - 1 || c.closed) && step > np) break;
+        }
+        t = c.points[hi] - c.points[lo];
+      }
+      const glm::dvec3 te = glm::normalize(b - a);
+      t = glm::length(t) > 1e-9 ? glm::normalize(t) : te;
+      if (glm::dot(t, te) < 0) t = -t;
       const glm::dvec3 n = sn[std::size_t(fflat.idx())];
       glm::dvec3 u = glm::cross(n, t);
       if (glm::dot(u, fc[std::size_t(fcurved.idx())] - 0.5 * (a + b)) < 0) u = -u;
@@ -685,6 +708,24 @@ tl::expected<FeatureCurveSet, std::string> extract_feature_curves(const PanelMes
     int sharp_votes = 0, votes = 0;
     double radius_sum = 0;
     auto flush = [&](bool closed) {
+      // Spikes: a refined point that lies far off the line through its neighbours (the cross-section fit
+      // found the other side of a band, or noise) is dropped.
+      if (o.spike_factor > 0.0 && cur.points.size() >= 5) {
+        std::vector<glm::dvec3> kept;
+        const std::size_t m = cur.points.size();
+        for (std::size_t i = 0; i < m; ++i) {
+          if (i < 2 || i + 2 >= m) {
+            kept.push_back(cur.points[i]);
+            continue;
+          }
+          const glm::dvec3 a = cur.points[i - 2], b = cur.points[i + 2], p = cur.points[i];
+          const glm::dvec3 ab = b - a;
+          const double l2 = glm::dot(ab, ab);
+          const double t = l2 > 0 ? std::clamp(glm::dot(p - a, ab) / l2, 0.0, 1.0) : 0.0;
+          if (glm::length(p - (a + t * ab)) <= o.spike_factor * rho) kept.push_back(p);
+        }
+        cur.points = std::move(kept);
+      }
       if (cur.points.size() >= 2) {
         cur.closed = closed;
         cur.type = 2 * sharp_votes > votes ? FeatureCurveType::sharp : FeatureCurveType::fillet_boundary;

@@ -62,6 +62,10 @@ struct FeatureOptions {
   double bend_angle_deg = 0.5;       // exact path: a face normal this far from its vertex's mean bends it, degrees
   double normal_radius_mm = 0.0;     // normal averaging radius, mm; 0 = 1.2 × the median edge length
   double max_radius_mm = 80.0;       // surfaces bending tighter than this radius are features, mm
+  double tangent_span_factor = 2.0;  // scan path: a border's direction is taken over ± this many normal
+                                     //   radii of it (its mesh edges zig-zag)
+  double spike_factor = 0.5;         // scan path: a refined point farther than this many normal radii off
+                                     //   the line through its neighbours (2 points either side) is dropped
   double min_region_mm2 = 100.0;     // scan path: curved patches (and flat holes in them) smaller than this
                                      //   are noise (a 90° band of a 4 mm fillet along 2 × min_length), mm²
   double sharp_width_mm = 0.6;       // a cross-section ramp narrower than this is a sharp line, mm
