@@ -93,8 +93,8 @@ TEST(FeatureCurves, NoisyScanPanel) {
   EXPECT_FALSE(set->exact_mesh);
   const auto m = figures(*set, panel->curves);
   report("scan-like panel, noise 0.05 mm", *set, m);
-  EXPECT_GE(m.recall, 0.39);
-  EXPECT_GE(m.precision, 0.33);
+  EXPECT_GE(m.recall, 0.40);
+  EXPECT_GE(m.precision, 0.38);
 }
 
 // The bunny (no sharp features), scaled to a 150 mm scan: no more than a few short false features.

@@ -60,7 +60,9 @@ struct FeatureOptions {
   FeatureMode mode = FeatureMode::automatic;
   double exact_median_dihedral_deg = 0.5;   // median dihedral below this: a CAD-like mesh, degrees
   double bend_angle_deg = 0.5;       // exact path: a face normal this far from its vertex's mean bends it, degrees
-  double normal_radius_mm = 0.0;     // normal averaging radius, mm; 0 = 1.2 × the median edge length
+  double normal_radius_mm = 4.0;     // scan path: normal averaging radius, mm — the smallest fillet radius of
+                                     //   interest (averaging wider blurs it, much narrower keeps the noise);
+                                     //   0 = 1.2 × the median edge length
   double max_radius_mm = 80.0;       // surfaces bending tighter than this radius are features, mm
   double tangent_span_factor = 2.0;  // scan path: a border's direction is taken over ± this many normal
                                      //   radii of it (its mesh edges zig-zag)
