@@ -38,6 +38,9 @@ tl::expected<void, std::string> check_stroke(const Stroke& stroke, const StrokeC
   for (std::size_t i = 0; i < s.size(); ++i) {
     if (!finite(s[i].position) || !std::isfinite(s[i].t_ms) || !std::isfinite(s[i].pressure))
       return tl::unexpected(fmt("stroke sample %zu is not finite (NaN or infinite position, time or pressure)", i));
+    if (std::abs(s[i].position.x) > options.max_coordinate_mm || std::abs(s[i].position.y) > options.max_coordinate_mm)
+      return tl::unexpected(fmt("stroke sample %zu is out of range (%g, %g mm; the limit is ±%g mm)", i,
+                                s[i].position.x, s[i].position.y, options.max_coordinate_mm));
     if (i > 0 && s[i].t_ms < s[i - 1].t_ms)
       return tl::unexpected(
           fmt("stroke sample %zu goes back in time (t = %.3f ms after %.3f ms)", i, s[i].t_ms, s[i - 1].t_ms));
@@ -151,7 +154,7 @@ namespace {
 // Index of the knot span containing u (clamped knot vector, n control points).
 std::size_t find_span(const std::vector<double>& knots, std::size_t n, int p, double u) {
   if (u >= knots[n]) return n - 1;
-  if (u <= knots[std::size_t(p)]) return std::size_t(p);
+  if (!(u > knots[std::size_t(p)])) return std::size_t(p);  // (NaN too: never outside the knot vector)
   const auto it = std::upper_bound(knots.begin() + p, knots.begin() + std::ptrdiff_t(n) + 1, u);
   return std::size_t(it - knots.begin()) - 1;
 }

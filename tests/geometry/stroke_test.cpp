@@ -25,6 +25,9 @@ TEST(CheckStroke, RefusesWhatCannotBeBeautified) {
   EXPECT_NE(check_stroke(nan).error().find("sample 1 is not finite"), std::string::npos);
   auto inf = stroke_from_points(polyline({{0, 0}, {1, 1}, {std::numeric_limits<double>::infinity(), 2}}));
   EXPECT_NE(check_stroke(inf).error().find("sample 2"), std::string::npos);
+  // Finite but absurd (found by fuzzing: squared distances overflowed to infinity).
+  auto huge = stroke_from_points(polyline({{0, 0}, {1, 1}, {50.0, -5.7e214}}));
+  EXPECT_NE(check_stroke(huge).error().find("sample 2 is out of range"), std::string::npos);
   auto back = stroke_from_points(polyline({{0, 0}, {1, 1}, {2, 2}}));
   back.samples[2].t_ms = 5.0;
   EXPECT_NE(check_stroke(back).error().find("back in time"), std::string::npos);

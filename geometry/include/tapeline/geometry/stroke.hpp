@@ -40,9 +40,12 @@ Stroke stroke_from_points(std::span<const glm::dvec2> points);
 struct StrokeCheckOptions {
   std::size_t max_samples = 10'000'000;  // refuse larger strokes (memory guard), samples
   double min_extent_mm = 1e-6;           // bounding-box diagonal below this is "all samples identical", mm
+  double max_coordinate_mm = 1e9;        // |x|, |y| beyond this (1,000 km) is no drawing: squared
+                                         //   distances would overflow, mm
 };
 
-// Succeeds when the stroke has >= 2 samples, all finite, timestamps non-decreasing, and some extent.
+// Succeeds when the stroke has >= 2 samples, all finite and within max_coordinate_mm, timestamps
+// non-decreasing, and some extent.
 // The message names the first offending sample.
 tl::expected<void, std::string> check_stroke(const Stroke& stroke, const StrokeCheckOptions& options = {});
 
