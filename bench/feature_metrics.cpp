@@ -39,29 +39,14 @@ int main(int argc, char** argv) {
   if (!panel) { std::fprintf(stderr, "%s\n", panel.error().c_str()); return 1; }
   auto set = extract_feature_curves(panel->mesh, o);
   if (!set) { std::fprintf(stderr, "%s\n", set.error().c_str()); return 1; }
-  std::vector<std::vector<glm::dvec3>> e, t;
-  std::vector<bool> ec, tc;
-  for (const auto& c : set->curves) {
-    e.push_back(c.points);
-    ec.push_back(c.closed);
-  }
-  for (const auto& c : panel->curves) {
-    t.push_back(c.points);
-    tc.push_back(c.closed);
-  }
   constexpr double kStep = 0.25, kTolerance = 0.5;  // as the tests
-  const auto m = tapeline::test::match_curves(tapeline::test::densify(e, ec, kStep), tapeline::test::densify(t, tc, kStep),
-                                              kTolerance, kStep);
+  const auto m = tapeline::test::match_curve_sets(set->curves, panel->curves, kTolerance, kStep);
   if (std::getenv("PER_CURVE")) {
     // Recall per truth curve.
-    const auto ext = tapeline::test::densify(e, ec, kStep);
-    const tapeline::test::PointHash eh(ext, kTolerance);
     for (const auto& c : panel->curves) {
-      const auto pts = tapeline::test::densify({c.points}, {c.closed}, kStep);
-      std::size_t hit = 0;
-      for (const auto& p : pts) hit += std::isfinite(eh.nearest(p, kTolerance)) ? 1u : 0u;
+      const auto one = tapeline::test::match_curve_sets(set->curves, std::vector<TruthCurve>{c}, kTolerance, kStep);
       std::printf("  truth %2d %-28s r=%5.1f len %7.1f recall %.3f\n", c.id, c.source.c_str(), c.fillet_radius,
-                  double(pts.size()) * kStep, double(hit) / double(std::max<std::size_t>(1, pts.size())));
+                  one.truth_mm, one.recall);
     }
   }
   std::printf("%zu faces, %s path: %zu curves, %.0f ms; precision %.3f recall %.3f mean %.3f mm (extracted %.0f, truth %.0f mm)\n",

@@ -1,5 +1,7 @@
 // Beautifier metrics on the $1 tuning subjects (s02–s06): the data the beautifier's defaults were tuned on.
-// Usage: stroke_metrics [held-out]   — "held-out" reports s07–s11 and Quick, Draw! instead (what the test checks).
+// Usage: stroke_metrics [held-out] [name=value ...] — "held-out" reports s07–s11 and Quick, Draw! instead (what
+// the test checks); `show PATTERN` lists matching strokes' candidates; `sides` and `corners` measure the
+// tuning subjects' polygons. Options apply to every mode.
 #include "stroke_corpus.hpp"
 
 #include <cstdio>
@@ -8,79 +10,29 @@
 #include <cstdlib>
 #include <algorithm>
 
+namespace {
+
+// The best-ranked lines-only candidate that is the intended reading (nullptr when there is none).
+const tapeline::geometry::Candidate* intended_polygon(const std::string& cls,
+                                                      const tapeline::geometry::CandidateList& list) {
+  for (const auto& c : list.candidates)
+    if (tapeline::test::intended(cls, c) && c.param("arc_count") == 0.0) return &c;
+  return nullptr;
+}
+
+// "what: q% below value unit" for a spread of quantiles.
+void print_quantiles(const char* what, std::vector<double> v, const char* unit) {
+  if (v.empty()) return;
+  std::sort(v.begin(), v.end());
+  for (double q : {0.001, 0.005, 0.01, 0.025, 0.05, 0.1, 0.5, 0.75, 0.9, 0.95, 0.975, 0.99})
+    std::printf("%s: %5.1f%% below %.3f %s\n", what, 100 * q, v[std::size_t(q * double(v.size() - 1))], unit);
+  std::printf("(%zu %s)\n", v.size(), what);
+}
+
+}  // namespace
+
 int main(int argc, char** argv) {
   using namespace tapeline::test;
-  if (argc > 1 && std::strcmp(argv[1], "sides") == 0) {
-    // How much hand-drawn straight sides bow: the sweep of a circle fitted to each side of the intended
-    // polygon reading of the tuning subjects' rectangles and triangles (what "shallow" must cover).
-    auto corpus = load_dollar1(TAPELINE_STROKE_DATA_DIR, [](const std::string& s) { return s < "s07"; });
-    std::vector<double> sweeps;
-    for (const auto& cs : corpus) {
-      if (cs.cls != "rectangle" && cs.cls != "triangle") continue;
-      auto list = tapeline::geometry::beautify(cs.stroke);
-      if (!list) continue;
-      const tapeline::geometry::Candidate* poly = nullptr;
-      for (const auto& c : list->candidates)
-        if (!poly && intended(cs.cls, c) && c.param("arc_count") == 0.0) poly = &c;
-      if (!poly) continue;
-      std::vector<glm::dvec2> raw;
-      for (const auto& p : cs.stroke.samples) raw.push_back(p.position);
-      const auto even = tapeline::geometry::resample(raw, {.spacing_mm = 1.0}).points;
-      for (const auto& seg : poly->segments) {
-        const glm::dvec2 a(seg.param("x0_mm"), seg.param("y0_mm")), b(seg.param("x1_mm"), seg.param("y1_mm"));
-        const glm::dvec2 ab = b - a;
-        std::vector<glm::dvec2> side;
-        for (const auto& q : even) {
-          const double t = glm::dot(q - a, ab) / glm::dot(ab, ab);
-          if (t < 0.1 || t > 0.9) continue;
-          const double d = std::abs(ab.x * (q.y - a.y) - ab.y * (q.x - a.x)) / glm::length(ab);
-          if (d < 0.15 * glm::length(ab)) side.push_back(q);
-        }
-        if (side.size() < 10) continue;
-        auto c = tapeline::geometry::fit_circle(side, {});
-        // The bow over the whole side: the fitted circle's curvature times the side's length.
-        sweeps.push_back(c ? glm::length(ab) / c->radius_mm * 180.0 / 3.14159265358979 : 0.0);
-      }
-    }
-    std::sort(sweeps.begin(), sweeps.end());
-    for (double q : {0.5, 0.75, 0.9, 0.95, 0.975, 0.99})
-      std::printf("sides: %4.1f%% bow within %.1f deg\n", 100 * q, sweeps[std::size_t(q * double(sweeps.size() - 1))]);
-    std::printf("(%zu sides)\n", sweeps.size());
-    return 0;
-  }
-  if (argc > 1 && std::strcmp(argv[1], "corners") == 0) {
-    // How sharply the corners people mean turn: every line-line corner of the intended polygon reading
-    // of the tuning subjects' rectangles, triangles, brackets, checks and carets (what "weak" must avoid).
-    auto corpus = load_dollar1(TAPELINE_STROKE_DATA_DIR, [](const std::string& s) { return s < "s07"; });
-    std::vector<double> turns, pieces;
-    for (const auto& cs : corpus) {
-      if (cs.cls == "circle" || cs.cls == "left_curly_brace") continue;
-      auto list = tapeline::geometry::beautify(cs.stroke);
-      if (!list) continue;
-      const tapeline::geometry::Candidate* poly = nullptr;
-      for (const auto& c : list->candidates)
-        if (!poly && intended(cs.cls, c) && c.param("arc_count") == 0.0) poly = &c;
-      if (!poly) continue;
-      const auto& seg = poly->segments;
-      double total = 0.0;
-      for (const auto& g : seg) total += g.param("length_mm");
-      for (const auto& g : seg) pieces.push_back(g.param("length_mm") / total);
-      const std::size_t joins = poly->closed ? seg.size() : seg.size() - 1;
-      for (std::size_t j = 0; j < joins; ++j) {
-        const double a = seg[j].param("angle_deg"), b = seg[(j + 1) % seg.size()].param("angle_deg");
-        double t = std::abs(std::fmod(b - a + 540.0, 360.0) - 180.0);
-        turns.push_back(t);
-      }
-    }
-    std::sort(pieces.begin(), pieces.end());
-    for (double q : {0.001, 0.005, 0.01, 0.025, 0.05, 0.1, 0.5})
-      std::printf("pieces: %5.1f%% shorter than %.3f of the polygon\n", 100 * q, pieces[std::size_t(q * double(pieces.size() - 1))]);
-    std::sort(turns.begin(), turns.end());
-    for (double q : {0.001, 0.005, 0.01, 0.025, 0.05, 0.1, 0.5})
-      std::printf("corners: %5.1f%% turn less than %.1f deg\n", 100 * q, turns[std::size_t(q * double(turns.size() - 1))]);
-    std::printf("(%zu corners)\n", turns.size());
-    return 0;
-  }
   const bool held_out = argc > 1 && std::strcmp(argv[1], "held-out") == 0;
   tapeline::geometry::BeautifyOptions o;
   // Overrides for tuning: name=value.
@@ -108,6 +60,63 @@ int main(int argc, char** argv) {
     const auto it = knobs.find(name);
     if (it == knobs.end()) { std::fprintf(stderr, "unknown knob %s\n", a.c_str()); return 2; }
     *it->second = std::stod(a.substr(eq + 1));
+  }
+  if (argc > 1 && std::strcmp(argv[1], "sides") == 0) {
+    // How much hand-drawn straight sides bow: the sweep of a circle fitted to each side of the intended
+    // polygon reading of the tuning subjects' rectangles and triangles (what "shallow" must cover).
+    auto corpus = load_dollar1(TAPELINE_STROKE_DATA_DIR, [](const std::string& s) { return s < "s07"; });
+    std::vector<double> sweeps;
+    for (const auto& cs : corpus) {
+      if (cs.cls != "rectangle" && cs.cls != "triangle") continue;
+      auto list = tapeline::geometry::beautify(cs.stroke, o);
+      const auto* poly = list ? intended_polygon(cs.cls, *list) : nullptr;
+      if (!poly) continue;
+      std::vector<glm::dvec2> raw;
+      for (const auto& p : cs.stroke.samples) raw.push_back(p.position);
+      const auto even = tapeline::geometry::resample(raw, {.spacing_mm = 1.0}).points;
+      for (const auto& seg : poly->segments) {
+        const glm::dvec2 a(seg.param("x0_mm"), seg.param("y0_mm")), b(seg.param("x1_mm"), seg.param("y1_mm"));
+        const glm::dvec2 ab = b - a;
+        std::vector<glm::dvec2> side;
+        for (const auto& q : even) {
+          const double t = glm::dot(q - a, ab) / glm::dot(ab, ab);
+          if (t < 0.1 || t > 0.9) continue;
+          const double d = std::abs(ab.x * (q.y - a.y) - ab.y * (q.x - a.x)) / glm::length(ab);
+          if (d < 0.15 * glm::length(ab)) side.push_back(q);
+        }
+        if (side.size() < 10) continue;
+        auto c = tapeline::geometry::fit_circle(side, {});
+        // The bow over the whole side: the fitted circle's curvature times the side's length.
+        sweeps.push_back(c ? glm::length(ab) / c->radius_mm * 180.0 / 3.14159265358979 : 0.0);
+      }
+    }
+    print_quantiles("sides", sweeps, "deg of bow");
+    return 0;
+  }
+  if (argc > 1 && std::strcmp(argv[1], "corners") == 0) {
+    // How sharply the corners people mean turn: every line-line corner of the intended polygon reading
+    // of the tuning subjects' rectangles, triangles, brackets, checks and carets (what "weak" must avoid).
+    auto corpus = load_dollar1(TAPELINE_STROKE_DATA_DIR, [](const std::string& s) { return s < "s07"; });
+    std::vector<double> turns, pieces;
+    for (const auto& cs : corpus) {
+      if (cs.cls == "circle" || cs.cls == "left_curly_brace") continue;
+      auto list = tapeline::geometry::beautify(cs.stroke, o);
+      const auto* poly = list ? intended_polygon(cs.cls, *list) : nullptr;
+      if (!poly) continue;
+      const auto& seg = poly->segments;
+      double total = 0.0;
+      for (const auto& g : seg) total += g.param("length_mm");
+      for (const auto& g : seg) pieces.push_back(g.param("length_mm") / total);
+      const std::size_t joins = poly->closed ? seg.size() : seg.size() - 1;
+      for (std::size_t j = 0; j < joins; ++j) {
+        const double a = seg[j].param("angle_deg"), b = seg[(j + 1) % seg.size()].param("angle_deg");
+        double t = std::abs(std::fmod(b - a + 540.0, 360.0) - 180.0);
+        turns.push_back(t);
+      }
+    }
+    print_quantiles("pieces", pieces, "of the polygon's length");
+    print_quantiles("corners", turns, "deg of turn");
+    return 0;
   }
   if (argc > 2 && std::strcmp(argv[1], "show") == 0) {
     auto all = load_dollar1(TAPELINE_STROKE_DATA_DIR, [](const std::string&) { return true; });

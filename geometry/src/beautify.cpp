@@ -200,6 +200,12 @@ struct Segmentation {
   double max_deviation = 0.0;       // largest distance of a point to its piece's fit, normalised units
 };
 
+// What a split into k pieces costs: its mean squared deviation (with the arc penalties, normalised units)
+// plus split_gain² per piece.
+double split_objective(double sse, std::size_t n, std::size_t k, const BeautifyOptions& o) {
+  return sse / double(n) + o.split_gain * o.split_gain * double(k);
+}
+
 // Optimal splits of `pts` (already normalised by size) into k = 1..kmax pieces.
 std::vector<std::optional<Segmentation>> segment_all(std::span<const glm::dvec2> pts, std::size_t kmax,
                                                      const BeautifyOptions& o, bool allow_arcs = true) {
@@ -292,7 +298,7 @@ std::vector<std::optional<Segmentation>> segment_all(std::span<const glm::dvec2>
   // pieces within corner_max_deviation_fraction: once all of those are known and split_gain² k alone
   // exceeds the best objective, no larger k can matter, and the search stops.
   const double gain2 = o.split_gain * o.split_gain;
-  double best_j = out[1] ? out[1]->sse / double(n) + gain2 : kInf;
+  double best_j = out[1] ? split_objective(out[1]->sse, n, 1, o) : kInf;
   std::size_t best_k = 1;
   bool dev_found = false;
   for (std::size_t k = 2; k <= kmax; ++k) {
@@ -314,7 +320,7 @@ std::vector<std::optional<Segmentation>> segment_all(std::span<const glm::dvec2>
     }
     record(k, cur);
     if (out[k]) {
-      const double j = out[k]->sse / double(n) + gain2 * double(k);
+      const double j = split_objective(out[k]->sse, n, k, o);
       if (j < best_j) {
         best_j = j;
         best_k = k;
@@ -324,6 +330,58 @@ std::vector<std::optional<Segmentation>> segment_all(std::span<const glm::dvec2>
     std::swap(prev, cur);
   }
   return out;
+}
+
+// The split count split_objective picks, over k >= k_min (0 when none).
+std::size_t best_split(const std::vector<std::optional<Segmentation>>& segs, std::size_t n, const BeautifyOptions& o,
+                       std::size_t k_min = 1) {
+  double best_j = kInf;
+  std::size_t best_k = 0;
+  for (std::size_t k = k_min; k < segs.size(); ++k) {
+    if (!segs[k]) continue;
+    const double j = split_objective(segs[k]->sse, n, k, o);
+    if (j < best_j) {
+      best_j = j;
+      best_k = k;
+    }
+  }
+  return best_k;
+}
+
+// Degrees between two directions (any lengths).
+double turn_deg(glm::dvec2 u, glm::dvec2 v) {
+  return deg(std::acos(std::clamp(glm::dot(unit(u), unit(v)), -1.0, 1.0)));
+}
+
+// Hooks at the ends of a split of `pts` (breaks index it): a first or last piece shorter than
+// hook_fraction of the length turning at least hook_min_turn_deg into its neighbour (which must be a line
+// when `off_a_line`). Returns the break indices the kept part runs between (0 and pts.size() - 1: none).
+std::pair<std::size_t, std::size_t> hook_ends(std::span<const glm::dvec2> pts, const Segmentation& split,
+                                              const BeautifyOptions& o, bool off_a_line) {
+  const auto& b = split.breaks;
+  const auto s = arc_lengths(pts);
+  auto turn_at = [&](std::size_t bi) { return turn_deg(pts[b[bi]] - pts[b[bi - 1]], pts[b[bi + 1]] - pts[b[bi]]); };
+  std::size_t first = 0, last = pts.size() - 1;
+  if (b.size() < 3) return {first, last};
+  if (s[b[1]] < o.hook_fraction * s.back() && turn_at(1) >= o.hook_min_turn_deg && !(off_a_line && split.arc[1]))
+    first = b[1];
+  if (s.back() - s[b[b.size() - 2]] < o.hook_fraction * s.back() && turn_at(b.size() - 2) >= o.hook_min_turn_deg &&
+      !(off_a_line && split.arc[split.arc.size() - 2]))
+    last = b[b.size() - 2];
+  return {first, last};
+}
+
+// Total turning of a sampled curve, radians: absolute (how much it bends) or signed (waves cancel).
+double turning(std::span<const glm::dvec2> pts, bool signed_sum) {
+  double t = 0.0;
+  for (std::size_t i = 2; i < pts.size(); ++i) {
+    const glm::dvec2 a = pts[i - 1] - pts[i - 2], b = pts[i] - pts[i - 1];
+    if (glm::dot(a, a) > 0 && glm::dot(b, b) > 0) {
+      const double d = std::atan2(cross(a, b), glm::dot(a, b));
+      t += signed_sum ? d : std::abs(d);
+    }
+  }
+  return t;
 }
 
 // ---- Composite construction ---------------------------------------------------------------------------
@@ -972,28 +1030,11 @@ tl::expected<CandidateList, std::string> beautify(const Stroke& stroke, const Be
     const auto c = coarse_of(widx);
     std::vector<glm::dvec2> q(c.points.size());
     for (std::size_t i = 0; i < q.size(); ++i) q[i] = (c.points[i] - 0.5 * (lo + hi)) / cx.size;
-    const auto lines = segment_all(q, o.max_segments, o);
-    double best_j = kInf;
-    std::size_t k = 0;
-    for (std::size_t j = 1; j < lines.size(); ++j)
-      if (lines[j] && lines[j]->sse / double(q.size()) + o.split_gain * o.split_gain * double(j) < best_j) {
-        best_j = lines[j]->sse / double(q.size()) + o.split_gain * o.split_gain * double(j);
-        k = j;
-      }
-    if (k >= 3) {
-      const auto& b = lines[k]->breaks;
-      const auto s = arc_lengths(c.points);
-      auto turn_at = [&](std::size_t bi) {
-        const glm::dvec2 a = c.points[b[bi - 1]], m = c.points[b[bi]], e = c.points[b[bi + 1]];
-        return deg(std::acos(std::clamp(glm::dot(unit(m - a), unit(e - m)), -1.0, 1.0)));
-      };
-      // (Off a straight side: a short turn between arcs is the drawing's own shape.)
-      const auto& arc = lines[k]->arc;
-      std::size_t f0 = 0, f1 = widx.size() - 1;
-      if (s[b[1]] < o.hook_fraction * s.back() && turn_at(1) >= o.hook_min_turn_deg && !arc[1]) f0 = c.work_index[b[1]];
-      if (s.back() - s[b[b.size() - 2]] < o.hook_fraction * s.back() && turn_at(b.size() - 2) >= o.hook_min_turn_deg &&
-          !arc[arc.size() - 2])
-        f1 = c.work_index[b[b.size() - 2]];
+    const auto split = segment_all(q, o.max_segments, o);
+    // (Off a straight side: a short turn between arcs is the drawing's own shape.)
+    if (const std::size_t k = best_split(split, q.size(), o); k >= 3) {
+      const auto [b0, b1] = hook_ends(c.points, *split[k], o, true);
+      const std::size_t f0 = c.work_index[b0], f1 = c.work_index[b1];
       if ((f0 > 0 || f1 < widx.size() - 1) && f1 >= f0 + 16) {
         widx = std::vector<std::size_t>(widx.begin() + std::ptrdiff_t(f0), widx.begin() + std::ptrdiff_t(f1) + 1);
         closed_hooks = trimmed = true;
@@ -1037,30 +1078,11 @@ tl::expected<CandidateList, std::string> beautify(const Stroke& stroke, const Be
     norm.assign(coarse.points.size(), glm::dvec2(0.0));
     for (std::size_t i = 0; i < norm.size(); ++i) norm[i] = (coarse.points[i] - centre) / cx.size;
     segs = norm.size() >= 3 ? segment_all(norm, o.max_segments, o) : std::vector<std::optional<Segmentation>>{};
-    double best_j = kInf;
-    best_k = 1;
-    for (std::size_t k = 1; k < segs.size(); ++k) {
-      if (!segs[k]) continue;
-      // segs[k]->sse already includes the arc penalties.
-      const double j = segs[k]->sse / double(norm.size()) + o.split_gain * o.split_gain * double(k);
-      if (j < best_j) {
-        best_j = j;
-        best_k = k;
-      }
-    }
+    best_k = std::max<std::size_t>(1, best_split(segs, norm.size(), o));
     if (closed || best_k < 2 || pass == 2) break;
     // Hooks: a short end piece turning sharply.
-    const auto& b = segs[best_k]->breaks;
-    const auto s = arc_lengths(coarse.points);
-    const double total = s.back();
-    auto turn_at = [&](std::size_t bi) {
-      const glm::dvec2 a = coarse.points[b[bi - 1]], m = coarse.points[b[bi]], e = coarse.points[b[bi + 1]];
-      return deg(std::acos(std::clamp(glm::dot(unit(m - a), unit(e - m)), -1.0, 1.0)));
-    };
-    std::size_t f0 = 0, f1 = widx.size() - 1;
-    if (s[b[1]] < o.hook_fraction * total && turn_at(1) >= o.hook_min_turn_deg) f0 = coarse.work_index[b[1]];
-    if (total - s[b[b.size() - 2]] < o.hook_fraction * total && turn_at(b.size() - 2) >= o.hook_min_turn_deg)
-      f1 = coarse.work_index[b[b.size() - 2]];
+    const auto [b0, b1] = hook_ends(coarse.points, *segs[best_k], o, false);
+    const std::size_t f0 = coarse.work_index[b0], f1 = coarse.work_index[b1];
     if (f0 == 0 && f1 == widx.size() - 1) break;
     if (f1 < f0 + 8) break;
     widx = std::vector<std::size_t>(widx.begin() + std::ptrdiff_t(f0), widx.begin() + std::ptrdiff_t(f1) + 1);
@@ -1119,15 +1141,7 @@ tl::expected<CandidateList, std::string> beautify(const Stroke& stroke, const Be
     score(c, o.segment_penalty, cx);
     list.candidates.push_back(std::move(c));
   }
-  // Total turning of a sampled open curve, radians: what "shallow" means for any arc, elliptic or not.
-  auto turning = [](const std::vector<glm::dvec2>& pts) {
-    double t = 0.0;
-    for (std::size_t i = 2; i < pts.size(); ++i) {
-      const glm::dvec2 a = pts[i - 1] - pts[i - 2], b = pts[i] - pts[i - 1];
-      if (glm::dot(a, a) > 0 && glm::dot(b, b) > 0) t += std::abs(std::atan2(cross(a, b), glm::dot(a, b)));
-    }
-    return t;
-  };
+  // "Shallow" by sweep (or, for any arc, elliptic or not, by its own total turning).
   auto shallow = [&](double sweep_rad) {
     const double sweep = std::abs(deg(sweep_rad));
     if (sweep >= o.shallow_arc_deg) return 0.0;
@@ -1136,11 +1150,7 @@ tl::expected<CandidateList, std::string> beautify(const Stroke& stroke, const Be
   };
   // A loop: the stroke closes, or turns (signed, so waves cancel) round once — not several times, as
   // spirals and looped scribbles do.
-  double signed_turn = 0.0;
-  for (std::size_t i = 2; i < fit_pts.size(); ++i) {
-    const glm::dvec2 a = fit_pts[i - 1] - fit_pts[i - 2], b = fit_pts[i] - fit_pts[i - 1];
-    if (glm::dot(a, a) > 0 && glm::dot(b, b) > 0) signed_turn += std::atan2(cross(a, b), glm::dot(a, b));
-  }
+  const double signed_turn = turning(fit_pts, true);
   const bool loop = closed || (std::abs(signed_turn) >= o.closed_sweep_turns * 2.0 * kPi &&
                                std::abs(signed_turn) <= o.loop_max_turns * 2.0 * kPi);
   if (auto c = fit_circle(fit_pts, cx.fit); c && c->radius_mm < o.arc_max_radius_fraction * cx.size) {
@@ -1165,13 +1175,13 @@ tl::expected<CandidateList, std::string> beautify(const Stroke& stroke, const Be
     const double flat = e->semi_minor_mm < o.flat_ellipse_ratio * e->semi_major_mm ? o.flat_ellipse_penalty : 0.0;
     Candidate best = ellipse_candidate(*e, full, ns);
     // A shallow elliptic arc is, like a shallow circular arc, a line drawn with a sag.
-    score(best, o.segment_penalty + o.circle_penalty + o.ellipse_penalty + flat + (full ? 0.0 : shallow(turning(best.points))), cx);
+    score(best, o.segment_penalty + o.circle_penalty + o.ellipse_penalty + flat + (full ? 0.0 : shallow(turning(best.points, false))), cx);
     list.candidates.push_back(std::move(best));
     if (full ? std::abs(e->sweep_param) < 2.0 * kPi : std::abs(e->sweep_param) >= kPi) {
       Candidate other = ellipse_candidate(*e, !full, ns);
       score(other,
             o.segment_penalty + o.circle_penalty + o.ellipse_penalty + o.alternative_penalty + flat +
-                (full ? shallow(turning(other.points)) : 0.0),
+                (full ? shallow(turning(other.points, false)) : 0.0),
             cx);
       list.candidates.push_back(std::move(other));
     }
@@ -1228,16 +1238,7 @@ tl::expected<CandidateList, std::string> beautify(const Stroke& stroke, const Be
   // in a hand-drawn side is a slip, not a corner).
   if (norm.size() >= 3 && (o.polygon || o.simplified_polygon)) {
     const auto lines = segment_all(norm, o.max_segments, o, false);
-    double best_j = kInf;
-    std::size_t best_kl = 0;
-    for (std::size_t k = 2; k < lines.size(); ++k) {
-      if (!lines[k]) continue;
-      const double j = lines[k]->sse / double(norm.size()) + o.split_gain * o.split_gain * double(k);
-      if (j < best_j) {
-        best_j = j;
-        best_kl = k;
-      }
-    }
+    const std::size_t best_kl = best_split(lines, norm.size(), o, 2);
     // The best lines-only split itself: for closed strokes, and for open ones where it has no more pieces
     // than the line-and-arc split (more straight pieces than that is a curve drawn in lines).
     if (o.polygon && best_kl >= 2 && lines[best_kl] && (closed || best_kl <= best_k))
@@ -1251,8 +1252,7 @@ tl::expected<CandidateList, std::string> beautify(const Stroke& stroke, const Be
         std::size_t pick = 0;
         double weakest = o.weak_corner_deg;
         for (std::size_t i = 1; i + 1 < b.size(); ++i) {
-          const glm::dvec2 u = unit(norm[b[i]] - norm[b[i - 1]]), v = unit(norm[b[i + 1]] - norm[b[i]]);
-          const double turn = deg(std::acos(std::clamp(glm::dot(u, v), -1.0, 1.0)));
+          const double turn = turn_deg(norm[b[i]] - norm[b[i - 1]], norm[b[i + 1]] - norm[b[i]]);
           if (turn < weakest) {
             weakest = turn;
             pick = i;

@@ -549,27 +549,24 @@ tl::expected<FeatureCurveSet, std::string> extract_feature_curves(const PanelMes
       PanelMesh::FaceHandle fcurved = mesh.face_handle(h), fflat = mesh.opposite_face_handle(h);
       if (!curved[std::size_t(fcurved.idx())]) std::swap(fcurved, fflat);
       const glm::dvec3 a = g(mesh.point(mesh.from_vertex_handle(h))), b = g(mesh.point(mesh.to_vertex_handle(h)));
-      // The chain's direction over about ±2 normal radii, not its own (zig-zagging) mesh edge's.
+      // The chain's direction over about ±2 normal radii, not its own (zig-zagging) mesh edge's: walk
+      // back and ahead along the chain (round a closed one, at most half of it each way).
       const std::size_t np = c.points.size();
-      glm::dvec3 t(0.0);
-      {
-        double back = 0.0, ahead = 0.0;
-        std::size_t lo = i, hi = i;
-        for (std::size_t step = 0; step < np && (back < o.tangent_span_factor * rho || ahead < o.tangent_span_factor * rho); ++step) {
-          const std::size_t lo2 = c.closed ? (lo + np - 1) % np : (lo > 0 ? lo - 1 : lo);
-          const std::size_t hi2 = c.closed ? (hi + 1) % np : std::min(hi + 1, np - 1);
-          if (back < o.tangent_span_factor * rho && lo2 != lo) {
-            back += glm::length(c.points[lo] - c.points[lo2]);
-            lo = lo2;
-          }
-          if (ahead < o.tangent_span_factor * rho && hi2 != hi) {
-            ahead += glm::length(c.points[hi2] - c.points[hi]);
-            hi = hi2;
-          }
-          if ((lo == 0 || c.closed) && (hi == np - 1 || c.closed) && step > np) break;
+      const double span = o.tangent_span_factor * rho;
+      auto walk = [&](bool ahead) {
+        std::size_t at = i;
+        double travelled = 0.0;
+        for (std::size_t steps = 0; travelled < span && steps < (c.closed ? np / 2 : np); ++steps) {
+          std::size_t next = at;
+          if (c.closed) next = ahead ? (at + 1) % np : (at + np - 1) % np;
+          else if (ahead ? at + 1 < np : at > 0) next = ahead ? at + 1 : at - 1;
+          if (next == at) break;
+          travelled += glm::length(c.points[next] - c.points[at]);
+          at = next;
         }
-        t = c.points[hi] - c.points[lo];
-      }
+        return c.points[at];
+      };
+      glm::dvec3 t = walk(true) - walk(false);
       const glm::dvec3 te = glm::normalize(b - a);
       t = glm::length(t) > 1e-9 ? glm::normalize(t) : te;
       if (glm::dot(t, te) < 0) t = -t;

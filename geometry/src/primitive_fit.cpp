@@ -49,20 +49,26 @@ bool degenerate(const Frame& f) {
   return !(f.scale > kDegenerateSpread * std::max(1.0, std::abs(f.mean.x) + std::abs(f.mean.y)));
 }
 
-template <typename Distance>
-FitQuality quality_of(std::span<const glm::dvec2> pts, const FitOptions& o, Distance&& distance) {
+// Fit quality from n (signed) distances to the fitted curve, distance_at(i) for i < n, mm.
+template <typename DistanceAt>
+FitQuality quality_from(std::size_t n, const FitOptions& o, DistanceAt&& distance_at) {
   FitQuality q;
   double sum2 = 0.0;
   std::size_t on = 0;
-  for (const auto& p : pts) {
-    const double d = std::abs(distance(p));
+  for (std::size_t i = 0; i < n; ++i) {
+    const double d = std::abs(distance_at(i));
     sum2 += d * d;
     q.max_mm = std::max(q.max_mm, d);
     if (d <= o.coverage_tolerance_mm) ++on;
   }
-  q.rms_mm = std::sqrt(sum2 / double(pts.size()));
-  q.coverage = double(on) / double(pts.size());
+  q.rms_mm = std::sqrt(sum2 / double(n));
+  q.coverage = double(on) / double(n);
   return q;
+}
+
+template <typename Distance>
+FitQuality quality_of(std::span<const glm::dvec2> pts, const FitOptions& o, Distance&& distance) {
+  return quality_from(pts.size(), o, [&](std::size_t i) { return distance(pts[i]); });
 }
 
 // Signed angular travel of the points about c, following their order.
@@ -374,8 +380,7 @@ tl::expected<EllipseFit, std::string> fit_ellipse(std::span<const glm::dvec2> pt
   for (std::size_t i = 1; i < pts.size(); ++i) total += wrap(t_cur[i] - t_cur[i - 1]);
   e.sweep_param = total;
   e.closed = std::abs(total) >= o.closed_sweep_turns * 2.0 * kPi;
-  std::size_t next = 0;
-  e.quality = quality_of(pts, o, [&](glm::dvec2) { return d_cur[next++] * f.scale; });
+  e.quality = quality_from(d_cur.size(), o, [&](std::size_t i) { return d_cur[i] * f.scale; });
   return e;
 }
 

@@ -23,17 +23,7 @@ constexpr double kMatchToleranceMm = 0.5;  // the issue's match tolerance
 constexpr double kStepMm = 0.25;           // densification for the length-weighted figures
 
 test::MatchFigures figures(const FeatureCurveSet& set, const std::vector<TruthCurve>& truth) {
-  std::vector<std::vector<glm::dvec3>> e, t;
-  std::vector<bool> ec, tc;
-  for (const auto& c : set.curves) {
-    e.push_back(c.points);
-    ec.push_back(c.closed);
-  }
-  for (const auto& c : truth) {
-    t.push_back(c.points);
-    tc.push_back(c.closed);
-  }
-  return test::match_curves(test::densify(e, ec, kStepMm), test::densify(t, tc, kStepMm), kMatchToleranceMm, kStepMm);
+  return test::match_curve_sets(set.curves, truth, kMatchToleranceMm, kStepMm);
 }
 
 void report(const char* what, const FeatureCurveSet& set, const test::MatchFigures& m) {

@@ -88,4 +88,19 @@ inline MatchFigures match_curves(const std::vector<glm::dvec3>& extracted, const
   return m;
 }
 
+// The same for two sets of curves (anything with `points` and `closed`), densified at `step`.
+template <typename Extracted, typename Truth>
+MatchFigures match_curve_sets(const Extracted& extracted, const Truth& truth, double tolerance, double step) {
+  auto dense = [&](const auto& curves) {
+    std::vector<std::vector<glm::dvec3>> pts;
+    std::vector<bool> closed;
+    for (const auto& c : curves) {
+      pts.push_back(c.points);
+      closed.push_back(c.closed);
+    }
+    return densify(pts, closed, step);
+  };
+  return match_curves(dense(extracted), dense(truth), tolerance, step);
+}
+
 }  // namespace tapeline::test

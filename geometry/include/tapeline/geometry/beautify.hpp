@@ -119,7 +119,8 @@ struct BeautifyOptions {
   double flat_ellipse_penalty = 0.03;          //   pay this much extra
   double weak_corner_deg = 35.0;               // a line–line corner turning less than this is not one the
                                                //   drawer meant (every corner of the tuning subjects'
-                                               //   polygons turns >= 39°: `stroke_metrics corners`);
+                                               //   polygons turned >= 39° when this was set, >= 54° as
+                                               //   read now: `stroke_metrics corners`);
   double weak_corner_penalty = 0.04;           //   it pays this, two segments' worth, so that a bent line
                                                //   never wins on simplicity against the straight one
   double freeform_penalty = 0.1;               // score of the free-form fallback (plus its own error)
