@@ -6,9 +6,11 @@
 #include <nlohmann/json.hpp>
 
 #include <algorithm>
+#include <array>
 #include <cassert>
 #include <chrono>
 #include <cmath>
+#include <cstdlib>
 #include <fstream>
 #include <limits>
 #include <numbers>
@@ -25,6 +27,9 @@ constexpr double kPi = std::numbers::pi;
 constexpr double kInf = std::numeric_limits<double>::infinity();
 // A ramp turning less than this is no feature (flat noise the smoothing let through).
 constexpr double kMinTurnRad = 5.0 * kPi / 180.0;
+// Exact path: a vertex "turns across" an edge when that is at least this share of its largest turn (a
+// fillet's rung edges see the fillet's gentle along-turn at their ends, not the tight across-turn).
+constexpr double kAcrossShare = std::numbers::sqrt2 / 2;
 
 glm::dvec3 g(const OpenMesh::Vec3d& p) { return {p[0], p[1], p[2]}; }
 
@@ -270,6 +275,61 @@ std::vector<Chain> trace_chains(const PanelMesh& mesh, std::unordered_map<int, s
   return chains;
 }
 
+// Spurs: a branch that leaves a junction and ends within max_length_mm would become a fragment shorter than
+// min_length once chains split at the junction, and would split the curve it hangs off for nothing. They are
+// removed (repeatedly: removing one can turn a junction into a plain point of a longer spur). Isolated
+// chains are left for the length filter.
+void prune_spurs(const PanelMesh& mesh, std::unordered_map<int, std::vector<int>>& adj, double max_length_mm) {
+  auto other = [&](int e, int v) {
+    const auto h = mesh.halfedge_handle(PanelMesh::EdgeHandle(e), 0);
+    const int a = mesh.from_vertex_handle(h).idx();
+    return a == v ? mesh.to_vertex_handle(h).idx() : a;
+  };
+  auto length = [&](int e) { return mesh.calc_edge_length(PanelMesh::EdgeHandle(e)); };
+  auto erase = [&](int v, int e) {
+    auto& es = adj[v];
+    es.erase(std::remove(es.begin(), es.end(), e), es.end());
+  };
+  std::vector<int> keys;
+  for (int pass = 0; pass < 8; ++pass) {
+    keys.clear();
+    for (const auto& [v, es] : adj)
+      if (es.size() == 1) keys.push_back(v);
+    std::sort(keys.begin(), keys.end());
+    bool removed = false;
+    std::vector<int> path;
+    for (int start : keys) {
+      if (adj[start].size() != 1) continue;
+      path.clear();
+      int v = start, e = adj[start][0];
+      double l = 0.0;
+      bool junction = false;
+      while (l < max_length_mm) {
+        path.push_back(e);
+        l += length(e);
+        v = other(e, v);
+        const auto& es = adj[v];
+        if (es.size() != 2) {
+          junction = es.size() > 2;
+          break;
+        }
+        e = es[0] == e ? es[1] : es[0];
+        if (v == start) break;
+      }
+      if (!junction || l >= max_length_mm) continue;
+      int w = start;
+      for (int pe : path) {
+        const int x = other(pe, w);
+        erase(w, pe);
+        erase(x, pe);
+        w = x;
+      }
+      removed = true;
+    }
+    if (!removed) break;
+  }
+}
+
 struct RawCurve {
   std::vector<glm::dvec3> points;
   bool closed = false;
@@ -414,16 +474,44 @@ tl::expected<FeatureCurveSet, std::string> extract_feature_curves(const PanelMes
   if (set.exact_mesh) {
     // Bent vertices: some incident face normal deviates from the vertex's mean normal by >= bend.
     std::vector<char> bent(mesh.n_vertices(), 0);
-    for (auto v : mesh.vertices()) {
-      glm::dvec3 mean(0.0);
-      for (auto f : mesh.vf_range(v))
-        if (alive[std::size_t(f.idx())]) mean += fa[std::size_t(f.idx())] * fn[std::size_t(f.idx())];
-      const double l = glm::length(mean);
-      if (!(l > 0)) continue;
-      mean /= l;
-      for (auto f : mesh.vf_range(v))
-        if (alive[std::size_t(f.idx())] && glm::dot(mean, fn[std::size_t(f.idx())]) < std::cos(bend)) bent[std::size_t(v.idx())] = 1;
+    std::vector<glm::dvec3> vmean(mesh.n_vertices(), glm::dvec3(0.0));
+    std::vector<double> vdev(mesh.n_vertices(), 0.0);  // largest deviation of a face normal from the mean, rad
+    {
+      // Over the faces (not vertex circulators): area-weighted mean normals, then the smallest cosine.
+      std::vector<std::array<uint32_t, 3>> fv(nf);
+      for (std::size_t i = 0; i < nf; ++i) {
+        if (!alive[i]) continue;
+        int k = 0;
+        for (auto v : mesh.fv_range(PanelMesh::FaceHandle(int(i)))) fv[i][std::size_t(k++)] = uint32_t(v.idx());
+        for (auto v : fv[i]) vmean[v] += fa[i] * fn[i];
+      }
+      std::vector<double> min_cos(mesh.n_vertices(), 1.0);
+      for (auto& m : vmean) {
+        const double l = glm::length(m);
+        m = l > 0 ? m / l : glm::dvec3(0.0);
+      }
+      for (std::size_t i = 0; i < nf; ++i)
+        if (alive[i])
+          for (auto v : fv[i]) min_cos[v] = std::min(min_cos[v], glm::dot(vmean[v], fn[i]));
+      for (std::size_t v = 0; v < mesh.n_vertices(); ++v) {
+        if (vmean[v] == glm::dvec3(0.0)) continue;
+        vdev[v] = std::acos(std::clamp(min_cos[v], -1.0, 1.0));
+        bent[v] = vdev[v] >= bend;
+      }
     }
+    // Of a bent vertex: how far its face normals turn across a direction t (about t), rad. A fillet's
+    // vertex turns across the fillet's lines; a wall curving only along a feature (a cone in a rounded
+    // corner) turns its normals along it, hardly across.
+    auto turn_across = [&](std::size_t v, const glm::dvec3& t) {
+      glm::dvec3 u = glm::cross(vmean[v], t);
+      const double ul = glm::length(u);
+      if (!(ul > 1e-9)) return vdev[v];
+      u /= ul;
+      double d = 0.0;
+      for (auto f : mesh.vf_range(PanelMesh::VertexHandle(int(v))))
+        if (alive[std::size_t(f.idx())]) d = std::max(d, std::abs(glm::dot(fn[std::size_t(f.idx())], u)));
+      return std::asin(std::min(1.0, d));
+    };
     std::unordered_map<int, std::vector<int>> adj[3];  // sharp, fillet boundary, outline
     for (auto e : mesh.edges()) {
       if (mesh.status(e).deleted()) continue;
@@ -435,10 +523,26 @@ tl::expected<FeatureCurveSet, std::string> extract_feature_curves(const PanelMes
       if (b0 != b1) {
         kind = 2;
       } else if (b0 && b1 && dihedral[std::size_t(e.idx())] >= bend && bent[std::size_t(v0)] && bent[std::size_t(v1)]) {
-        const bool o0 = bent[std::size_t(mesh.to_vertex_handle(mesh.next_halfedge_handle(h)).idx())];
-        const bool o1 = bent[std::size_t(mesh.to_vertex_handle(mesh.next_halfedge_handle(ho)).idx())];
+        const auto s0 = std::size_t(mesh.to_vertex_handle(mesh.next_halfedge_handle(h)).idx());
+        const auto s1 = std::size_t(mesh.to_vertex_handle(mesh.next_halfedge_handle(ho)).idx());
+        const bool o0 = bent[s0], o1 = bent[s1];
         if (!o0 && !o1) kind = 0;
         else if (o0 != o1) kind = 1;
+        else {
+          // Both sides bend. Still a fillet boundary when one side turns across the edge (a fillet) and
+          // the other hardly does, its bending being along the edge (a cone wall in a rounded corner).
+          // The fillet side is the one turning more per width of its face (a wall one face wide between
+          // two fillets turns at its far side, a face width away; a fillet's strip is narrow); it must
+          // turn mostly across the edge and curvature_jump times more than the other side.
+          const glm::dvec3 d = g(mesh.point(PanelMesh::VertexHandle(v1))) - g(mesh.point(PanelMesh::VertexHandle(v0)));
+          const double len = glm::length(d);
+          const glm::dvec3 t = d / len;
+          const double a0 = turn_across(s0, t), a1 = turn_across(s1, t);
+          const double w0 = 2.0 * fa[std::size_t(f0.idx())] / len, w1 = 2.0 * fa[std::size_t(f1.idx())] / len;
+          const bool first = a0 * w1 >= a1 * w0;  // a0 / w0 >= a1 / w1
+          const double a_hi = first ? a0 : a1, a_lo = first ? a1 : a0;
+          if (a_hi >= bend && a_hi >= kAcrossShare * vdev[first ? s0 : s1] && a_lo * o.curvature_jump <= a_hi) kind = 1;
+        }
       }
       if (kind < 0) continue;
       adj[kind][v0].push_back(e.idx());
@@ -446,6 +550,7 @@ tl::expected<FeatureCurveSet, std::string> extract_feature_curves(const PanelMes
     }
     const FeatureCurveType types[3] = {FeatureCurveType::sharp, FeatureCurveType::fillet_boundary, FeatureCurveType::outline};
     std::vector<RawCurve> raw_curves;
+    for (int k = 0; k < 2; ++k) prune_spurs(mesh, adj[k], o.min_length_mm);
     for (int k = 0; k < 3; ++k)
       for (auto& chain : trace_chains(mesh, adj[k]))
         raw_curves.push_back({chain.points, chain.closed, types[k], 0.0});  // exact: the mesh's own vertices

@@ -39,9 +39,9 @@ void report(const char* what, const FeatureCurveSet& set, const test::MatchFigur
               m.precision, m.recall, m.mean_distance_mm, m.recall * m.truth_mm, m.truth_mm);
 }
 
-// The bundled CAD-like panel. Acceptance (issue 5): precision and recall >= 0.95, mean <= 0.1 mm.
-// This version reaches the precision and the mean; recall is below (thin walls between two fillets, see
-// the issue note): the floor asserts what it reaches.
+// The bundled CAD-like panel. Acceptance (issue 5): precision and recall >= 0.95, mean <= 0.1 mm. Every
+// truth curve is mostly found, the walls' boundaries in the rounded corners (cones meeting tori, 36-40%
+// of each step's length) included.
 TEST(FeatureCurves, BundledCadPanelAgainstGroundTruth) {
   PanelMesh mesh;
   ASSERT_TRUE(load_mesh_into((fs::path(test::kSourceDir) / "assets/panel/panel.ply").string(), mesh));
@@ -51,6 +51,7 @@ TEST(FeatureCurves, BundledCadPanelAgainstGroundTruth) {
   for (const auto& c : j["curves"]) {
     TruthCurve t;
     t.closed = c["closed"];
+    t.source = c["source"];
     for (const auto& p : c["points"]) t.points.push_back({p[0], p[1], p[2]});
     truth.push_back(std::move(t));
   }
@@ -61,7 +62,12 @@ TEST(FeatureCurves, BundledCadPanelAgainstGroundTruth) {
   report("bundled CAD-like panel", *set, m);
   EXPECT_GE(m.precision, 0.95);
   EXPECT_LE(m.mean_distance_mm, 0.1);
-  EXPECT_GE(m.recall, 0.88);  // acceptance 0.95 (not met)
+  EXPECT_GE(m.recall, 0.95);
+  constexpr double kPerCurveRecall = 0.75;  // this version's weakest, centre_stack:outer_end, is 0.79; before the cone rule 0.48
+  for (const auto& t : truth) {
+    const auto one = test::match_curve_sets(set->curves, std::vector<TruthCurve>{t}, kMatchToleranceMm, kStepMm);
+    EXPECT_GE(one.recall, kPerCurveRecall) << "truth curve " << t.source;
+  }
   // The crease and the two top-fillet boundaries come out whole, with their types.
   int long_sharp = 0;
   for (const auto& c : set->curves) long_sharp += c.type == FeatureCurveType::sharp && c.length_mm > 1300.0;

@@ -12,6 +12,12 @@
 //   4. chains are split at corners and junctions, fragments shorter than `min_length_mm` dropped, gaps up
 //      to `bridge_gap_mm` bridged, duplicates (both borders of a sharp line) merged; points are smoothed
 //      along the curve and projected back onto the mesh.
+// Exact path (CAD-like meshes, where flat is exactly flat and features run along mesh edges): a vertex is
+// bent when a face normal around it leaves its mean by bend_angle_deg; an edge between bent vertices is a
+// crease when neither opposite vertex is bent, a fillet boundary when one is. When both are (a fillet
+// meeting a wall that curves along it, as a cone does in a rounded corner, or a wall one face wide), the
+// side whose normals turn more across the edge, per width of its face, is the fillet if it turns
+// `curvature_jump` times more than the other. Spurs shorter than min_length_mm are pruned before chaining.
 // Supports: any triangle mesh (non-manifold parts, holes, several components); no features at all (an
 // empty set); single triangles.
 // Does not support: features narrower than the averaging radius on both sides (two fillets closer than
@@ -60,6 +66,8 @@ struct FeatureOptions {
   FeatureMode mode = FeatureMode::automatic;
   double exact_median_dihedral_deg = 0.5;   // median dihedral below this: a CAD-like mesh, degrees
   double bend_angle_deg = 0.5;       // exact path: a face normal this far from its vertex's mean bends it, degrees
+  double curvature_jump = 8.0;       // exact path: where both sides of an edge bend, a fillet side turns across
+                                     //   the edge at least this many times more than the other side
   double normal_radius_mm = 4.0;     // scan path: normal averaging radius, mm — the smallest fillet radius of
                                      //   interest (averaging wider blurs it, much narrower keeps the noise);
                                      //   0 = 1.2 × the median edge length
