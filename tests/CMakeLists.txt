@@ -14,6 +14,10 @@ add_executable(geometry_tests
   geometry/feature_curves_test.cpp)
 target_include_directories(geometry_tests PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/include ${CMAKE_CURRENT_SOURCE_DIR}/support)
 target_link_libraries(geometry_tests PRIVATE tapeline::geometry nlohmann_json::nlohmann_json GTest::gtest_main tapeline::warnings)
+if(TAPELINE_SANITIZE)
+  # Tests whose size only serves a figure (the same code runs at a smaller size) skip under the sanitizers.
+  target_compile_definitions(geometry_tests PRIVATE TAPELINE_SANITIZED=1)
+endif()
 gtest_discover_tests(geometry_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
 
 add_executable(input_tests

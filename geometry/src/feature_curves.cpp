@@ -27,6 +27,12 @@ constexpr double kPi = std::numbers::pi;
 constexpr double kInf = std::numeric_limits<double>::infinity();
 // A ramp turning less than this is no feature (flat noise the smoothing let through).
 constexpr double kMinTurnRad = 5.0 * kPi / 180.0;
+// Scan path: the cross-section is redone across the feature's axis when the border's direction is off it
+// by more than this (a degree or two changes little; zig-zag borders are off by 10-30°).
+constexpr double kSectionTiltDeg = 2.0;
+// Scan path: ramps narrower than this many sharp widths (or median edges, whichever is more) are checked
+// for a crease by the position fit (a crease smears over about one face).
+constexpr double kCreaseCheckFactor = 3.0;
 // Exact path: a vertex "turns across" an edge when that is at least this share of its largest turn (a
 // fillet's rung edges see the fillet's gentle along-turn at their ends, not the tight across-turn).
 constexpr double kAcrossShare = std::numbers::sqrt2 / 2;
@@ -328,6 +334,142 @@ void prune_spurs(const PanelMesh& mesh, std::unordered_map<int, std::vector<int>
     }
     if (!removed) break;
   }
+}
+
+// Cross-section fit in positions: the section's points (s across the border, h along the flat side's
+// normal, w weight) are fitted by line – circular arc – line, tangent-continuous (a fillet of radius r
+// between two flat sides; r = 0 is a crease). Normals, being derivatives of noisy positions, place the
+// breakpoints to about a face width; the positions place them to a fraction of the noise. Started from the
+// normal profile's breakpoints e1 < e2 (the ramp). Lines are total-least-squares fits of the points
+// before T1 and after T2 within `reach` of them; r minimises the summed squared distances over the window
+// (coarse scan, then golden section), and the lines are refitted with the new tangent points.
+struct SectionFit {
+  bool ok = false;
+  glm::dvec2 t1{0.0}, t2{0.0}, corner{0.0};  // tangent points and the lines' intersection, (s, h) mm
+  double radius = 0.0;                        // mm
+  double turn = 0.0;                          // angle between the lines, rad
+};
+
+SectionFit fit_section(const std::vector<glm::dvec3>& pts, double e1, double e2, double reach) {
+  SectionFit out;
+  struct Line {
+    glm::dvec2 c{0.0}, d{1.0, 0.0};
+    bool ok = false;
+  };
+  auto fit_line = [&](auto&& take) {
+    Line l;
+    double w = 0, sx = 0, sy = 0;
+    int n = 0;
+    double lo = kInf, hi = -kInf;
+    for (const auto& q : pts)
+      if (take(q)) {
+        w += q.z;
+        sx += q.z * q.x;
+        sy += q.z * q.y;
+        ++n;
+      }
+    if (n < 4 || !(w > 0)) return l;
+    l.c = {sx / w, sy / w};
+    double cxx = 0, cxy = 0, cyy = 0;
+    for (const auto& q : pts)
+      if (take(q)) {
+        const double dx = q.x - l.c.x, dy = q.y - l.c.y;
+        cxx += q.z * dx * dx;
+        cxy += q.z * dx * dy;
+        cyy += q.z * dy * dy;
+      }
+    const double ang = 0.5 * std::atan2(2.0 * cxy, cxx - cyy);
+    l.d = {std::cos(ang), std::sin(ang)};
+    for (const auto& q : pts)
+      if (take(q)) {
+        const double a = glm::dot(glm::dvec2(q.x, q.y) - l.c, l.d);
+        lo = std::min(lo, a);
+        hi = std::max(hi, a);
+      }
+    l.ok = hi - lo >= 0.25 * reach;
+    return l;
+  };
+  glm::dvec2 T1(e1, 0.0), T2(e2, 0.0);
+  glm::dvec2 d2_prev(0.0);
+  bool have_t2_dir = false;
+  for (int iter = 0; iter < 3; ++iter) {
+    const glm::dvec2 t1 = T1, t2 = T2, d2p = d2_prev;
+    const bool use_dir = have_t2_dir;
+    const Line L1 = fit_line([&](const glm::dvec3& q) { return q.x <= t1.x && q.x >= t1.x - reach; });
+    const Line L2 = fit_line([&](const glm::dvec3& q) {
+      if (!use_dir) return q.x >= t2.x && q.x <= t2.x + reach;
+      const double a = glm::dot(glm::dvec2(q.x, q.y) - t2, d2p);
+      return a >= 0 && a <= reach;
+    });
+    if (!L1.ok || !L2.ok) return out;
+    // Intersection X of the two lines.
+    const double den = L1.d.x * L2.d.y - L1.d.y * L2.d.x;
+    if (std::abs(den) < std::sin(kMinTurnRad)) return out;
+    const glm::dvec2 w = L2.c - L1.c;
+    const double a1 = (w.x * L2.d.y - w.y * L2.d.x) / den;
+    const glm::dvec2 X = L1.c + a1 * L1.d;
+    glm::dvec2 d1 = L1.d;
+    if (glm::dot(X - L1.c, d1) < 0) d1 = -d1;  // towards the corner
+    glm::dvec2 d2 = L2.d;
+    if (glm::dot(L2.c - X, d2) < 0) d2 = -d2;  // away from it
+    const double turn = std::acos(std::clamp(glm::dot(d1, d2), -1.0, 1.0));
+    if (turn < kMinTurnRad || turn > kPi - kMinTurnRad) return out;
+    glm::dvec2 n1(-d1.y, d1.x);
+    if (glm::dot(n1, d2) < 0) n1 = -n1;
+    const double tan_half = std::tan(0.5 * turn);
+    auto cost = [&](double r) {
+      const double dt = r * tan_half;
+      const glm::dvec2 A = X - dt * d1, B = X + dt * d2, C = A + r * n1;
+      double sum = 0.0;
+      for (const auto& q : pts) {
+        const glm::dvec2 P(q.x, q.y);
+        if (q.x < A.x - reach || glm::dot(P - B, d2) > reach) continue;
+        double dist;
+        if (glm::dot(P - A, d1) <= 0) dist = glm::dot(P - A, n1);
+        else if (glm::dot(P - B, d2) >= 0) dist = glm::cross(glm::dvec3(d2, 0.0), glm::dvec3(P - B, 0.0)).z;
+        else dist = glm::length(P - C) - r;
+        sum += q.z * dist * dist;
+      }
+      return sum;
+    };
+    const double r_max = std::max(2.0 * (e2 - e1) / std::max(turn, kMinTurnRad), 1.0);
+    constexpr int kScan = 24;
+    double best_r = 0.0, best_c = kInf;
+    for (int k = 0; k <= kScan; ++k) {
+      const double r = r_max * double(k) / kScan;
+      const double c = cost(r);
+      if (c < best_c) {
+        best_c = c;
+        best_r = r;
+      }
+    }
+    double lo = std::max(0.0, best_r - r_max / kScan), hi = best_r + r_max / kScan;
+    constexpr double kGolden = 0.6180339887498949;
+    double x1 = hi - kGolden * (hi - lo), x2 = lo + kGolden * (hi - lo), c1 = cost(x1), c2 = cost(x2);
+    for (int it = 0; it < 20; ++it) {
+      if (c1 < c2) {
+        hi = x2;
+        x2 = x1;
+        c2 = c1;
+        x1 = hi - kGolden * (hi - lo);
+        c1 = cost(x1);
+      } else {
+        lo = x1;
+        x1 = x2;
+        c1 = c2;
+        x2 = lo + kGolden * (hi - lo);
+        c2 = cost(x2);
+      }
+    }
+    const double r = 0.5 * (lo + hi);
+    const double dt = r * tan_half;
+    T1 = X - dt * d1;
+    T2 = X + dt * d2;
+    d2_prev = d2;
+    have_t2_dir = true;
+    out = {.ok = true, .t1 = T1, .t2 = T2, .corner = X, .radius = r, .turn = turn};
+  }
+  return out;
 }
 
 struct RawCurve {
@@ -710,29 +852,50 @@ tl::expected<FeatureCurveSet, std::string> extract_feature_curves(const PanelMes
     glm::dvec3 point{0.0};
     bool sharp = false;
     double radius = 0.0;
+    bool far_ok = false;       // the fillet's other boundary (the ramp's far end) was placed
+    glm::dvec3 far_point{0.0};
+    double far_flat_mm = 0.0;  // how far the far side was seen flat beyond it, mm
   };
   const auto nb = static_cast<std::size_t>(nbins);
   std::vector<double> bw(nb), bt(nb), btt(nb);
-  auto refine = [&](const glm::dvec3& p, const glm::dvec3& u, const glm::dvec3& n) -> Refined {
+  std::vector<glm::dvec3> section;  // (s, h, area) of the faces in the cross-section window
+  std::vector<uint32_t> section_faces, nearby;
+  auto refine_once = [&](const glm::dvec3& p, const glm::dvec3& u, const glm::dvec3& n, glm::dvec3* far_normal, bool gather,
+                         double flat_mm) -> Refined {
     Refined r;
     if (glm::length(u) < 0.5) return r;
     const glm::dvec3 t = glm::normalize(glm::cross(u, n));
     std::fill(bw.begin(), bw.end(), 0.0);
     std::fill(bt.begin(), bt.end(), 0.0);
     std::fill(btt.begin(), btt.end(), 0.0);
-    const glm::ivec3 a = centroid_grid.at(p - glm::dvec3(W)), b = centroid_grid.at(p + glm::dvec3(W));
-    for (int z = a.z; z <= b.z; ++z)
-      for (int y = a.y; y <= b.y; ++y)
-        for (int x = a.x; x <= b.x; ++x) {
-          const std::size_t k = centroid_grid.id(x, y, z);
-          for (auto i = centroid_grid.start[k]; i < centroid_grid.start[k + 1]; ++i) {
-            const uint32_t f = centroid_grid.items[i];
-            if (!alive[f]) continue;
+    section.clear();
+    section_faces.clear();
+    if (gather) {
+      // Faces within a ball of radius W·√2 (any slab orientation of the two passes fits in it).
+      nearby.clear();
+      const glm::ivec3 a = centroid_grid.at(p - glm::dvec3(W)), b = centroid_grid.at(p + glm::dvec3(W));
+      for (int z = a.z; z <= b.z; ++z)
+        for (int y = a.y; y <= b.y; ++y)
+          for (int x = a.x; x <= b.x; ++x) {
+            const std::size_t k = centroid_grid.id(x, y, z);
+            for (auto i = centroid_grid.start[k]; i < centroid_grid.start[k + 1]; ++i) {
+              const uint32_t f = centroid_grid.items[i];
+              if (alive[f] && glm::dot(fc[f] - p, fc[f] - p) <= 2.0 * W * W) nearby.push_back(f);
+            }
+          }
+    }
+    for (const uint32_t f : nearby) {
+          {
             const glm::dvec3 d = fc[f] - p;
             const double s = glm::dot(d, u);
-            if (std::abs(glm::dot(d, t)) > along || std::abs(s) >= W || std::abs(glm::dot(d, n)) > W) continue;
-            const double theta = std::atan2(glm::dot(fn[f], u), glm::dot(fn[f], n));
+            if (std::abs(glm::dot(d, t)) > along || std::abs(s) >= W || s < -flat_mm || std::abs(glm::dot(d, n)) > W) continue;
+            const double nu = glm::dot(fn[f], u), nn = glm::dot(fn[f], n);
+            // sin θ, not θ: across a circular fillet from a flat side, sin θ grows linearly with the
+            // distance s along the flat side's tangent (s = r sin θ), so flat–ramp–flat is exact there.
+            const double theta = nu / std::max(std::hypot(nu, nn), 1e-12);
             const auto bi = std::size_t(std::clamp(int((s + W) / bin), 0, nbins - 1));
+            section.push_back({s, glm::dot(d, n), fa[f]});
+            section_faces.push_back(f);
             bw[bi] += fa[f];
             bt[bi] += fa[f] * theta;
             btt[bi] += fa[f] * theta * theta;
@@ -751,44 +914,50 @@ tl::expected<FeatureCurveSet, std::string> extract_feature_curves(const PanelMes
       TT[J + 1] = TT[J] + btt[J];
     }
     if (P0.back() <= 0) return r;
-    double best = kInf;
+    // Flat–ramp–flat least squares over bins [start, end): breakpoints b1 <= b2, levels a (ours) and b.
     int b1 = -1, b2 = -1;
     double best_a = 0, best_b = 0;
-    // Our side's breakpoint lies near the border: within [-rho, 2 rho] of it.
-    const int k1lo = std::max(1, int((W - rho) / bin)), k1hi = std::min(nbins - 1, int((W + 2.0 * rho) / bin));
-    for (int k1 = k1lo; k1 <= k1hi; ++k1) {
-      const double e1 = -W + k1 * bin;
-      for (int k2 = k1; k2 < nbins; ++k2) {
-        const double e2 = -W + k2 * bin, len = e2 - e1;
-        const auto K1 = std::size_t(k1), K2 = std::size_t(k2);
-        const double wl = P0[K1], tl = T0[K1];
-        const double wr = P0.back() - P0[K2], tr = T0.back() - T0[K2];
-        double A00 = wl, A01 = 0, A11 = wr, r0 = tl, r1 = tr;
-        if (k2 > k1) {
-          // Mid bins: lambda = (s - e1) / len.
-          const double s0 = P0[K2] - P0[K1], s1 = P1[K2] - P1[K1], s2 = P2[K2] - P2[K1];
-          const double m0 = T0[K2] - T0[K1], m1 = T1[K2] - T1[K1];
-          const double l1 = (s1 - e1 * s0) / len, l2 = (s2 - 2 * e1 * s1 + e1 * e1 * s0) / (len * len);
-          const double lt = (m1 - e1 * m0) / len;
-          A00 += s0 - 2 * l1 + l2;
-          A01 += l1 - l2;
-          A11 += l2;
-          r0 += m0 - lt;
-          r1 += lt;
-        }
-        const double det = A00 * A11 - A01 * A01;
-        if (!(det > 1e-18)) continue;
-        const double av = (A11 * r0 - A01 * r1) / det, bv = (A00 * r1 - A01 * r0) / det;
-        const double sse = TT.back() - 2 * (av * r0 + bv * r1) + av * av * A00 + 2 * av * bv * A01 + bv * bv * A11;
-        if (sse < best) {
-          best = sse;
-          b1 = k1;
-          b2 = k2;
-          best_a = av;
-          best_b = bv;
+    auto fit3 = [&](int start, int end) {
+      double best = kInf;
+      b1 = b2 = -1;
+      const auto E = std::size_t(end), S = std::size_t(start);
+      // Our side's breakpoint lies near the border: within [-rho, 2 rho] of it.
+      const int k1lo = std::max(start + 1, int((W - rho) / bin)), k1hi = std::min(end - 1, int((W + 2.0 * rho) / bin));
+      for (int k1 = k1lo; k1 <= k1hi; ++k1) {
+        const double e1 = -W + k1 * bin;
+        for (int k2 = k1; k2 < end; ++k2) {
+          const double e2 = -W + k2 * bin, len = e2 - e1;
+          const auto K1 = std::size_t(k1), K2 = std::size_t(k2);
+          const double wl = P0[K1] - P0[S], tl = T0[K1] - T0[S];
+          const double wr = P0[E] - P0[K2], tr = T0[E] - T0[K2];
+          double A00 = wl, A01 = 0, A11 = wr, r0 = tl, r1 = tr;
+          if (k2 > k1) {
+            // Mid bins: lambda = (s - e1) / len.
+            const double s0 = P0[K2] - P0[K1], s1 = P1[K2] - P1[K1], s2 = P2[K2] - P2[K1];
+            const double m0 = T0[K2] - T0[K1], m1 = T1[K2] - T1[K1];
+            const double l1 = (s1 - e1 * s0) / len, l2 = (s2 - 2 * e1 * s1 + e1 * e1 * s0) / (len * len);
+            const double lt = (m1 - e1 * m0) / len;
+            A00 += s0 - 2 * l1 + l2;
+            A01 += l1 - l2;
+            A11 += l2;
+            r0 += m0 - lt;
+            r1 += lt;
+          }
+          const double det = A00 * A11 - A01 * A01;
+          if (!(det > 1e-18)) continue;
+          const double av = (A11 * r0 - A01 * r1) / det, bv = (A00 * r1 - A01 * r0) / det;
+          const double sse = TT[E] - TT[S] - 2 * (av * r0 + bv * r1) + av * av * A00 + 2 * av * bv * A01 + bv * bv * A11;
+          if (sse < best) {
+            best = sse;
+            b1 = k1;
+            b2 = k2;
+            best_a = av;
+            best_b = bv;
+          }
         }
       }
-    }
+    };
+    fit3(0, nbins);
     if (b1 < 0 || std::abs(best_b - best_a) < kMinTurnRad) return r;
     const double e1 = -W + b1 * bin, e2 = -W + b2 * bin;
     r.sharp = e2 - e1 < o.sharp_width_mm;
@@ -796,9 +965,82 @@ tl::expected<FeatureCurveSet, std::string> extract_feature_curves(const PanelMes
     r.radius = r.sharp ? 0.0 : (e2 - e1) / std::abs(best_b - best_a);
     r.point = closest.closest(p + s * u).point;
     r.ok = true;
+    // A ramp as wide as a design surface's gentle bend (a cone wall in a rounded corner) is no fillet.
+    if (r.radius > o.max_fillet_radius_mm) r.ok = false;
+    if (r.ok && !r.sharp) {
+      // The ramp's far end is the fillet's other boundary; placed roughly here (at the section's height
+      // there), re-fitted from its own side by `refine` below.
+      double hw = 0.0, hs = 0.0;
+      for (const auto& q : section)
+        if (std::abs(q.x - e2) <= 2.0 * bin) {
+          hw += q.z;
+          hs += q.z * q.y;
+        }
+      if (hw > 0 && W - e2 >= 1.0) {
+        r.far_ok = true;
+        r.far_flat_mm = W - e2;
+        r.far_point = closest.closest(p + e2 * u + (hs / hw) * n).point;
+      }
+    }
+    if (far_normal) {
+      glm::dvec3 m(0.0);
+      for (std::size_t i = 0; i < section.size(); ++i)
+        if (section[i].x > e2 && section[i].x < e2 + 2.0 * rho) m += fa[section_faces[i]] * fn[section_faces[i]];
+      *far_normal = glm::length(m) > 0 ? glm::normalize(m) : glm::dvec3(0.0);
+    }
+    // A narrow ramp may be a crease smeared over the faces that straddle it: the lines of the two sides,
+    // fitted in positions, meet at it (to a fraction of the noise, where the ramp's middle is off by up
+    // to a face). Fillets keep the ramp's start: positions fit small fillets worse than normals do.
+    if (e2 - e1 < kCreaseCheckFactor * std::max(o.sharp_width_mm, median_edge)) {
+      const SectionFit sf = fit_section(section, e1, e2, 2.0 * rho);
+      if (sf.ok && sf.radius * sf.turn < o.sharp_width_mm) {
+        r.sharp = true;
+        r.radius = 0.0;
+        r.point = closest.closest(p + sf.corner.x * u + sf.corner.y * n).point;
+      }
+    }
     return r;
   };
 
+  // The section is taken across the feature: the first fit's far side gives the feature's axis (the flat
+  // side's normal × the far side's), which the border's own direction (zig-zagging mesh edges) only
+  // approximates; the fit is redone across that axis when they differ by more than kSectionTiltDeg.
+  auto refine_across = [&](const glm::dvec3& p, const glm::dvec3& u, const glm::dvec3& n, glm::dvec3& far,
+                           double flat_mm) -> Refined {
+    const Refined first = refine_once(p, u, n, &far, true, flat_mm);
+    if (!first.ok) return first;
+    const glm::dvec3 axis = glm::cross(n, far);
+    if (glm::length(axis) < std::sin(kMinTurnRad)) return first;
+    glm::dvec3 u2 = glm::normalize(glm::cross(glm::normalize(axis), n));
+    if (glm::dot(u2, u) < 0) u2 = -u2;
+    if (glm::dot(u2, u) > std::cos(kSectionTiltDeg * kPi / 180.0)) return first;
+    glm::dvec3 far2(0.0);
+    const Refined second = refine_once(p, u2, n, &far2, false, flat_mm);
+    if (second.ok) far = far2;
+    return second.ok ? second : first;
+  };
+  auto refine = [&](const glm::dvec3& p, const glm::dvec3& u, const glm::dvec3& n) -> Refined {
+    glm::dvec3 far(0.0);
+    Refined r = refine_across(p, u, n, far, W);
+    if (r.ok && r.far_ok) {
+      // The fillet's other boundary, re-fitted from its own flat side (as if a border ran there).
+      r.far_ok = false;
+      if (glm::length(far) > 0.5) {
+        glm::dvec3 back = p - r.far_point;
+        back -= glm::dot(back, far) * far;
+        if (glm::length(back) > 1e-9) {
+          glm::dvec3 far_far(0.0);
+          // Only as much of its flat side as the first fit saw flat (a narrow flat may end in another fillet).
+          const Refined f = refine_across(r.far_point, glm::normalize(back), far, far_far, r.far_flat_mm);
+          if (f.ok && !f.sharp && glm::length(f.point - r.far_point) <= o.far_agreement_mm) {
+            r.far_ok = true;
+            r.far_point = f.point;
+          }
+        }
+      }
+    }
+    return r;
+  };
   std::vector<RawCurve> curves;
   for (const auto& raw : chains) {
     const Chain c = resample_chain(raw, o.point_spacing_mm);
@@ -806,28 +1048,40 @@ tl::expected<FeatureCurveSet, std::string> extract_feature_curves(const PanelMes
       curves.push_back({c.points, c.closed, FeatureCurveType::fillet_boundary, 0.0});
       continue;
     }
-    RawCurve cur;
+    RawCurve cur, far_cur;
     int sharp_votes = 0, votes = 0;
     double radius_sum = 0;
-    auto flush = [&](bool closed) {
+    auto despike = [&](RawCurve& rc) {
       // Spikes: a refined point that lies far off the line through its neighbours (the cross-section fit
       // found the other side of a band, or noise) is dropped.
-      if (o.spike_factor > 0.0 && cur.points.size() >= 5) {
+      if (o.spike_factor > 0.0 && rc.points.size() >= 5) {
         std::vector<glm::dvec3> kept;
-        const std::size_t m = cur.points.size();
+        const std::size_t m = rc.points.size();
         for (std::size_t i = 0; i < m; ++i) {
           if (i < 2 || i + 2 >= m) {
-            kept.push_back(cur.points[i]);
+            kept.push_back(rc.points[i]);
             continue;
           }
-          const glm::dvec3 a = cur.points[i - 2], b = cur.points[i + 2], p = cur.points[i];
+          const glm::dvec3 a = rc.points[i - 2], b = rc.points[i + 2], p = rc.points[i];
           const glm::dvec3 ab = b - a;
           const double l2 = glm::dot(ab, ab);
           const double t = l2 > 0 ? std::clamp(glm::dot(p - a, ab) / l2, 0.0, 1.0) : 0.0;
           if (glm::length(p - (a + t * ab)) <= o.spike_factor * rho) kept.push_back(p);
         }
-        cur.points = std::move(kept);
+        rc.points = std::move(kept);
       }
+    };
+    auto flush_far = [&] {
+      despike(far_cur);
+      if (far_cur.points.size() >= 2) {
+        far_cur.type = FeatureCurveType::fillet_boundary;
+        curves.push_back(far_cur);
+      }
+      far_cur = {};
+    };
+    auto flush = [&](bool closed) {
+      despike(cur);
+      flush_far();
       if (cur.points.size() >= 2) {
         cur.closed = closed;
         cur.type = 2 * sharp_votes > votes ? FeatureCurveType::sharp : FeatureCurveType::fillet_boundary;
@@ -847,6 +1101,11 @@ tl::expected<FeatureCurveSet, std::string> extract_feature_curves(const PanelMes
         continue;
       }
       cur.points.push_back(rr.point);
+      // Far points come where both fits agree: a miss leaves a gap, bridged up to bridge_gap_mm.
+      if (rr.far_ok) {
+        if (!far_cur.points.empty() && glm::length(rr.far_point - far_cur.points.back()) > o.bridge_gap_mm) flush_far();
+        far_cur.points.push_back(rr.far_point);
+      }
       ++votes;
       sharp_votes += rr.sharp ? 1 : 0;
       if (!rr.sharp) radius_sum += rr.radius;

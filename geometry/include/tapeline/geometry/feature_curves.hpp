@@ -5,10 +5,15 @@
 //   1. face normals averaged over `normal_radius_mm` (geodesic, through neighbouring faces);
 //   2. curvature across every edge from those normals; faces bending tighter than `max_radius_mm` are
 //      "curved"; the borders between curved and flat faces, and the mesh boundary, are chained;
-//   3. every border point is re-located on the surface's cross-section: the face-normal angle profile
-//      across the border is fitted by flat–ramp–flat (least squares, binned), whose breakpoints are the
-//      fillet boundaries; a ramp narrower than `sharp_width_mm` is a sharp line at its middle. This puts
-//      curves between mesh vertices on irregular, noisy scans;
+//   3. every border point is re-located on the surface's cross-section: the profile of sin θ (θ the face
+//      normal's angle from the flat side's, which grows as r sin θ = s across a circular fillet) across
+//      the border is fitted by flat–ramp–flat (least squares, binned), whose breakpoints are the
+//      fillet's two boundaries. The section is taken across the feature's axis (flat normal × far-side
+//      normal), not across the border's zig-zag; a narrow ramp is checked for a crease by fitting the two
+//      sides' lines in positions (their intersection is the sharp line); ramps of a fillet wider than
+//      `max_fillet_radius_mm` are dropped; the ramp's far end, re-fitted from its own side, gives the
+//      fillet's other boundary even where no border runs there (a narrow wall or flat between fillets).
+//      This puts curves between mesh vertices on irregular, noisy scans;
 //   4. chains are split at corners and junctions, fragments shorter than `min_length_mm` dropped, gaps up
 //      to `bridge_gap_mm` bridged, duplicates (both borders of a sharp line) merged; points are smoothed
 //      along the curve and projected back onto the mesh.
@@ -72,6 +77,12 @@ struct FeatureOptions {
                                      //   interest (averaging wider blurs it, much narrower keeps the noise);
                                      //   0 = 1.2 × the median edge length
   double max_radius_mm = 80.0;       // surfaces bending tighter than this radius are features, mm
+  double max_fillet_radius_mm = 30.0;  // scan path: a cross-section ramp wider than a fillet of this radius is
+                                     //   a design surface's gentle bend (a cone wall in a rounded corner), not
+                                     //   a feature, mm — the largest fillet of interest (the bundled design's
+                                     //   is 25 mm)
+  double far_agreement_mm = 1.0;     // scan path: a fillet's far boundary found from across the fillet counts
+                                     //   when a fit from its own side lands within this of it, mm
   double tangent_span_factor = 2.0;  // scan path: a border's direction is taken over ± this many normal
                                      //   radii of it (its mesh edges zig-zag)
   double spike_factor = 0.5;         // scan path: a refined point farther than this many normal radii off
