@@ -21,7 +21,7 @@ int main(int argc, char** argv) {
       {"profile_bin_mm", &o.profile_bin_mm}, {"min_length_mm", &o.min_length_mm},
       {"bridge_gap_mm", &o.bridge_gap_mm}, {"merge_distance_mm", &o.merge_distance_mm},
       {"corner_angle_deg", &o.corner_angle_deg}, {"bend_angle_deg", &o.bend_angle_deg}, {"curvature_jump", &o.curvature_jump}, {"max_fillet_radius_mm", &o.max_fillet_radius_mm}, {"far_agreement_mm", &o.far_agreement_mm},
-      {"min_region_mm2", &o.min_region_mm2}, {"spike_factor", &o.spike_factor}, {"tangent_span_factor", &o.tangent_span_factor}, {"noise", &g.scan_noise_mm}};
+      {"min_region_mm2", &o.min_region_mm2}, {"spike_mm", &o.spike_mm}, {"tangent_span_factor", &o.tangent_span_factor}, {"noise", &g.scan_noise_mm}};
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
     if (a == "cad") g.triangulation = Triangulation::cad;

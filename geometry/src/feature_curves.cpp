@@ -27,6 +27,8 @@ constexpr double kPi = std::numbers::pi;
 constexpr double kInf = std::numeric_limits<double>::infinity();
 // A ramp turning less than this is no feature (flat noise the smoothing let through).
 constexpr double kMinTurnRad = 5.0 * kPi / 180.0;
+// Scan path: curvature below this many times the averaged normals' median roughness is noise.
+constexpr double kNoiseFloorFactor = 3.0;
 // Scan path: the cross-section is redone across the feature's axis when the border's direction is off it
 // by more than this (a degree or two changes little; zig-zag borders are off by 10-30°).
 constexpr double kSectionTiltDeg = 2.0;
@@ -727,8 +729,7 @@ tl::expected<FeatureCurveSet, std::string> extract_feature_curves(const PanelMes
     }
   }
   // 2. Curved faces: smoothed normals turning faster than 1 / max_radius across an edge.
-  const double kappa_min = 1.0 / o.max_radius_mm;
-  std::vector<char> curved(nf, 0);
+  std::vector<double> edge_kappa(mesh.n_edges(), -1.0);
   for (auto e : mesh.edges()) {
     const auto h = mesh.halfedge_handle(e, 0);
     const auto f0 = mesh.face_handle(h), f1 = mesh.opposite_face_handle(h);
@@ -737,7 +738,40 @@ tl::expected<FeatureCurveSet, std::string> extract_feature_curves(const PanelMes
     if (!alive[a] || !alive[b]) continue;
     const double angle = std::acos(std::clamp(glm::dot(sn[a], sn[b]), -1.0, 1.0));
     const double dist = std::max(glm::length(fc[a] - fc[b]), 1e-9);
-    if (angle / dist >= kappa_min) curved[a] = curved[b] = 1;
+    edge_kappa[std::size_t(e.idx())] = angle / dist;
+  }
+  // Noise left after the averaging sets a floor under 1 / max_radius: curvature under kNoiseFloorFactor
+  // times the noise's (median roughness, below) is not told from noise (a 0.1 mm scan at 1.4 mm edges).
+  double kappa_min = 1.0 / o.max_radius_mm;
+  {
+    // Noise left in the averaged normals, apart from the shape: a face's averaged normal against the mean
+    // of its neighbours' (the shape's own bending cancels to first order), per centroid distance.
+    std::vector<double> rough;
+    for (std::size_t i = 0; i < nf && rough.size() < 400'000; ++i) {
+      if (!alive[i]) continue;
+      glm::dvec3 m(0.0);
+      double d = 0.0;
+      int k = 0;
+      for (auto h : mesh.fh_range(PanelMesh::FaceHandle(int(i)))) {
+        const auto o2 = mesh.opposite_face_handle(h);
+        if (!o2.is_valid() || !alive[std::size_t(o2.idx())]) continue;
+        m += sn[std::size_t(o2.idx())];
+        d += glm::length(fc[std::size_t(o2.idx())] - fc[i]);
+        ++k;
+      }
+      if (k < 3 || !(glm::length(m) > 0)) continue;
+      rough.push_back(std::acos(std::clamp(glm::dot(glm::normalize(m), sn[i]), -1.0, 1.0)) / (d / k));
+    }
+    if (!rough.empty()) {
+      std::nth_element(rough.begin(), rough.begin() + std::ptrdiff_t(rough.size() / 2), rough.end());
+      kappa_min = std::max(kappa_min, kNoiseFloorFactor * rough[rough.size() / 2]);
+    }
+  }
+  std::vector<char> curved(nf, 0);
+  for (auto e : mesh.edges()) {
+    if (edge_kappa[std::size_t(e.idx())] < kappa_min) continue;
+    const auto h = mesh.halfedge_handle(e, 0);
+    curved[std::size_t(mesh.face_handle(h).idx())] = curved[std::size_t(mesh.opposite_face_handle(h).idx())] = 1;
   }
   // Noise makes small curved patches on flat ground and small flat holes in curved bands: connected
   // components (through edges) of either kind below min_region_mm2 take the other kind.
@@ -1052,9 +1086,10 @@ tl::expected<FeatureCurveSet, std::string> extract_feature_curves(const PanelMes
     int sharp_votes = 0, votes = 0;
     double radius_sum = 0;
     auto despike = [&](RawCurve& rc) {
-      // Spikes: a refined point that lies far off the line through its neighbours (the cross-section fit
-      // found the other side of a band, or noise) is dropped.
-      if (o.spike_factor > 0.0 && rc.points.size() >= 5) {
+      // Spikes: a refined point farther than spike_mm off the line through its neighbours (the
+      // cross-section fit found the other side of a band, or noise) is dropped; twice, as a dropped
+      // point's neighbours see each other then.
+      for (int pass = 0; pass < 2 && o.spike_mm > 0.0 && rc.points.size() >= 5; ++pass) {
         std::vector<glm::dvec3> kept;
         const std::size_t m = rc.points.size();
         for (std::size_t i = 0; i < m; ++i) {
@@ -1066,7 +1101,7 @@ tl::expected<FeatureCurveSet, std::string> extract_feature_curves(const PanelMes
           const glm::dvec3 ab = b - a;
           const double l2 = glm::dot(ab, ab);
           const double t = l2 > 0 ? std::clamp(glm::dot(p - a, ab) / l2, 0.0, 1.0) : 0.0;
-          if (glm::length(p - (a + t * ab)) <= o.spike_factor * rho) kept.push_back(p);
+          if (glm::length(p - (a + t * ab)) <= o.spike_mm) kept.push_back(p);
         }
         rc.points = std::move(kept);
       }

@@ -89,12 +89,12 @@ TEST(FeatureCurves, NoisyScanPanel) {
   EXPECT_FALSE(set->exact_mesh);
   const auto m = figures(*set, panel->curves);
   report("scan-like panel, noise 0.05 mm", *set, m);
-  EXPECT_GE(m.recall, 0.40);
-  EXPECT_GE(m.precision, 0.38);
+  EXPECT_GE(m.recall, 0.38);     // this version: 0.400 (5.7 mm edges cannot place R 4-12 fillets to 0.5 mm)
+  EXPECT_GE(m.precision, 0.44);  // this version: 0.466
 }
 
 // The same design at a laser scan's resolution (1M faces, median edge ~1.4 mm): where a scan of a clay
-// model is. Acceptance >= 0.95 / 0.95 and mean <= 0.2 mm: recall and mean are met, precision is below.
+// model is. Acceptance >= 0.95 / 0.95 and mean <= 0.2 mm (this version: 0.955 / 0.960, 0.137 mm).
 TEST(FeatureCurves, NoisyScanPanelAtScanResolution) {
 #ifdef TAPELINE_SANITIZED
   GTEST_SKIP() << "4 min under ASan at -O0; NoisyScanPanel runs the same code at 60k faces there";
@@ -108,8 +108,21 @@ TEST(FeatureCurves, NoisyScanPanelAtScanResolution) {
   const auto m = figures(*set, panel->curves);
   report("scan-like panel, 1M faces, noise 0.05 mm", *set, m);
   EXPECT_LE(m.mean_distance_mm, 0.2);
-  EXPECT_GE(m.precision, 0.91);  // acceptance 0.95 (not met: 0.927)
+  EXPECT_GE(m.precision, 0.95);
   EXPECT_GE(m.recall, 0.95);
+  // Twice the noise: the curvature threshold rises with the normals' roughness (without that floor the
+  // curved class floods the panel and recall falls to 0.28). No acceptance figure; floors at this version
+  // (0.902 / 0.924, 0.175 mm).
+  g.scan_noise_mm = 0.1;
+  auto rough = generate_panel(default_panel_design(), g);
+  ASSERT_TRUE(rough);
+  auto rough_set = extract_feature_curves(rough->mesh);
+  ASSERT_TRUE(rough_set) << rough_set.error();
+  const auto mr = figures(*rough_set, rough->curves);
+  report("scan-like panel, 1M faces, noise 0.1 mm", *rough_set, mr);
+  EXPECT_GE(mr.precision, 0.88);
+  EXPECT_GE(mr.recall, 0.90);
+  EXPECT_LE(mr.mean_distance_mm, 0.2);
 }
 
 // The bunny (no sharp features), scaled to a 150 mm scan: no more than a few short false features.

@@ -85,8 +85,9 @@ struct FeatureOptions {
                                      //   when a fit from its own side lands within this of it, mm
   double tangent_span_factor = 2.0;  // scan path: a border's direction is taken over ± this many normal
                                      //   radii of it (its mesh edges zig-zag)
-  double spike_factor = 0.5;         // scan path: a refined point farther than this many normal radii off
-                                     //   the line through its neighbours (2 points either side) is dropped
+  double spike_mm = 0.5;             // scan path: a refined point farther than this off the line through its
+                                     //   neighbours (2 points either side) is dropped, mm — the match
+                                     //   tolerance: a point that far off is not on the curve
   double min_region_mm2 = 100.0;     // scan path: curved patches (and flat holes in them) smaller than this
                                      //   are noise (a 90° band of a 4 mm fillet along 2 × min_length), mm²
   double sharp_width_mm = 0.6;       // a cross-section ramp narrower than this is a sharp line, mm
