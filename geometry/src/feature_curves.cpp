@@ -948,15 +948,15 @@ tl::expected<FeatureCurveSet, std::string> extract_feature_curves(const PanelMes
       TT[J + 1] = TT[J] + btt[J];
     }
     if (P0.back() <= 0) return r;
-    // Flat–ramp–flat least squares over bins [start, end): breakpoints b1 <= b2, levels a (ours) and b.
+    // Flat–ramp–flat least squares over the bins: breakpoints b1 <= b2, levels a (ours) and b.
     int b1 = -1, b2 = -1;
     double best_a = 0, best_b = 0;
-    auto fit3 = [&](int start, int end) {
+    {
       double best = kInf;
-      b1 = b2 = -1;
-      const auto E = std::size_t(end), S = std::size_t(start);
+      const auto E = std::size_t(nbins), S = std::size_t(0);
       // Our side's breakpoint lies near the border: within [-rho, 2 rho] of it.
-      const int k1lo = std::max(start + 1, int((W - rho) / bin)), k1hi = std::min(end - 1, int((W + 2.0 * rho) / bin));
+      const int end = nbins;
+      const int k1lo = std::max(1, int((W - rho) / bin)), k1hi = std::min(end - 1, int((W + 2.0 * rho) / bin));
       for (int k1 = k1lo; k1 <= k1hi; ++k1) {
         const double e1 = -W + k1 * bin;
         for (int k2 = k1; k2 < end; ++k2) {
@@ -990,8 +990,7 @@ tl::expected<FeatureCurveSet, std::string> extract_feature_curves(const PanelMes
           }
         }
       }
-    };
-    fit3(0, nbins);
+    }
     if (b1 < 0 || std::abs(best_b - best_a) < kMinTurnRad) return r;
     const double e1 = -W + b1 * bin, e2 = -W + b2 * bin;
     r.sharp = e2 - e1 < o.sharp_width_mm;

@@ -25,8 +25,9 @@
 // `curvature_jump` times more than the other. Spurs shorter than min_length_mm are pruned before chaining.
 // Supports: any triangle mesh (non-manifold parts, holes, several components); no features at all (an
 // empty set); single triangles.
-// Does not support: features narrower than the averaging radius on both sides (two fillets closer than
-// `normal_radius_mm`), classification of convex vs concave (not needed for snapping).
+// Does not support: classification of convex vs concave (not needed for snapping); on the scan path, fillets
+// only one or two faces across (a 60k-face panel's R 4-12 mm fillets at 5.7 mm edges: boundaries land
+// millimetres off), and the far boundary of a fillet whose far flat is under 1 mm wide.
 #pragma once
 
 #include "tapeline/geometry/imaging_plane.hpp"
