@@ -10,7 +10,6 @@
 #include <cassert>
 #include <chrono>
 #include <cmath>
-#include <cstdlib>
 #include <fstream>
 #include <limits>
 #include <numbers>
@@ -919,22 +918,20 @@ tl::expected<FeatureCurveSet, std::string> extract_feature_curves(const PanelMes
           }
     }
     for (const uint32_t f : nearby) {
-          {
-            const glm::dvec3 d = fc[f] - p;
-            const double s = glm::dot(d, u);
-            if (std::abs(glm::dot(d, t)) > along || std::abs(s) >= W || s < -flat_mm || std::abs(glm::dot(d, n)) > W) continue;
-            const double nu = glm::dot(fn[f], u), nn = glm::dot(fn[f], n);
-            // sin θ, not θ: across a circular fillet from a flat side, sin θ grows linearly with the
-            // distance s along the flat side's tangent (s = r sin θ), so flat–ramp–flat is exact there.
-            const double theta = nu / std::max(std::hypot(nu, nn), 1e-12);
-            const auto bi = std::size_t(std::clamp(int((s + W) / bin), 0, nbins - 1));
-            section.push_back({s, glm::dot(d, n), fa[f]});
-            section_faces.push_back(f);
-            bw[bi] += fa[f];
-            bt[bi] += fa[f] * theta;
-            btt[bi] += fa[f] * theta * theta;
-          }
-        }
+      const glm::dvec3 d = fc[f] - p;
+      const double s = glm::dot(d, u);
+      if (std::abs(glm::dot(d, t)) > along || std::abs(s) >= W || s < -flat_mm || std::abs(glm::dot(d, n)) > W) continue;
+      const double nu = glm::dot(fn[f], u), nn = glm::dot(fn[f], n);
+      // sin θ, not θ: across a circular fillet from a flat side, sin θ grows linearly with the
+      // distance s along the flat side's tangent (s = r sin θ), so flat–ramp–flat is exact there.
+      const double theta = nu / std::max(std::hypot(nu, nn), 1e-12);
+      const auto bi = std::size_t(std::clamp(int((s + W) / bin), 0, nbins - 1));
+      section.push_back({s, glm::dot(d, n), fa[f]});
+      section_faces.push_back(f);
+      bw[bi] += fa[f];
+      bt[bi] += fa[f] * theta;
+      btt[bi] += fa[f] * theta * theta;
+    }
     // Prefix sums over bins (bin centre s_j), for the flat–ramp–flat least squares.
     std::vector<double> P0(std::size_t(nbins) + 1, 0.0), P1 = P0, P2 = P0, T0 = P0, T1 = P0, TT = P0;
     for (int j = 0; j < nbins; ++j) {
@@ -953,17 +950,15 @@ tl::expected<FeatureCurveSet, std::string> extract_feature_curves(const PanelMes
     double best_a = 0, best_b = 0;
     {
       double best = kInf;
-      const auto E = std::size_t(nbins), S = std::size_t(0);
       // Our side's breakpoint lies near the border: within [-rho, 2 rho] of it.
-      const int end = nbins;
-      const int k1lo = std::max(1, int((W - rho) / bin)), k1hi = std::min(end - 1, int((W + 2.0 * rho) / bin));
+      const int k1lo = std::max(1, int((W - rho) / bin)), k1hi = std::min(nbins - 1, int((W + 2.0 * rho) / bin));
       for (int k1 = k1lo; k1 <= k1hi; ++k1) {
         const double e1 = -W + k1 * bin;
-        for (int k2 = k1; k2 < end; ++k2) {
+        for (int k2 = k1; k2 < nbins; ++k2) {
           const double e2 = -W + k2 * bin, len = e2 - e1;
           const auto K1 = std::size_t(k1), K2 = std::size_t(k2);
-          const double wl = P0[K1] - P0[S], tl = T0[K1] - T0[S];
-          const double wr = P0[E] - P0[K2], tr = T0[E] - T0[K2];
+          const double wl = P0[K1], tl = T0[K1];
+          const double wr = P0.back() - P0[K2], tr = T0.back() - T0[K2];
           double A00 = wl, A01 = 0, A11 = wr, r0 = tl, r1 = tr;
           if (k2 > k1) {
             // Mid bins: lambda = (s - e1) / len.
@@ -980,7 +975,7 @@ tl::expected<FeatureCurveSet, std::string> extract_feature_curves(const PanelMes
           const double det = A00 * A11 - A01 * A01;
           if (!(det > 1e-18)) continue;
           const double av = (A11 * r0 - A01 * r1) / det, bv = (A00 * r1 - A01 * r0) / det;
-          const double sse = TT[E] - TT[S] - 2 * (av * r0 + bv * r1) + av * av * A00 + 2 * av * bv * A01 + bv * bv * A11;
+          const double sse = TT.back() - 2 * (av * r0 + bv * r1) + av * av * A00 + 2 * av * bv * A01 + bv * bv * A11;
           if (sse < best) {
             best = sse;
             b1 = k1;
@@ -994,13 +989,25 @@ tl::expected<FeatureCurveSet, std::string> extract_feature_curves(const PanelMes
     if (b1 < 0 || std::abs(best_b - best_a) < kMinTurnRad) return r;
     const double e1 = -W + b1 * bin, e2 = -W + b2 * bin;
     r.sharp = e2 - e1 < o.sharp_width_mm;
-    const double s = r.sharp ? 0.5 * (e1 + e2) : e1;
     r.radius = r.sharp ? 0.0 : (e2 - e1) / std::abs(best_b - best_a);
-    r.point = closest.closest(p + s * u).point;
-    r.ok = true;
     // A ramp as wide as a design surface's gentle bend (a cone wall in a rounded corner) is no fillet.
-    if (r.radius > o.max_fillet_radius_mm) r.ok = false;
-    if (r.ok && !r.sharp) {
+    if (r.radius > o.max_fillet_radius_mm) return r;
+    r.ok = true;
+    const bool ramp = !r.sharp;  // the normals saw a fillet's ramp (the crease check below may differ)
+    glm::dvec2 at(r.sharp ? 0.5 * (e1 + e2) : e1, 0.0);  // (s, h) of the point, mm
+    // A narrow ramp may be a crease smeared over the faces that straddle it: the lines of the two sides,
+    // fitted in positions, meet at it (to a fraction of the noise, where the ramp's middle is off by up
+    // to a face). Fillets keep the ramp's start: positions fit small fillets worse than normals do.
+    if (e2 - e1 < kCreaseCheckFactor * std::max(o.sharp_width_mm, median_edge)) {
+      const SectionFit sf = fit_section(section, e1, e2, 2.0 * rho);
+      if (sf.ok && sf.radius * sf.turn < o.sharp_width_mm) {
+        r.sharp = true;
+        r.radius = 0.0;
+        at = sf.corner;
+      }
+    }
+    r.point = closest.closest(p + at.x * u + at.y * n).point;
+    if (ramp) {
       // The ramp's far end is the fillet's other boundary; placed roughly here (at the section's height
       // there), re-fitted from its own side by `refine` below.
       double hw = 0.0, hs = 0.0;
@@ -1020,17 +1027,6 @@ tl::expected<FeatureCurveSet, std::string> extract_feature_curves(const PanelMes
       for (std::size_t i = 0; i < section.size(); ++i)
         if (section[i].x > e2 && section[i].x < e2 + 2.0 * rho) m += fa[section_faces[i]] * fn[section_faces[i]];
       *far_normal = glm::length(m) > 0 ? glm::normalize(m) : glm::dvec3(0.0);
-    }
-    // A narrow ramp may be a crease smeared over the faces that straddle it: the lines of the two sides,
-    // fitted in positions, meet at it (to a fraction of the noise, where the ramp's middle is off by up
-    // to a face). Fillets keep the ramp's start: positions fit small fillets worse than normals do.
-    if (e2 - e1 < kCreaseCheckFactor * std::max(o.sharp_width_mm, median_edge)) {
-      const SectionFit sf = fit_section(section, e1, e2, 2.0 * rho);
-      if (sf.ok && sf.radius * sf.turn < o.sharp_width_mm) {
-        r.sharp = true;
-        r.radius = 0.0;
-        r.point = closest.closest(p + sf.corner.x * u + sf.corner.y * n).point;
-      }
     }
     return r;
   };

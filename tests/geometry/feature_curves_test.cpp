@@ -13,6 +13,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <optional>
 #include <random>
 
 namespace tapeline::geometry {
@@ -78,17 +79,33 @@ TEST(FeatureCurves, BundledCadPanelAgainstGroundTruth) {
   }
 }
 
+// A scan-like panel of the default design (seed 3), extracted and scored; nullopt (with a failure) if
+// either step fails.
+struct ScanRun {
+  FeatureCurveSet set;
+  test::MatchFigures m;
+};
+std::optional<ScanRun> run_scan(std::size_t faces, double noise_mm, const char* what) {
+  const GenerateOptions g{.target_faces = faces, .seed = 3, .triangulation = Triangulation::scan, .scan_noise_mm = noise_mm};
+  auto panel = generate_panel(default_panel_design(), g);
+  EXPECT_TRUE(panel);
+  if (!panel) return std::nullopt;
+  auto set = extract_feature_curves(panel->mesh);
+  EXPECT_TRUE(set) << set.error();
+  if (!set) return std::nullopt;
+  EXPECT_FALSE(set->exact_mesh);
+  ScanRun run{.set = std::move(*set), .m = {}};
+  run.m = figures(run.set, panel->curves);
+  report(what, run.set, run.m);
+  return run;
+}
+
 // A scan-like panel with normal noise: the scale-aware path. Acceptance: >= 0.95 / 0.95 and mean <= 0.2 mm;
 // this version is far from it (the floors record where it is, see the issue note).
 TEST(FeatureCurves, NoisyScanPanel) {
-  GenerateOptions g{.target_faces = 60000, .seed = 3, .triangulation = Triangulation::scan, .scan_noise_mm = 0.05};
-  auto panel = generate_panel(default_panel_design(), g);
-  ASSERT_TRUE(panel);
-  auto set = extract_feature_curves(panel->mesh);
-  ASSERT_TRUE(set) << set.error();
-  EXPECT_FALSE(set->exact_mesh);
-  const auto m = figures(*set, panel->curves);
-  report("scan-like panel, noise 0.05 mm", *set, m);
+  const auto run = run_scan(60000, 0.05, "scan-like panel, noise 0.05 mm");
+  ASSERT_TRUE(run);
+  const auto& m = run->m;
   EXPECT_GE(m.recall, 0.38);     // this version: 0.400 (5.7 mm edges cannot place R 4-12 fillets to 0.5 mm)
   EXPECT_GE(m.precision, 0.44);  // this version: 0.466
 }
@@ -99,27 +116,18 @@ TEST(FeatureCurves, NoisyScanPanelAtScanResolution) {
 #ifdef TAPELINE_SANITIZED
   GTEST_SKIP() << "4 min under ASan at -O0; NoisyScanPanel runs the same code at 60k faces there";
 #endif
-  GenerateOptions g{.target_faces = 1'000'000, .seed = 3, .triangulation = Triangulation::scan, .scan_noise_mm = 0.05};
-  auto panel = generate_panel(default_panel_design(), g);
-  ASSERT_TRUE(panel);
-  auto set = extract_feature_curves(panel->mesh);
-  ASSERT_TRUE(set) << set.error();
-  EXPECT_FALSE(set->exact_mesh);
-  const auto m = figures(*set, panel->curves);
-  report("scan-like panel, 1M faces, noise 0.05 mm", *set, m);
+  const auto run = run_scan(1'000'000, 0.05, "scan-like panel, 1M faces, noise 0.05 mm");
+  ASSERT_TRUE(run);
+  const auto& m = run->m;
   EXPECT_LE(m.mean_distance_mm, 0.2);
   EXPECT_GE(m.precision, 0.95);
   EXPECT_GE(m.recall, 0.95);
   // Twice the noise: the curvature threshold rises with the normals' roughness (without that floor the
   // curved class floods the panel and recall falls to 0.28). No acceptance figure; floors at this version
   // (0.902 / 0.924, 0.175 mm).
-  g.scan_noise_mm = 0.1;
-  auto rough = generate_panel(default_panel_design(), g);
+  const auto rough = run_scan(1'000'000, 0.1, "scan-like panel, 1M faces, noise 0.1 mm");
   ASSERT_TRUE(rough);
-  auto rough_set = extract_feature_curves(rough->mesh);
-  ASSERT_TRUE(rough_set) << rough_set.error();
-  const auto mr = figures(*rough_set, rough->curves);
-  report("scan-like panel, 1M faces, noise 0.1 mm", *rough_set, mr);
+  const auto& mr = rough->m;
   EXPECT_GE(mr.precision, 0.88);
   EXPECT_GE(mr.recall, 0.90);
   EXPECT_LE(mr.mean_distance_mm, 0.2);
