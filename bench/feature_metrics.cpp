@@ -41,6 +41,12 @@ int main(int argc, char** argv) {
   if (!set) { std::fprintf(stderr, "%s\n", set.error().c_str()); return 1; }
   constexpr double kStep = 0.25, kTolerance = 0.5;  // as the tests
   const auto m = tapeline::test::match_curve_sets(set->curves, panel->curves, kTolerance, kStep);
+  if (std::getenv("MESH_BOUND")) {
+    // Curves on the mesh can match a truth sample only where the mesh itself comes that close to it.
+    const auto bound = tapeline::test::mesh_recall_bound(ClosestPointIndex(panel->mesh), panel->curves, kTolerance, kStep);
+    std::printf("mesh bound: %.3f of the truth lies within %.2f mm of the mesh (the best recall of curves on it), "
+                "mean distance %.3f mm\n", bound.recall_bound, kTolerance, bound.mean_distance_mm);
+  }
   if (std::getenv("PER_CURVE")) {
     // Recall per truth curve.
     for (const auto& c : panel->curves) {

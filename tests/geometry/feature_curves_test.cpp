@@ -84,6 +84,7 @@ TEST(FeatureCurves, BundledCadPanelAgainstGroundTruth) {
 struct ScanRun {
   FeatureCurveSet set;
   test::MatchFigures m;
+  test::MeshBound bound;  // the best recall any curves lying on this mesh could reach
 };
 std::optional<ScanRun> run_scan(std::size_t faces, double noise_mm, const char* what) {
   const GenerateOptions g{.target_faces = faces, .seed = 3, .triangulation = Triangulation::scan, .scan_noise_mm = noise_mm};
@@ -94,30 +95,39 @@ std::optional<ScanRun> run_scan(std::size_t faces, double noise_mm, const char* 
   EXPECT_TRUE(set) << set.error();
   if (!set) return std::nullopt;
   EXPECT_FALSE(set->exact_mesh);
-  ScanRun run{.set = std::move(*set), .m = {}};
+  ScanRun run{.set = std::move(*set), .m = {}, .bound = {}};
   run.m = figures(run.set, panel->curves);
+  run.bound = test::mesh_recall_bound(ClosestPointIndex(panel->mesh), panel->curves, kMatchToleranceMm, kStepMm);
   report(what, run.set, run.m);
+  std::printf("  the mesh itself comes within %.2f mm of %.3f of the truth (mean distance %.3f mm)\n", kMatchToleranceMm,
+              run.bound.recall_bound, run.bound.mean_distance_mm);
   return run;
 }
 
-// A scan-like panel with normal noise: the scale-aware path. Acceptance: >= 0.95 / 0.95 and mean <= 0.2 mm;
-// this version is far from it (the floors record where it is, see the issue note).
+// A scan-like panel with normal noise at the generator's default 60k faces (median edge 5.7 mm): the
+// scale-aware path on a mesh too coarse for the acceptance. Its chords cut across the R 4-12 fillets, so
+// the mesh itself stays farther than the match tolerance from a fifth of the truth (0.807 within it; the
+// same without noise): no curves on this mesh can reach recall 0.95, which is why the acceptance is asserted
+// at a scan's resolution below. The floors record where this version is.
 TEST(FeatureCurves, NoisyScanPanel) {
   const auto run = run_scan(60000, 0.05, "scan-like panel, noise 0.05 mm");
   ASSERT_TRUE(run);
+  EXPECT_LT(run->bound.recall_bound, 0.95) << "the 60k scan now resolves its fillets: assert the acceptance here";
   const auto& m = run->m;
   EXPECT_GE(m.recall, 0.38);     // this version: 0.400 (5.7 mm edges cannot place R 4-12 fillets to 0.5 mm)
   EXPECT_GE(m.precision, 0.44);  // this version: 0.466
 }
 
 // The same design at a laser scan's resolution (1M faces, median edge ~1.4 mm): where a scan of a clay
-// model is. Acceptance >= 0.95 / 0.95 and mean <= 0.2 mm (this version: 0.955 / 0.960, 0.137 mm).
+// model is, and where the mesh resolves its features (within the tolerance of all of the truth). The
+// acceptance: >= 0.95 / 0.95 and mean <= 0.2 mm (this version: 0.955 / 0.960, 0.137 mm).
 TEST(FeatureCurves, NoisyScanPanelAtScanResolution) {
 #ifdef TAPELINE_SANITIZED
   GTEST_SKIP() << "4 min under ASan at -O0; NoisyScanPanel runs the same code at 60k faces there";
 #endif
   const auto run = run_scan(1'000'000, 0.05, "scan-like panel, 1M faces, noise 0.05 mm");
   ASSERT_TRUE(run);
+  EXPECT_GE(run->bound.recall_bound, 0.999);
   const auto& m = run->m;
   EXPECT_LE(m.mean_distance_mm, 0.2);
   EXPECT_GE(m.precision, 0.95);

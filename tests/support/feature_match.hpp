@@ -2,6 +2,8 @@
 // tolerance: both sides are densified, every sample is matched to the nearest sample of the other side.
 #pragma once
 
+#include "tapeline/geometry/feature_curves.hpp"
+
 #include <glm/glm.hpp>
 
 #include <cmath>
@@ -101,6 +103,29 @@ MatchFigures match_curve_sets(const Extracted& extracted, const Truth& truth, do
     return densify(pts, closed, step);
   };
   return match_curves(dense(extracted), dense(truth), tolerance, step);
+}
+
+// What any curves lying on the mesh can recall at best: the share of the truth (densified at `step`)
+// that the mesh itself comes within `tolerance` of. A coarse triangulation's chords cut across a fillet
+// and leave its boundaries farther than the tolerance from every mesh point.
+struct MeshBound {
+  double recall_bound = 0.0;      // truth within tolerance of the mesh / truth (length-weighted)
+  double mean_distance_mm = 0.0;  // mean distance of the truth samples to the mesh
+};
+template <typename Truth>
+MeshBound mesh_recall_bound(const tapeline::geometry::ClosestPointIndex& mesh, const Truth& truth, double tolerance,
+                            double step) {
+  std::size_t n = 0, near = 0;
+  double sum = 0.0;
+  for (const auto& c : truth)
+    for (const auto& q : densify({c.points}, {c.closed}, step)) {
+      const double d = mesh.closest(q).distance_mm;
+      ++n;
+      near += d <= tolerance ? 1u : 0u;
+      sum += d;
+    }
+  if (n == 0) return {1.0, 0.0};
+  return {double(near) / double(n), sum / double(n)};
 }
 
 }  // namespace tapeline::test
