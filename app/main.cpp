@@ -2,6 +2,9 @@
 #include "scene.hpp"
 #include "viewer.hpp"
 #include "pen_commands.hpp"
+#ifdef TAPELINE_HAS_BENCH
+#include "benchmarks.hpp"
+#endif
 
 #include "tapeline/engine/renderer.hpp"
 #include "tapeline/geometry/feature_curves.hpp"
@@ -295,7 +298,33 @@ int main(int argc, char** argv) {
   pen_record->add_option("--out", pen_out, "Output .hid file")->required();
   pen_record->add_option("--seconds", pen_seconds, "How long to record")->capture_default_str()->check(CLI::PositiveNumber);
 
+  // Benchmarks: the same as tapeline_bench (bench/), selected by a regular expression over their names.
+  std::string bench_filter, bench_out;
+  bool bench_list = false;
+  auto* bench = cli.add_subcommand("bench", "Run the benchmarks (render, load, generate, scissor, features, pen, beautify)");
+  bench->add_option("--filter", bench_filter, "Only benchmarks whose name matches this regular expression (e.g. Scissor)");
+  bench->add_flag("--list", bench_list, "List the benchmarks' names and stop");
+  bench->add_option("--json", bench_out, "Also write the results to this JSON file");
+
   CLI11_PARSE(cli, argc, argv);
+
+  if (bench->parsed()) {
+#ifdef TAPELINE_HAS_BENCH
+    std::vector<std::string> args = {"tapeline bench", "--benchmark_counters_tabular=true"};
+    if (!bench_filter.empty()) args.push_back("--benchmark_filter=" + bench_filter);
+    if (bench_list) args.emplace_back("--benchmark_list_tests=true");
+    if (!bench_out.empty()) {
+      args.push_back("--benchmark_out=" + bench_out);
+      args.emplace_back("--benchmark_out_format=json");
+    }
+    std::vector<char*> bargv;
+    for (auto& a : args) bargv.push_back(a.data());
+    bargv.push_back(nullptr);
+    return tapeline::bench::run(int(args.size()), bargv.data());
+#else
+    return fail("bench: this build has no benchmarks (configured with -DTAPELINE_BENCH=OFF)");
+#endif
+  }
 
   if (render->parsed()) return run_render(ra);
   if (beautify->parsed()) return run_beautify(bz_strokes, bz_out);

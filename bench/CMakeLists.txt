@@ -1,8 +1,17 @@
-# Benchmarks (Google Benchmark). `cmake --build build --target bench` builds and runs them, printing a table.
-add_executable(tapeline_bench bench_main.cpp)
-target_compile_definitions(tapeline_bench PRIVATE TAPELINE_BENCH_DATA_DIR="${CMAKE_BINARY_DIR}/bench-data"
+# Benchmarks (Google Benchmark). An object library (its static registrations must not be dropped by the
+# linker) linked into `tapeline_bench` and into the app's `tapeline bench`. `cmake --build build --target
+# bench` builds and runs them, printing a table.
+add_library(tapeline_benchmarks OBJECT benchmarks.cpp)
+target_compile_definitions(tapeline_benchmarks PRIVATE TAPELINE_BENCH_DATA_DIR="${CMAKE_BINARY_DIR}/bench-data"
   TAPELINE_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
-target_link_libraries(tapeline_bench PRIVATE tapeline::geometry tapeline::engine tapeline::input benchmark::benchmark tapeline::warnings)
+target_include_directories(tapeline_benchmarks PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(tapeline_benchmarks PUBLIC tapeline::geometry tapeline::engine tapeline::input benchmark::benchmark
+  PRIVATE tapeline::warnings)
+add_executable(tapeline_bench bench_main.cpp)
+target_link_libraries(tapeline_bench PRIVATE tapeline_benchmarks tapeline::warnings)
+# The app's `tapeline bench` subcommand (app/ is the one target that links everything).
+target_link_libraries(tapeline PRIVATE tapeline_benchmarks)
+target_compile_definitions(tapeline PRIVATE TAPELINE_HAS_BENCH=1)
 add_custom_target(bench
   COMMAND tapeline_bench --benchmark_counters_tabular=true
   COMMAND ${CMAKE_COMMAND} -E env bash ${CMAKE_SOURCE_DIR}/bench/peak_memory.sh $<TARGET_FILE:tapeline> ${CMAKE_BINARY_DIR}/bench-data

@@ -85,6 +85,18 @@ set_tests_properties(cli.features_import PROPERTIES PASS_REGULAR_EXPRESSION "imp
 add_test(NAME cli.features_missing COMMAND ${cli} features --mesh ${CMAKE_BINARY_DIR}/nope.ply)
 set_tests_properties(cli.features_missing PROPERTIES PASS_REGULAR_EXPRESSION "nope.ply: no such file")
 
+# `tapeline bench`: the benchmarks of bench/ (their figures are reported in issue notes, never asserted).
+if(TAPELINE_BENCH)
+  add_test(NAME cli.bench_list COMMAND ${cli} bench --list)
+  set_tests_properties(cli.bench_list PROPERTIES
+    PASS_REGULAR_EXPRESSION "BM_Scissor/60000.*BM_ExtractFeatures/4000000.*BM_ExtractFeaturesScan/1000000.*BM_Beautify2000")
+  add_test(NAME cli.bench_pen_reports COMMAND ${cli} bench --filter DecodePenReports --json ${TAPELINE_TEST_OUTPUT_DIR}/bench.json)
+  set_tests_properties(cli.bench_pen_reports PROPERTIES PASS_REGULAR_EXPRESSION "BM_DecodePenReports +[0-9]+ ns")
+else()
+  add_test(NAME cli.bench_unavailable COMMAND ${cli} bench)
+  set_tests_properties(cli.bench_unavailable PROPERTIES PASS_REGULAR_EXPRESSION "this build has no benchmarks")
+endif()
+
 # The app window: a real Vulkan swapchain under Xvfb (depth 24: depth 16 offers no surface formats).
 add_test(NAME view.xvfb_swapchain COMMAND xvfb-run -a -s "-screen 0 1280x1024x24" ${cli} view
   --mesh ${CMAKE_SOURCE_DIR}/assets/panel/panel.ply --curves ${CMAKE_SOURCE_DIR}/assets/panel/ground_truth.json

@@ -1,0 +1,11 @@
+// Tapeline's benchmarks, shared by `tapeline bench` and the `tapeline_bench` executable.
+#pragma once
+
+namespace tapeline::bench {
+
+// Runs the registered benchmarks with Google Benchmark's command line (argv[0] is the program's name;
+// --benchmark_filter=REGEX, --benchmark_list_tests, --benchmark_out=FILE, ...). Returns the exit status:
+// 0, or 2 for an argument Google Benchmark does not know (it says which).
+int run(int argc, char** argv);
+
+}  // namespace tapeline::bench
