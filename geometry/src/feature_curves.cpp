@@ -10,6 +10,7 @@
 #include <cassert>
 #include <chrono>
 #include <cmath>
+#include <cstdio>
 #include <fstream>
 #include <limits>
 #include <numbers>
@@ -34,6 +35,9 @@ constexpr double kSectionTiltDeg = 2.0;
 // Scan path: ramps narrower than this many sharp widths (or median edges, whichever is more) are checked
 // for a crease by the position fit (a crease smears over about one face).
 constexpr double kCreaseCheckFactor = 3.0;
+// Scan path: a fillet found across a flat from a far boundary is a new one when it starts at least this far
+// from it, mm (nearer, it is the far boundary found again).
+constexpr double kPlateauMinMm = 1.0;
 // Exact path: a vertex "turns across" an edge when that is at least this share of its largest turn (a
 // fillet's rung edges see the fillet's gentle along-turn at their ends, not the tight across-turn).
 constexpr double kAcrossShare = std::numbers::sqrt2 / 2;
@@ -564,7 +568,7 @@ tl::expected<FeatureCurveSet, std::string> extract_feature_curves(const PanelMes
   }
   // Face normals, centroids, areas.
   std::vector<glm::dvec3> fn(nf, glm::dvec3(0.0)), fc(nf, glm::dvec3(0.0));
-  std::vector<double> fa(nf, 0.0);
+  std::vector<double> fa(nf, 0.0), fl(nf, 0.0);  // areas, mm²; longest edges, mm
   std::vector<char> alive(nf, 0);
   std::vector<double> edge_lengths;
   for (auto f : mesh.faces()) {
@@ -581,6 +585,7 @@ tl::expected<FeatureCurveSet, std::string> extract_feature_curves(const PanelMes
     const auto i = std::size_t(f.idx());
     fc[i] = (p[0] + p[1] + p[2]) / 3.0;
     fa[i] = 0.5 * a2;
+    fl[i] = std::max({glm::length(p[1] - p[0]), glm::length(p[2] - p[1]), glm::length(p[0] - p[2])});
     fn[i] = a2 > 0 ? n / a2 : glm::dvec3(0.0);
     alive[i] = a2 > 0;
     if (edge_lengths.size() < 200'000) edge_lengths.push_back(glm::length(p[1] - p[0]));
@@ -887,12 +892,15 @@ tl::expected<FeatureCurveSet, std::string> extract_feature_curves(const PanelMes
     double radius = 0.0;
     bool far_ok = false;       // the fillet's other boundary (the ramp's far end) was placed
     glm::dvec3 far_point{0.0};
+    bool cross_ok = false;     // beyond a narrow flat past the far boundary, the next fillet's boundary
+    glm::dvec3 cross_point{0.0};
     double far_flat_mm = 0.0;  // how far the far side was seen flat beyond it, mm
   };
   const auto nb = static_cast<std::size_t>(nbins);
   std::vector<double> bw(nb), bt(nb), btt(nb);
   std::vector<glm::dvec3> section;  // (s, h, area) of the faces in the cross-section window
   std::vector<uint32_t> section_faces, nearby;
+  double local_face_mm = 0.0;  // the longest edge of the faces around the gathered point, mm
   auto refine_once = [&](const glm::dvec3& p, const glm::dvec3& u, const glm::dvec3& n, glm::dvec3* far_normal, bool gather,
                          double flat_mm) -> Refined {
     Refined r;
@@ -906,6 +914,7 @@ tl::expected<FeatureCurveSet, std::string> extract_feature_curves(const PanelMes
     if (gather) {
       // Faces within a ball of radius W·√2 (any slab orientation of the two passes fits in it).
       nearby.clear();
+      local_face_mm = 0.0;
       const glm::ivec3 a = centroid_grid.at(p - glm::dvec3(W)), b = centroid_grid.at(p + glm::dvec3(W));
       for (int z = a.z; z <= b.z; ++z)
         for (int y = a.y; y <= b.y; ++y)
@@ -913,7 +922,10 @@ tl::expected<FeatureCurveSet, std::string> extract_feature_curves(const PanelMes
             const std::size_t k = centroid_grid.id(x, y, z);
             for (auto i = centroid_grid.start[k]; i < centroid_grid.start[k + 1]; ++i) {
               const uint32_t f = centroid_grid.items[i];
-              if (alive[f] && glm::dot(fc[f] - p, fc[f] - p) <= 2.0 * W * W) nearby.push_back(f);
+              if (!alive[f]) continue;
+              const double d2 = glm::dot(fc[f] - p, fc[f] - p);
+              if (d2 <= 2.0 * W * W) nearby.push_back(f);
+              if (d2 <= fl[f] * fl[f]) local_face_mm = std::max(local_face_mm, fl[f]);
             }
           }
     }
@@ -950,8 +962,10 @@ tl::expected<FeatureCurveSet, std::string> extract_feature_curves(const PanelMes
     double best_a = 0, best_b = 0;
     {
       double best = kInf;
-      // Our side's breakpoint lies near the border: within [-rho, 2 rho] of it.
-      const int k1lo = std::max(1, int((W - rho) / bin)), k1hi = std::min(nbins - 1, int((W + 2.0 * rho) / bin));
+      // Our side's breakpoint lies near the border: within [-rho, 2 rho] of it, or two of the faces there
+      // (the faces straddling a fillet's start make the curved class begin up to two faces early).
+      const double reach_in = std::max(2.0 * rho, 2.0 * local_face_mm);
+      const int k1lo = std::max(1, int((W - std::min(rho, flat_mm)) / bin) + 1), k1hi = std::min(nbins - 1, int((W + reach_in) / bin));
       for (int k1 = k1lo; k1 <= k1hi; ++k1) {
         const double e1 = -W + k1 * bin;
         for (int k2 = k1; k2 < nbins; ++k2) {
@@ -1064,6 +1078,14 @@ tl::expected<FeatureCurveSet, std::string> extract_feature_curves(const PanelMes
           if (f.ok && !f.sharp && glm::length(f.point - r.far_point) <= o.far_agreement_mm) {
             r.far_ok = true;
             r.far_point = f.point;
+            // A narrow flat beyond (a plateau between two fillets) ends in the next fillet, whose start no
+            // border marks where the curved class covers the whole plateau: look on across it.
+            glm::dvec3 far_cross(0.0);
+            const Refined x = o.cross_plateaus ? refine_across(r.far_point, -glm::normalize(back), far, far_cross, 0.0) : Refined{};
+            if (x.ok && !x.sharp && glm::dot(x.point - r.far_point, -glm::normalize(back)) >= kPlateauMinMm) {
+              r.cross_ok = true;
+              r.cross_point = x.point;
+            }
           }
         }
       }
@@ -1077,7 +1099,7 @@ tl::expected<FeatureCurveSet, std::string> extract_feature_curves(const PanelMes
       curves.push_back({c.points, c.closed, FeatureCurveType::fillet_boundary, 0.0});
       continue;
     }
-    RawCurve cur, far_cur;
+    RawCurve cur, far_cur, cross_cur;
     int sharp_votes = 0, votes = 0;
     double radius_sum = 0;
     auto despike = [&](RawCurve& rc) {
@@ -1101,13 +1123,17 @@ tl::expected<FeatureCurveSet, std::string> extract_feature_curves(const PanelMes
         rc.points = std::move(kept);
       }
     };
-    auto flush_far = [&] {
-      despike(far_cur);
-      if (far_cur.points.size() >= 2) {
-        far_cur.type = FeatureCurveType::fillet_boundary;
-        curves.push_back(far_cur);
+    auto flush_derived = [&](RawCurve& d) {
+      despike(d);
+      if (d.points.size() >= 2) {
+        d.type = FeatureCurveType::fillet_boundary;
+        curves.push_back(d);
       }
-      far_cur = {};
+      d = {};
+    };
+    auto flush_far = [&] {
+      flush_derived(far_cur);
+      flush_derived(cross_cur);
     };
     auto flush = [&](bool closed) {
       despike(cur);
@@ -1133,8 +1159,13 @@ tl::expected<FeatureCurveSet, std::string> extract_feature_curves(const PanelMes
       cur.points.push_back(rr.point);
       // Far points come where both fits agree: a miss leaves a gap, bridged up to bridge_gap_mm.
       if (rr.far_ok) {
-        if (!far_cur.points.empty() && glm::length(rr.far_point - far_cur.points.back()) > o.bridge_gap_mm) flush_far();
+        if (!far_cur.points.empty() && glm::length(rr.far_point - far_cur.points.back()) > o.bridge_gap_mm) flush_derived(far_cur);
         far_cur.points.push_back(rr.far_point);
+      }
+      if (rr.cross_ok) {
+        if (!cross_cur.points.empty() && glm::length(rr.cross_point - cross_cur.points.back()) > o.bridge_gap_mm)
+          flush_derived(cross_cur);
+        cross_cur.points.push_back(rr.cross_point);
       }
       ++votes;
       sharp_votes += rr.sharp ? 1 : 0;

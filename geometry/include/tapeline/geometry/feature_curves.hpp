@@ -84,6 +84,8 @@ struct FeatureOptions {
                                      //   is 25 mm)
   double far_agreement_mm = 1.0;     // scan path: a fillet's far boundary found from across the fillet counts
                                      //   when a fit from its own side lands within this of it, mm
+  bool cross_plateaus = true;        // scan path: from a fillet's far boundary, look on across the flat beyond it
+                                     //   for the next fillet's boundary (a plateau the curved class covers)
   double tangent_span_factor = 2.0;  // scan path: a border's direction is taken over ± this many normal
                                      //   radii of it (its mesh edges zig-zag)
   double spike_mm = 0.5;             // scan path: a refined point farther than this off the line through its
