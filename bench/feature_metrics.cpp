@@ -31,6 +31,7 @@ int main(int argc, char** argv) {
     const std::string name = a.substr(0, eq);
     if (name == "faces") { g.target_faces = std::size_t(std::stoul(a.substr(eq + 1))); continue; }
     if (name == "seed") { g.seed = std::uint32_t(std::stoul(a.substr(eq + 1))); continue; }
+    if (name == "threads") { o.threads = std::stoi(a.substr(eq + 1)); continue; }
     if (name == "cross_plateaus") { o.cross_plateaus = std::stoi(a.substr(eq + 1)) != 0; continue; }
     const auto it = knobs.find(name);
     if (it == knobs.end()) { std::fprintf(stderr, "unknown knob %s\n", a.c_str()); return 2; }

@@ -15,5 +15,5 @@ add_library(tapeline::geometry ALIAS tapeline_geometry)
 target_include_directories(tapeline_geometry PUBLIC include)
 target_compile_definitions(tapeline_geometry PUBLIC _USE_MATH_DEFINES)
 target_link_libraries(tapeline_geometry
-  PUBLIC OpenMeshCore glm::glm tl::expected Eigen3::Eigen
+  PUBLIC OpenMeshCore glm::glm tl::expected Eigen3::Eigen Threads::Threads
   PRIVATE nlohmann_json::nlohmann_json tapeline::warnings)

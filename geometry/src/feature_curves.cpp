@@ -7,6 +7,7 @@
 
 #include <algorithm>
 #include <array>
+#include <atomic>
 #include <cassert>
 #include <chrono>
 #include <cmath>
@@ -15,6 +16,7 @@
 #include <limits>
 #include <numbers>
 #include <sstream>
+#include <thread>
 #include <unordered_map>
 
 namespace tapeline::geometry {
@@ -38,6 +40,9 @@ constexpr double kCreaseCheckFactor = 3.0;
 // Scan path: a fillet found across a flat from a far boundary is a new one when it starts at least this far
 // from it, mm (nearer, it is the far boundary found again).
 constexpr double kPlateauMinMm = 1.0;
+// Scan path: border points (and faces, for the normal averaging) handed to a thread at a time.
+constexpr std::size_t kRefineBlock = 64;
+constexpr std::size_t kFaceBlock = 4096;
 // Exact path: a vertex "turns across" an edge when that is at least this share of its largest turn (a
 // fillet's rung edges see the fillet's gentle along-turn at their ends, not the tight across-turn).
 constexpr double kAcrossShare = std::numbers::sqrt2 / 2;
@@ -63,6 +68,30 @@ glm::dvec3 closest_on_triangle(const glm::dvec3& p, const glm::dvec3& a, const g
   if (va <= 0 && (d4 - d3) >= 0 && (d5 - d6) >= 0) return b + (c - b) * ((d4 - d3) / ((d4 - d3) + (d5 - d6)));
   const double denom = 1.0 / (va + vb + vc);
   return a + ab * (vb * denom) + ac * (vc * denom);
+}
+
+// Work over [0, n) in blocks of `block` items on up to `threads` threads (0: the hardware's), the caller's
+// included: f(worker, begin, end), worker < worker_count(...), so that callers can keep per-worker
+// storage. Which worker does a block is unspecified; results must not depend on it. f must not throw.
+std::size_t worker_count(std::size_t n, int threads, std::size_t block) {
+  const std::size_t want = threads > 0 ? std::size_t(threads) : std::max(1u, std::thread::hardware_concurrency());
+  return std::max<std::size_t>(1, std::min(want, (n + block - 1) / block));
+}
+template <typename F>
+void parallel_blocks(std::size_t n, int threads, std::size_t block, F&& f) {
+  const std::size_t workers = worker_count(n, threads, block);
+  std::atomic<std::size_t> next{0};
+  auto work = [&](std::size_t worker) {
+    for (;;) {
+      const std::size_t b = next.fetch_add(block);
+      if (b >= n) return;
+      f(worker, b, std::min(n, b + block));
+    }
+  };
+  std::vector<std::thread> pool;
+  for (std::size_t w = 1; w < workers; ++w) pool.emplace_back(work, w);
+  work(0);
+  for (auto& t : pool) t.join();
 }
 
 // Uniform 3-D grid of items with bounding boxes.
@@ -708,29 +737,46 @@ tl::expected<FeatureCurveSet, std::string> extract_feature_curves(const PanelMes
   }
 
   // 1. Normals averaged over a geodesic neighbourhood (faces reached through edges, centroids within rho).
+  // Face neighbours across each edge (-1: none), in the mesh's halfedge order: the walks below use them.
+  std::vector<std::array<int32_t, 3>> ff(nf, {-1, -1, -1});
+  for (std::size_t i = 0; i < nf; ++i) {
+    if (!alive[i]) continue;
+    std::size_t k = 0;
+    for (auto h : mesh.fh_range(PanelMesh::FaceHandle(int(i)))) {
+      if (k == 3) break;
+      ff[i][k++] = mesh.opposite_face_handle(h).idx();
+    }
+  }
   std::vector<glm::dvec3> sn(nf, glm::dvec3(0.0));
   {
-    std::vector<uint32_t> stamp(nf, 0), queue;
-    for (std::size_t i = 0; i < nf; ++i) {
-      if (!alive[i]) continue;
-      glm::dvec3 sum(0.0);
-      queue.assign(1, uint32_t(i));
-      stamp[i] = uint32_t(i + 1);
-      for (std::size_t q = 0; q < queue.size(); ++q) {
-        const uint32_t f = queue[q];
-        sum += fa[f] * fn[f];
-        for (auto h : mesh.fh_range(PanelMesh::FaceHandle(int(f)))) {
-          const auto o2 = mesh.opposite_face_handle(h);
-          if (!o2.is_valid()) continue;
-          const auto gidx = uint32_t(o2.idx());
-          if (stamp[gidx] == uint32_t(i + 1) || !alive[gidx]) continue;
-          stamp[gidx] = uint32_t(i + 1);
-          if (glm::length(fc[gidx] - fc[i]) <= rho) queue.push_back(gidx);
+    struct Walk {
+      std::vector<uint32_t> stamp, queue;  // stamp[f] = i + 1: f reached from face i
+    };
+    std::vector<Walk> walks(worker_count(nf, o.threads, kFaceBlock));
+    parallel_blocks(nf, o.threads, kFaceBlock, [&](std::size_t worker, std::size_t begin, std::size_t end) {
+      auto& stamp = walks[worker].stamp;
+      auto& queue = walks[worker].queue;
+      if (stamp.empty()) stamp.assign(nf, 0);
+      for (std::size_t i = begin; i < end; ++i) {
+        if (!alive[i]) continue;
+        glm::dvec3 sum(0.0);
+        queue.assign(1, uint32_t(i));
+        stamp[i] = uint32_t(i + 1);
+        for (std::size_t q = 0; q < queue.size(); ++q) {
+          const uint32_t f = queue[q];
+          sum += fa[f] * fn[f];
+          for (const int32_t o2 : ff[f]) {
+            if (o2 < 0) continue;
+            const auto gidx = uint32_t(o2);
+            if (stamp[gidx] == uint32_t(i + 1) || !alive[gidx]) continue;
+            stamp[gidx] = uint32_t(i + 1);
+            if (glm::length(fc[gidx] - fc[i]) <= rho) queue.push_back(gidx);
+          }
         }
+        const double l = glm::length(sum);
+        sn[i] = l > 0 ? sum / l : fn[i];
       }
-      const double l = glm::length(sum);
-      sn[i] = l > 0 ? sum / l : fn[i];
-    }
+    });
   }
   // 2. Curved faces: smoothed normals turning faster than 1 / max_radius across an edge.
   std::vector<double> edge_kappa(mesh.n_edges(), -1.0);
@@ -756,11 +802,10 @@ tl::expected<FeatureCurveSet, std::string> extract_feature_curves(const PanelMes
       glm::dvec3 m(0.0);
       double d = 0.0;
       int k = 0;
-      for (auto h : mesh.fh_range(PanelMesh::FaceHandle(int(i)))) {
-        const auto o2 = mesh.opposite_face_handle(h);
-        if (!o2.is_valid() || !alive[std::size_t(o2.idx())]) continue;
-        m += sn[std::size_t(o2.idx())];
-        d += glm::length(fc[std::size_t(o2.idx())] - fc[i]);
+      for (const int32_t o2 : ff[i]) {
+        if (o2 < 0 || !alive[std::size_t(o2)]) continue;
+        m += sn[std::size_t(o2)];
+        d += glm::length(fc[std::size_t(o2)] - fc[i]);
         ++k;
       }
       if (k < 3 || !(glm::length(m) > 0)) continue;
@@ -796,10 +841,9 @@ tl::expected<FeatureCurveSet, std::string> extract_feature_curves(const PanelMes
           stack.pop_back();
           members.push_back(f);
           area += fa[f];
-          for (auto h : mesh.fh_range(PanelMesh::FaceHandle(int(f)))) {
-            const auto o2 = mesh.opposite_face_handle(h);
-            if (!o2.is_valid()) continue;
-            const auto gi = std::size_t(o2.idx());
+          for (const int32_t o2 : ff[f]) {
+            if (o2 < 0) continue;
+            const auto gi = std::size_t(o2);
             if (!alive[gi] || curved[gi] != kind || comp[gi] >= 0) continue;
             comp[gi] = int(s0);
             stack.push_back(uint32_t(gi));
@@ -897,13 +941,28 @@ tl::expected<FeatureCurveSet, std::string> extract_feature_curves(const PanelMes
     double far_flat_mm = 0.0;  // how far the far side was seen flat beyond it, mm
   };
   const auto nb = static_cast<std::size_t>(nbins);
-  std::vector<double> bw(nb), bt(nb), btt(nb);
-  std::vector<glm::dvec3> section;  // (s, h, area) of the faces in the cross-section window
-  std::vector<uint32_t> section_faces, nearby;
-  double local_face_mm = 0.0;  // the longest edge of the faces around the gathered point, mm
-  auto refine_once = [&](const glm::dvec3& p, const glm::dvec3& u, const glm::dvec3& n, glm::dvec3* far_normal, bool gather,
-                         double flat_mm) -> Refined {
+  // One per thread: the fits' working storage.
+  struct Scratch {
+    std::vector<double> bw, bt, btt;   // per profile bin: area, area · sin θ, area · sin² θ
+    std::array<std::vector<double>, 6> prefix;  // their prefix sums (and of area · s, area · s², area · s · sin θ)
+    std::vector<glm::dvec3> section;   // (s, h, area) of the faces in the cross-section window
+    std::vector<uint32_t> section_faces, nearby;
+    double local_face_mm = 0.0;        // the longest edge of the faces around the gathered point, mm
+  };
+  auto refine_once = [&](Scratch& sc, const glm::dvec3& p, const glm::dvec3& u, const glm::dvec3& n, glm::dvec3* far_normal,
+                         bool gather, double flat_mm) -> Refined {
     Refined r;
+    auto& bw = sc.bw;
+    auto& bt = sc.bt;
+    auto& btt = sc.btt;
+    auto& section = sc.section;
+    auto& section_faces = sc.section_faces;
+    auto& nearby = sc.nearby;
+    auto& local_face_mm = sc.local_face_mm;
+    bw.resize(nb);
+    bt.resize(nb);
+    btt.resize(nb);
+    for (auto& v : sc.prefix) v.resize(nb + 1, 0.0);
     if (glm::length(u) < 0.5) return r;
     const glm::dvec3 t = glm::normalize(glm::cross(u, n));
     std::fill(bw.begin(), bw.end(), 0.0);
@@ -945,7 +1004,7 @@ tl::expected<FeatureCurveSet, std::string> extract_feature_curves(const PanelMes
       btt[bi] += fa[f] * theta * theta;
     }
     // Prefix sums over bins (bin centre s_j), for the flat–ramp–flat least squares.
-    std::vector<double> P0(std::size_t(nbins) + 1, 0.0), P1 = P0, P2 = P0, T0 = P0, T1 = P0, TT = P0;
+    auto& [P0, P1, P2, T0, T1, TT] = sc.prefix;  // element 0 stays 0
     for (int j = 0; j < nbins; ++j) {
       const double s = -W + (j + 0.5) * bin;
       const auto J = std::size_t(j);
@@ -1048,9 +1107,9 @@ tl::expected<FeatureCurveSet, std::string> extract_feature_curves(const PanelMes
   // The section is taken across the feature: the first fit's far side gives the feature's axis (the flat
   // side's normal × the far side's), which the border's own direction (zig-zagging mesh edges) only
   // approximates; the fit is redone across that axis when they differ by more than kSectionTiltDeg.
-  auto refine_across = [&](const glm::dvec3& p, const glm::dvec3& u, const glm::dvec3& n, glm::dvec3& far,
+  auto refine_across = [&](Scratch& sc, const glm::dvec3& p, const glm::dvec3& u, const glm::dvec3& n, glm::dvec3& far,
                            double flat_mm) -> Refined {
-    const Refined first = refine_once(p, u, n, &far, true, flat_mm);
+    const Refined first = refine_once(sc, p, u, n, &far, true, flat_mm);
     if (!first.ok) return first;
     const glm::dvec3 axis = glm::cross(n, far);
     if (glm::length(axis) < std::sin(kMinTurnRad)) return first;
@@ -1058,13 +1117,13 @@ tl::expected<FeatureCurveSet, std::string> extract_feature_curves(const PanelMes
     if (glm::dot(u2, u) < 0) u2 = -u2;
     if (glm::dot(u2, u) > std::cos(kSectionTiltDeg * kPi / 180.0)) return first;
     glm::dvec3 far2(0.0);
-    const Refined second = refine_once(p, u2, n, &far2, false, flat_mm);
+    const Refined second = refine_once(sc, p, u2, n, &far2, false, flat_mm);
     if (second.ok) far = far2;
     return second.ok ? second : first;
   };
-  auto refine = [&](const glm::dvec3& p, const glm::dvec3& u, const glm::dvec3& n) -> Refined {
+  auto refine = [&](Scratch& sc, const glm::dvec3& p, const glm::dvec3& u, const glm::dvec3& n) -> Refined {
     glm::dvec3 far(0.0);
-    Refined r = refine_across(p, u, n, far, W);
+    Refined r = refine_across(sc, p, u, n, far, W);
     if (r.ok && r.far_ok) {
       // The fillet's other boundary, re-fitted from its own flat side (as if a border ran there).
       r.far_ok = false;
@@ -1074,14 +1133,15 @@ tl::expected<FeatureCurveSet, std::string> extract_feature_curves(const PanelMes
         if (glm::length(back) > 1e-9) {
           glm::dvec3 far_far(0.0);
           // Only as much of its flat side as the first fit saw flat (a narrow flat may end in another fillet).
-          const Refined f = refine_across(r.far_point, glm::normalize(back), far, far_far, r.far_flat_mm);
+          const Refined f = refine_across(sc, r.far_point, glm::normalize(back), far, far_far, r.far_flat_mm);
           if (f.ok && !f.sharp && glm::length(f.point - r.far_point) <= o.far_agreement_mm) {
             r.far_ok = true;
             r.far_point = f.point;
             // A narrow flat beyond (a plateau between two fillets) ends in the next fillet, whose start no
             // border marks where the curved class covers the whole plateau: look on across it.
             glm::dvec3 far_cross(0.0);
-            const Refined x = o.cross_plateaus ? refine_across(r.far_point, -glm::normalize(back), far, far_cross, 0.0) : Refined{};
+            const Refined x =
+                o.cross_plateaus ? refine_across(sc, r.far_point, -glm::normalize(back), far, far_cross, 0.0) : Refined{};
             if (x.ok && !x.sharp && glm::dot(x.point - r.far_point, -glm::normalize(back)) >= kPlateauMinMm) {
               r.cross_ok = true;
               r.cross_point = x.point;
@@ -1092,9 +1152,30 @@ tl::expected<FeatureCurveSet, std::string> extract_feature_curves(const PanelMes
     }
     return r;
   };
-  std::vector<RawCurve> curves;
+  // Every border point's fits, independent of each other: in parallel (the result does not depend on the
+  // number of threads).
+  std::vector<Chain> resampled;
+  resampled.reserve(chains.size());
+  std::vector<std::size_t> first_point(1, 0);  // chain k's points are refined[first_point[k] ...]
   for (const auto& raw : chains) {
-    const Chain c = resample_chain(raw, o.point_spacing_mm);
+    resampled.push_back(resample_chain(raw, o.point_spacing_mm));
+    first_point.push_back(first_point.back() + (o.refine ? resampled.back().points.size() : 0));
+  }
+  std::vector<Refined> refined(first_point.back());
+  std::vector<Scratch> scratch(worker_count(refined.size(), o.threads, kRefineBlock));
+  parallel_blocks(refined.size(), o.threads, kRefineBlock, [&](std::size_t worker, std::size_t begin, std::size_t end) {
+    Scratch& sc = scratch[worker];
+    std::size_t k = std::size_t(std::upper_bound(first_point.begin(), first_point.end(), begin) - first_point.begin()) - 1;
+    for (std::size_t i = begin; i < end; ++i) {
+      while (i >= first_point[k + 1]) ++k;
+      const Chain& c = resampled[k];
+      const std::size_t j = i - first_point[k];
+      refined[i] = refine(sc, c.points[j], c.into_curved[j], c.normal[j]);
+    }
+  });
+  std::vector<RawCurve> curves;
+  for (std::size_t ci = 0; ci < resampled.size(); ++ci) {
+    const Chain& c = resampled[ci];
     if (!o.refine) {
       curves.push_back({c.points, c.closed, FeatureCurveType::fillet_boundary, 0.0});
       continue;
@@ -1150,7 +1231,7 @@ tl::expected<FeatureCurveSet, std::string> extract_feature_curves(const PanelMes
     };
     bool broken = false;
     for (std::size_t i = 0; i < c.points.size(); ++i) {
-      const auto rr = refine(c.points[i], c.into_curved[i], c.normal[i]);
+      const Refined& rr = refined[first_point[ci] + i];
       if (!rr.ok) {
         flush(false);
         broken = true;

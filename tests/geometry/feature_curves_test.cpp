@@ -143,6 +143,28 @@ TEST(FeatureCurves, NoisyScanPanelAtScanResolution) {
   EXPECT_LE(mr.mean_distance_mm, 0.2);
 }
 
+// The scan path's fits run on threads; the curves must not depend on how many (bit for bit).
+TEST(FeatureCurves, ScanPathIsTheSameOnAnyNumberOfThreads) {
+  const GenerateOptions g{.target_faces = 20000, .seed = 4, .triangulation = Triangulation::scan, .scan_noise_mm = 0.05};
+  auto panel = generate_panel(default_panel_design(), g);
+  ASSERT_TRUE(panel) << panel.error();
+  auto one = extract_feature_curves(panel->mesh, {.threads = 1});
+  auto many = extract_feature_curves(panel->mesh, {.threads = 5});
+  ASSERT_TRUE(one && many);
+  ASSERT_FALSE(one->exact_mesh);
+  ASSERT_GT(one->curves.size(), 10u);
+  ASSERT_EQ(one->curves.size(), many->curves.size());
+  for (std::size_t i = 0; i < one->curves.size(); ++i) {
+    const auto& a = one->curves[i];
+    const auto& b = many->curves[i];
+    EXPECT_EQ(a.id, b.id);
+    EXPECT_EQ(a.type, b.type);
+    EXPECT_EQ(a.closed, b.closed);
+    ASSERT_EQ(a.points.size(), b.points.size()) << "curve " << i;
+    for (std::size_t k = 0; k < a.points.size(); ++k) ASSERT_EQ(a.points[k], b.points[k]) << "curve " << i << " point " << k;
+  }
+}
+
 // The bunny (no sharp features), scaled to a 150 mm scan: no more than a few short false features.
 TEST(FeatureCurves, StanfordBunnyHasFewFeatures) {
   auto bunny = load_mesh(test::kBunny);

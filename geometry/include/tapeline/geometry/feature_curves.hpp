@@ -104,6 +104,8 @@ struct FeatureOptions {
   double point_spacing_mm = 1.0;     // output point spacing, mm
   int smoothing_iterations = 2;      // along-curve smoothing passes (points re-projected onto the mesh)
   bool refine = true;                // step 3 (off: curves follow mesh edges, for comparison)
+  int threads = 0;                   // scan path: threads for the normal averaging and the fits; 0 = one per
+                                     //   hardware thread (the result is the same for any number)
 };
 
 // Errors: a mesh with no faces, or non-finite vertices.
