@@ -12,8 +12,12 @@
 //      normal), not across the border's zig-zag; a narrow ramp is checked for a crease by fitting the two
 //      sides' lines in positions (their intersection is the sharp line); ramps of a fillet wider than
 //      `max_fillet_radius_mm` are dropped; the ramp's far end, re-fitted from its own side, gives the
-//      fillet's other boundary even where no border runs there (a narrow wall or flat between fillets).
-//      This puts curves between mesh vertices on irregular, noisy scans;
+//      fillet's other boundary even where no border runs there (a narrow wall or flat between fillets);
+//      from there the fit looks on across the flat beyond (`cross_plateaus`) for the next fillet's start,
+//      which no border marks where the curved class covers a whole plateau. The breakpoint on the
+//      border's side is sought up to two of the local faces in (a steep wall's long faces start the
+//      curved class early). This puts curves between mesh vertices on irregular, noisy scans. Steps 1
+//      and 3 run on `threads` threads; the result does not depend on their number;
 //   4. chains are split at corners and junctions, fragments shorter than `min_length_mm` dropped, gaps up
 //      to `bridge_gap_mm` bridged, duplicates (both borders of a sharp line) merged; points are smoothed
 //      along the curve and projected back onto the mesh.
@@ -26,8 +30,10 @@
 // Supports: any triangle mesh (non-manifold parts, holes, several components); no features at all (an
 // empty set); single triangles.
 // Does not support: classification of convex vs concave (not needed for snapping); on the scan path, fillets
-// only one or two faces across (a 60k-face panel's R 4-12 mm fillets at 5.7 mm edges: boundaries land
-// millimetres off), and the far boundary of a fillet whose far flat is under 1 mm wide.
+// only one or two faces across (a 60k-face panel's R 4-12 mm fillets at 5.7 mm edges: the mesh's chords
+// leave a fifth of the true boundaries farther than 0.5 mm from any mesh point), the far boundary of a
+// fillet whose far flat is under 1 mm wide, and two fillets in one cross-section window (their plateau
+// seen from a border: one flat-ramp-flat fits them badly).
 #pragma once
 
 #include "tapeline/geometry/imaging_plane.hpp"
