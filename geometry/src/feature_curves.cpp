@@ -37,6 +37,13 @@ constexpr double kSectionTiltDeg = 2.0;
 // Scan path: ramps narrower than this many sharp widths (or median edges, whichever is more) are checked
 // for a crease by the position fit (a crease smears over about one face).
 constexpr double kCreaseCheckFactor = 3.0;
+// Scan path: a narrow ramp is a fillet only when the arc fits its section significantly better than a sharp
+// corner: F statistic above this (F(1, n) at 99%: 6.6). Noise lets a crease's fit choose a radius of a
+// millimetre or two at 2 mm edges.
+constexpr double kArcSignificance = 6.6;
+// Scan path: an arc no longer than this many of the local faces' longest edges cannot be told from a crease
+// bevelled by the faces that straddle it.
+constexpr double kBevelEdges = 2.0;
 // Scan path: a fillet found across a flat from a far boundary is a new one when it starts at least this far
 // from it, mm (nearer, it is the far boundary found again).
 constexpr double kPlateauMinMm = 1.0;
@@ -382,6 +389,9 @@ struct SectionFit {
   glm::dvec2 t1{0.0}, t2{0.0}, corner{0.0};  // tangent points and the lines' intersection, (s, h) mm
   double radius = 0.0;                        // mm
   double turn = 0.0;                          // angle between the lines, rad
+  double corner_gain = 0.0;                   // F statistic of the arc over a sharp corner (r = 0): the drop
+                                              //   in squared residuals per the residual variance; small when
+                                              //   the arc explains the section no better than the corner
 };
 
 SectionFit fit_section(const std::vector<glm::dvec3>& pts, double e1, double e2, double reach) {
@@ -451,13 +461,17 @@ SectionFit fit_section(const std::vector<glm::dvec3>& pts, double e1, double e2,
     glm::dvec2 n1(-d1.y, d1.x);
     if (glm::dot(n1, d2) < 0) n1 = -n1;
     const double tan_half = std::tan(0.5 * turn);
-    auto cost = [&](double r) {
-      const double dt = r * tan_half;
+    // Over the window of radius r_window (the same points for every r compared).
+    auto cost_in = [&](double r, double r_window, double* weight, int* count) {
+      const double dt = r * tan_half, dw = r_window * tan_half;
       const glm::dvec2 A = X - dt * d1, B = X + dt * d2, C = A + r * n1;
+      const glm::dvec2 Aw = X - dw * d1, Bw = X + dw * d2;
       double sum = 0.0;
       for (const auto& q : pts) {
         const glm::dvec2 P(q.x, q.y);
-        if (q.x < A.x - reach || glm::dot(P - B, d2) > reach) continue;
+        if (q.x < Aw.x - reach || glm::dot(P - Bw, d2) > reach) continue;
+        if (weight) *weight += q.z;
+        if (count) ++*count;
         double dist;
         if (glm::dot(P - A, d1) <= 0) dist = glm::dot(P - A, n1);
         else if (glm::dot(P - B, d2) >= 0) dist = glm::cross(glm::dvec3(d2, 0.0), glm::dvec3(P - B, 0.0)).z;
@@ -466,6 +480,7 @@ SectionFit fit_section(const std::vector<glm::dvec3>& pts, double e1, double e2,
       }
       return sum;
     };
+    auto cost = [&](double r) { return cost_in(r, r, nullptr, nullptr); };
     const double r_max = std::max(2.0 * (e2 - e1) / std::max(turn, kMinTurnRad), 1.0);
     constexpr int kScan = 24;
     double best_r = 0.0, best_c = kInf;
@@ -501,7 +516,14 @@ SectionFit fit_section(const std::vector<glm::dvec3>& pts, double e1, double e2,
     T2 = X + dt * d2;
     d2_prev = d2;
     have_t2_dir = true;
-    out = {.ok = true, .t1 = T1, .t2 = T2, .corner = X, .radius = r, .turn = turn};
+    // The arc's one parameter against the corner, on the same points: F = (SSE_0 - SSE_r) / (SSE_r / (n - 5))
+    // (two lines and r: five parameters), with area weights normalised to a mean of one.
+    double wsum = 0.0;
+    int n = 0;
+    const double sse_r = cost_in(r, r, &wsum, &n), sse_0 = cost_in(0.0, r, nullptr, nullptr);
+    double gain = kInf;
+    if (n > 6 && wsum > 0 && sse_r > 0) gain = (sse_0 - sse_r) / (sse_r / double(n - 5));
+    out = {.ok = true, .t1 = T1, .t2 = T2, .corner = X, .radius = r, .turn = turn, .corner_gain = gain};
   }
   return out;
 }
@@ -1073,7 +1095,10 @@ tl::expected<FeatureCurveSet, std::string> extract_feature_curves(const PanelMes
     // to a face). Fillets keep the ramp's start: positions fit small fillets worse than normals do.
     if (e2 - e1 < kCreaseCheckFactor * std::max(o.sharp_width_mm, median_edge)) {
       const SectionFit sf = fit_section(section, e1, e2, 2.0 * rho);
-      if (sf.ok && sf.radius * sf.turn < o.sharp_width_mm) {
+      // A crease: the arc is narrower than a sharp line, or fits no better than the corner, or spans no
+      // more than the faces there (a crease bevelled by the faces straddling it looks like that arc).
+      const double arc = sf.radius * sf.turn;
+      if (sf.ok && (arc < o.sharp_width_mm || sf.corner_gain < kArcSignificance || arc < kBevelEdges * median_edge)) {
         r.sharp = true;
         r.radius = 0.0;
         at = sf.corner;

@@ -114,13 +114,13 @@ TEST(FeatureCurves, NoisyScanPanel) {
   ASSERT_TRUE(run);
   EXPECT_LT(run->bound.recall_bound, 0.95) << "the 60k scan now resolves its fillets: assert the acceptance here";
   const auto& m = run->m;
-  EXPECT_GE(m.recall, 0.38);     // this version: 0.401 (5.7 mm edges cannot place R 4-12 fillets to 0.5 mm)
-  EXPECT_GE(m.precision, 0.42);  // this version: 0.449
+  EXPECT_GE(m.recall, 0.40);     // this version: 0.430 (5.7 mm edges cannot place R 4-12 fillets to 0.5 mm)
+  EXPECT_GE(m.precision, 0.48);  // this version: 0.528
 }
 
 // The same design at a laser scan's resolution (1M faces, median edge ~1.4 mm): where a scan of a clay
 // model is, and where the mesh resolves its features (within the tolerance of all of the truth). The
-// acceptance: >= 0.95 / 0.95 and mean <= 0.2 mm (this version: 0.955 / 0.971, 0.137 mm).
+// acceptance: >= 0.95 / 0.95 and mean <= 0.2 mm (this version: 0.961 / 0.974, 0.134 mm).
 TEST(FeatureCurves, NoisyScanPanelAtScanResolution) {
 #ifdef TAPELINE_SANITIZED
   GTEST_SKIP() << "4 min under ASan at -O0; NoisyScanPanel runs the same code at 60k faces there";
@@ -134,7 +134,7 @@ TEST(FeatureCurves, NoisyScanPanelAtScanResolution) {
   EXPECT_GE(m.recall, 0.95);
   // Twice the noise: the curvature threshold rises with the normals' roughness (without that floor the
   // curved class floods the panel and recall falls to 0.28). No acceptance figure; floors at this version
-  // (0.902 / 0.935, 0.176 mm).
+  // (0.901 / 0.934, 0.176 mm).
   const auto rough = run_scan(1'000'000, 0.1, "scan-like panel, 1M faces, noise 0.1 mm");
   ASSERT_TRUE(rough);
   const auto& mr = rough->m;
