@@ -761,11 +761,13 @@ tl::expected<FeatureCurveSet, std::string> extract_feature_curves(const PanelMes
   // 1. Normals averaged over a geodesic neighbourhood (faces reached through edges, centroids within rho).
   // Face neighbours across each edge (-1: none), in the mesh's halfedge order: the walks below use them.
   std::vector<std::array<int32_t, 3>> ff(nf, {-1, -1, -1});
+  std::vector<std::array<uint32_t, 3>> fvi(nf, {0, 0, 0});  // and the faces' vertices
   for (std::size_t i = 0; i < nf; ++i) {
     if (!alive[i]) continue;
     std::size_t k = 0;
     for (auto h : mesh.fh_range(PanelMesh::FaceHandle(int(i)))) {
       if (k == 3) break;
+      fvi[i][k] = uint32_t(mesh.to_vertex_handle(h).idx());
       ff[i][k++] = mesh.opposite_face_handle(h).idx();
     }
   }
@@ -968,7 +970,8 @@ tl::expected<FeatureCurveSet, std::string> extract_feature_curves(const PanelMes
     std::vector<double> bw, bt, btt;   // per profile bin: area, area · sin θ, area · sin² θ
     std::array<std::vector<double>, 6> prefix;  // their prefix sums (and of area · s, area · s², area · s · sin θ)
     std::vector<glm::dvec3> section;   // (s, h, area) of the faces in the cross-section window
-    std::vector<uint32_t> section_faces, nearby;
+    std::vector<uint32_t> section_faces, nearby, section_vertices;
+    std::vector<glm::dvec3> vsection;  // (s, h, 1) of the section faces' vertices (on the surface)
     double local_face_mm = 0.0;        // the longest edge of the faces around the gathered point, mm
   };
   auto refine_once = [&](Scratch& sc, const glm::dvec3& p, const glm::dvec3& u, const glm::dvec3& n, glm::dvec3* far_normal,
@@ -1083,6 +1086,25 @@ tl::expected<FeatureCurveSet, std::string> extract_feature_curves(const PanelMes
     }
     if (b1 < 0 || std::abs(best_b - best_a) < kMinTurnRad) return r;
     const double e1 = -W + b1 * bin, e2 = -W + b2 * bin;
+    // The section's vertices (in the same window): they lie on the surface, where the face centroids of a
+    // curved part lie inside its chords (by millimetres on a steep wall's long faces).
+    auto vertex_section = [&]() -> const std::vector<glm::dvec3>& {
+      auto& vs = sc.vsection;
+      auto& ids = sc.section_vertices;
+      vs.clear();
+      ids.clear();
+      for (const uint32_t f : section_faces)
+        for (const uint32_t v : fvi[f]) ids.push_back(v);
+      std::sort(ids.begin(), ids.end());
+      ids.erase(std::unique(ids.begin(), ids.end()), ids.end());
+      for (const uint32_t v : ids) {
+        const glm::dvec3 d = g(mesh.point(PanelMesh::VertexHandle(int(v)))) - p;
+        const double sv = glm::dot(d, u);
+        if (std::abs(glm::dot(d, t)) > along || std::abs(sv) >= W || sv < -flat_mm || std::abs(glm::dot(d, n)) > W) continue;
+        vs.push_back({sv, glm::dot(d, n), 1.0});
+      }
+      return vs;
+    };
     r.sharp = e2 - e1 < o.sharp_width_mm;
     r.radius = r.sharp ? 0.0 : (e2 - e1) / std::abs(best_b - best_a);
     // A ramp as wide as a design surface's gentle bend (a cone wall in a rounded corner) is no fillet.
@@ -1092,7 +1114,7 @@ tl::expected<FeatureCurveSet, std::string> extract_feature_curves(const PanelMes
     glm::dvec2 at(r.sharp ? 0.5 * (e1 + e2) : e1, 0.0);  // (s, h) of the point, mm
     // A narrow ramp may be a crease smeared over the faces that straddle it: the lines of the two sides,
     // fitted in positions, meet at it (to a fraction of the noise, where the ramp's middle is off by up
-    // to a face). Fillets keep the ramp's start: positions fit small fillets worse than normals do.
+    // to a face).
     if (e2 - e1 < kCreaseCheckFactor * std::max(o.sharp_width_mm, median_edge)) {
       const SectionFit sf = fit_section(section, e1, e2, 2.0 * rho);
       // A crease: the arc is narrower than a sharp line, or fits no better than the corner, or spans no
@@ -1103,6 +1125,15 @@ tl::expected<FeatureCurveSet, std::string> extract_feature_curves(const PanelMes
         r.radius = 0.0;
         at = sf.corner;
       }
+    }
+    // A fillet: its tangent points from the line–arc–line fit of the section's vertices, started from the
+    // ramp (the normals place the ramp's ends to about a face: 0.3-0.5 mm off on a steep wall's long
+    // faces), kept when the start stays between a normal radius before the ramp and its end.
+    SectionFit vf;
+    if (!r.sharp) {
+      vf = fit_section(vertex_section(), e1, e2, 2.0 * rho);
+      if (vf.ok && vf.t1.x >= e1 - rho && vf.t1.x <= e2) at = vf.t1;
+      else vf.ok = false;
     }
     r.point = closest.closest(p + at.x * u + at.y * n).point;
     if (ramp) {
@@ -1117,7 +1148,8 @@ tl::expected<FeatureCurveSet, std::string> extract_feature_curves(const PanelMes
       if (hw > 0 && W - e2 >= 1.0) {
         r.far_ok = true;
         r.far_flat_mm = W - e2;
-        r.far_point = closest.closest(p + e2 * u + (hs / hw) * n).point;
+        const glm::dvec2 far_at = vf.ok && vf.t2.x > vf.t1.x && vf.t2.x < W ? vf.t2 : glm::dvec2(e2, hs / hw);
+        r.far_point = closest.closest(p + far_at.x * u + far_at.y * n).point;
       }
     }
     if (far_normal) {

@@ -120,7 +120,7 @@ TEST(FeatureCurves, NoisyScanPanel) {
 
 // The same design at a laser scan's resolution (1M faces, median edge ~1.4 mm): where a scan of a clay
 // model is, and where the mesh resolves its features (within the tolerance of all of the truth). The
-// acceptance: >= 0.95 / 0.95 and mean <= 0.2 mm (this version: 0.961 / 0.974, 0.134 mm).
+// acceptance: >= 0.95 / 0.95 and mean <= 0.2 mm (this version: 0.966 / 0.975, 0.125 mm).
 TEST(FeatureCurves, NoisyScanPanelAtScanResolution) {
 #ifdef TAPELINE_SANITIZED
   GTEST_SKIP() << "4 min under ASan at -O0; NoisyScanPanel runs the same code at 60k faces there";
@@ -134,13 +134,28 @@ TEST(FeatureCurves, NoisyScanPanelAtScanResolution) {
   EXPECT_GE(m.recall, 0.95);
   // Twice the noise: the curvature threshold rises with the normals' roughness (without that floor the
   // curved class floods the panel and recall falls to 0.28). No acceptance figure; floors at this version
-  // (0.901 / 0.934, 0.176 mm).
+  // (0.906 / 0.939, 0.171 mm).
   const auto rough = run_scan(1'000'000, 0.1, "scan-like panel, 1M faces, noise 0.1 mm");
   ASSERT_TRUE(rough);
   const auto& mr = rough->m;
   EXPECT_GE(mr.precision, 0.88);
   EXPECT_GE(mr.recall, 0.90);
   EXPECT_LE(mr.mean_distance_mm, 0.2);
+}
+
+// Half a scan's resolution (500k faces, median edge ~2 mm, a steep wall's faces 6.5 mm long across it): the
+// mesh still comes within the tolerance of all of the truth. No acceptance figure here; this version is at
+// it (0.951 / 0.954, 0.152 mm; seed 5: 0.949 / 0.953); the floors keep it near.
+TEST(FeatureCurves, NoisyScanPanelAtHalfScanResolution) {
+#ifdef TAPELINE_SANITIZED
+  GTEST_SKIP() << "minutes under ASan at -O0; NoisyScanPanel runs the same code at 60k faces there";
+#endif
+  const auto run = run_scan(500'000, 0.05, "scan-like panel, 500k faces, noise 0.05 mm");
+  ASSERT_TRUE(run);
+  EXPECT_GE(run->bound.recall_bound, 0.999);
+  EXPECT_GE(run->m.precision, 0.93);
+  EXPECT_GE(run->m.recall, 0.93);
+  EXPECT_LE(run->m.mean_distance_mm, 0.2);
 }
 
 // The scan path's fits run on threads; the curves must not depend on how many (bit for bit).
