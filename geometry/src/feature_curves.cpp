@@ -725,22 +725,34 @@ tl::expected<FeatureCurveSet, std::string> extract_feature_curves(const PanelMes
         const auto s0 = std::size_t(mesh.to_vertex_handle(mesh.next_halfedge_handle(h)).idx());
         const auto s1 = std::size_t(mesh.to_vertex_handle(mesh.next_halfedge_handle(ho)).idx());
         const bool o0 = bent[s0], o1 = bent[s1];
-        if (!o0 && !o1) kind = 0;
-        else if (o0 != o1) kind = 1;
-        else {
-          // Both sides bend. Still a fillet boundary when one side turns across the edge (a fillet) and
-          // the other hardly does, its bending being along the edge (a cone wall in a rounded corner).
-          // The fillet side is the one turning more per width of its face (a wall one face wide between
-          // two fillets turns at its far side, a face width away; a fillet's strip is narrow); it must
-          // turn mostly across the edge and curvature_jump times more than the other side.
-          const glm::dvec3 d = g(mesh.point(PanelMesh::VertexHandle(v1))) - g(mesh.point(PanelMesh::VertexHandle(v0)));
-          const double len = glm::length(d);
-          const glm::dvec3 t = d / len;
+        const glm::dvec3 d = g(mesh.point(PanelMesh::VertexHandle(v1))) - g(mesh.point(PanelMesh::VertexHandle(v0)));
+        const double len = glm::length(d);
+        const glm::dvec3 t = d / len;
+        const double w0 = 2.0 * fa[std::size_t(f0.idx())] / len, w1 = 2.0 * fa[std::size_t(f1.idx())] / len;
+        if (!o0 && !o1) {
+          // A crease: the kink stands out from the bending around it (a fine cone's facets kink by about
+          // as much as their vertices bend: no crease).
+          if (dihedral[std::size_t(e.idx())] >= o.curvature_jump * std::max(vdev[s0], vdev[s1])) kind = 0;
+        } else {
+          // A fillet boundary: one side turns across the edge (a fillet), the other hardly does (flat, or
+          // bending along the edge as a cone wall does in a rounded corner). Where both sides bend, the
+          // fillet side is the one turning more per width of its face (a wall one face wide between two
+          // fillets turns at its far side, a face width away; a fillet's strip is narrow); otherwise the
+          // bent one. Where both bend, it must turn curvature_jump times more than the other side and mostly
+          // across the edge; always tighter than the largest fillet: by at least half its face's width over
+          // max_fillet_radius_mm (a vertex inside a fillet sees about half the turn of a face width; a fine
+          // cone's facets turn as a 60-170 mm radius does: their ray edges are no features).
           const double a0 = turn_across(s0, t), a1 = turn_across(s1, t);
-          const double w0 = 2.0 * fa[std::size_t(f0.idx())] / len, w1 = 2.0 * fa[std::size_t(f1.idx())] / len;
-          const bool first = a0 * w1 >= a1 * w0;  // a0 / w0 >= a1 / w1
-          const double a_hi = first ? a0 : a1, a_lo = first ? a1 : a0;
-          if (a_hi >= bend && a_hi >= kAcrossShare * vdev[first ? s0 : s1] && a_lo * o.curvature_jump <= a_hi) kind = 1;
+          const bool first = o0 != o1 ? o0 : a0 * w1 >= a1 * w0;  // both: a0 / w0 >= a1 / w1
+          const double a_hi = first ? a0 : a1, a_lo = first ? a1 : a0, w_hi = first ? w0 : w1;
+          // (Where only one side bends it is the fillet side and known to bend: the across-share and jump
+          // tests there only dropped boundaries, in rounded corners and of large fillets finely meshed,
+          // whose per-vertex turn is near a gently curved flat side's.)
+          const bool one = o0 != o1;
+          const bool across = one || (a_hi >= bend && a_hi >= kAcrossShare * vdev[first ? s0 : s1]);
+          const bool jump = one || a_lo * o.curvature_jump <= a_hi;
+          if (across && jump && 2.0 * a_hi * o.max_fillet_radius_mm >= w_hi)
+            kind = 1;
         }
       }
       if (kind < 0) continue;
