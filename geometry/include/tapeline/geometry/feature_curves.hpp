@@ -26,7 +26,9 @@
 // crease when neither opposite vertex is bent, a fillet boundary when one is. When both are (a fillet
 // meeting a wall that curves along it, as a cone does in a rounded corner, or a wall one face wide), the
 // side whose normals turn more across the edge, per width of its face, is the fillet if it turns
-// `curvature_jump` times more than the other. Spurs shorter than min_length_mm are pruned before chaining.
+// `curvature_jump` times more than the other. A crease's kink must stand out from its surroundings, and a
+// fillet side bend tighter than `max_fillet_radius_mm` (a finely faceted cone's ray edges kink by a degree).
+// Spurs shorter than min_length_mm are pruned before chaining.
 // Supports: any triangle mesh (non-manifold parts, holes, several components); no features at all (an
 // empty set); single triangles.
 // Does not support: classification of convex vs concave (not needed for snapping); on the scan path, fillets
@@ -79,15 +81,16 @@ struct FeatureOptions {
   double exact_median_dihedral_deg = 0.5;   // median dihedral below this: a CAD-like mesh, degrees
   double bend_angle_deg = 0.5;       // exact path: a face normal this far from its vertex's mean bends it, degrees
   double curvature_jump = 8.0;       // exact path: where both sides of an edge bend, a fillet side turns across
-                                     //   the edge at least this many times more than the other side
+                                     //   the edge at least this many times more than the other side; a crease's
+                                     //   kink is this many times its surroundings' bending
   double normal_radius_mm = 4.0;     // scan path: normal averaging radius, mm — the smallest fillet radius of
                                      //   interest (averaging wider blurs it, much narrower keeps the noise);
                                      //   0 = 1.2 × the median edge length
   double max_radius_mm = 80.0;       // surfaces bending tighter than this radius are features, mm
-  double max_fillet_radius_mm = 30.0;  // scan path: a cross-section ramp wider than a fillet of this radius is
-                                     //   a design surface's gentle bend (a cone wall in a rounded corner), not
-                                     //   a feature, mm — the largest fillet of interest (the bundled design's
-                                     //   is 25 mm)
+  double max_fillet_radius_mm = 30.0;  // a bend gentler than a fillet of this radius (a scan's cross-section
+                                     //   ramp wider than it; a CAD mesh's facets turning less per width) is a
+                                     //   design surface's (a cone wall in a rounded corner), not a feature, mm
+                                     //   — the largest fillet of interest (the bundled design's is 25 mm)
   double far_agreement_mm = 1.0;     // scan path: a fillet's far boundary found from across the fillet counts
                                      //   when a fit from its own side lands within this of it, mm
   bool cross_plateaus = true;        // scan path: from a fillet's far boundary, look on across the flat beyond it
