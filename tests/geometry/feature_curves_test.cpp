@@ -79,6 +79,25 @@ TEST(FeatureCurves, BundledCadPanelAgainstGroundTruth) {
   }
 }
 
+// The CAD-like panel at the benchmark's 1M faces: finer fillet strips and a finely faceted cone in every
+// rounded corner (its ray edges kink by about a degree, which the exact path must not take for features).
+// No acceptance figure at this size; this version: 0.969 / 0.943, 0.062 mm (before the cone rule 0.877).
+TEST(FeatureCurves, CadPanelAtOneMillionFaces) {
+#ifdef TAPELINE_SANITIZED
+  GTEST_SKIP() << "generation and extraction of 1M faces take minutes under ASan at -O0";
+#endif
+  auto panel = generate_panel(default_panel_design(), {.target_faces = 1'000'000});
+  ASSERT_TRUE(panel) << panel.error();
+  auto set = extract_feature_curves(panel->mesh);
+  ASSERT_TRUE(set) << set.error();
+  EXPECT_TRUE(set->exact_mesh);
+  const auto m = figures(*set, panel->curves);
+  report("CAD-like panel, 1M faces", *set, m);
+  EXPECT_GE(m.precision, 0.95);
+  EXPECT_GE(m.recall, 0.92);
+  EXPECT_LE(m.mean_distance_mm, 0.1);
+}
+
 // A scan-like panel of the default design (seed 3), extracted and scored; nullopt (with a failure) if
 // either step fails.
 struct ScanRun {
