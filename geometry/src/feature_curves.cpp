@@ -53,6 +53,9 @@ constexpr std::size_t kFaceBlock = 4096;
 // Exact path: a vertex "turns across" an edge when that is at least this share of its largest turn (a
 // fillet's rung edges see the fillet's gentle along-turn at their ends, not the tight across-turn).
 constexpr double kAcrossShare = std::numbers::sqrt2 / 2;
+// Exact path: a face is flat beside itself when the dihedral to a neighbour is under this share of
+// bend_angle_deg (a straight wall's rung: exactly 0; a rounded corner's cone facets kink by ~bend or more).
+constexpr double kFlatBesideFraction = 0.1;
 
 glm::dvec3 g(const OpenMesh::Vec3d& p) { return {p[0], p[1], p[2]}; }
 
@@ -750,7 +753,17 @@ tl::expected<FeatureCurveSet, std::string> extract_feature_curves(const PanelMes
           // whose per-vertex turn is near a gently curved flat side's.)
           const bool one = o0 != o1;
           const bool across = one || (a_hi >= bend && a_hi >= kAcrossShare * vdev[first ? s0 : s1]);
-          const bool jump = one || a_lo * o.curvature_jump <= a_hi;
+          // The jump per face width, too, where the other side's face is flat beside itself (a straight
+          // wall one face wide, whose far vertex turns with the next fillet, a face width away).
+          const double w_lo = first ? w1 : w0;
+          auto flat_beside = [&] {
+            double m = kInf;
+            for (auto hh : mesh.fh_range(first ? f1 : f0))
+              if (mesh.edge_handle(hh) != e) m = std::min(m, dihedral[std::size_t(mesh.edge_handle(hh).idx())]);
+            return m < kFlatBesideFraction * bend;
+          };
+          const bool jump = one || a_lo * o.curvature_jump <= a_hi ||
+                            (a_lo * w_hi * o.curvature_jump <= a_hi * w_lo && flat_beside());
           if (across && jump && 2.0 * a_hi * o.max_fillet_radius_mm >= w_hi)
             kind = 1;
         }

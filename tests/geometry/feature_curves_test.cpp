@@ -64,7 +64,7 @@ TEST(FeatureCurves, BundledCadPanelAgainstGroundTruth) {
   EXPECT_GE(m.precision, 0.95);
   EXPECT_LE(m.mean_distance_mm, 0.1);
   EXPECT_GE(m.recall, 0.95);
-  constexpr double kPerCurveRecall = 0.75;  // this version's weakest, centre_stack:outer_end, is 0.79; before the cone rule 0.48
+  constexpr double kPerCurveRecall = 0.85;  // this version's weakest, cluster_hood:inner_start, is 0.906; before the cone rule 0.48
   for (const auto& t : truth) {
     const auto one = test::match_curve_sets(set->curves, std::vector<TruthCurve>{t}, kMatchToleranceMm, kStepMm);
     EXPECT_GE(one.recall, kPerCurveRecall) << "truth curve " << t.source;
@@ -81,7 +81,7 @@ TEST(FeatureCurves, BundledCadPanelAgainstGroundTruth) {
 
 // The CAD-like panel at the benchmark's 1M faces: finer fillet strips and a finely faceted cone in every
 // rounded corner (its ray edges kink by about a degree, which the exact path must not take for features).
-// No acceptance figure at this size; this version: 0.969 / 0.943, 0.062 mm (before the cone rule 0.877).
+// No acceptance figure at this size; this version: 0.969 / 0.942, 0.063 mm (precision before the cone rule 0.877).
 TEST(FeatureCurves, CadPanelAtOneMillionFaces) {
 #ifdef TAPELINE_SANITIZED
   GTEST_SKIP() << "generation and extraction of 1M faces take minutes under ASan at -O0";

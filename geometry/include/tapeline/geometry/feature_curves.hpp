@@ -26,7 +26,8 @@
 // crease when neither opposite vertex is bent, a fillet boundary when one is. When both are (a fillet
 // meeting a wall that curves along it, as a cone does in a rounded corner, or a wall one face wide), the
 // side whose normals turn more across the edge, per width of its face, is the fillet if it turns
-// `curvature_jump` times more than the other. A crease's kink must stand out from its surroundings, and a
+// `curvature_jump` times more than the other (or per face width, where the other side's face is flat
+// beside itself: a straight wall one face wide). A crease's kink must stand out from its surroundings, and a
 // fillet side bend tighter than `max_fillet_radius_mm` (a finely faceted cone's ray edges kink by a degree).
 // Spurs shorter than min_length_mm are pruned before chaining.
 // Supports: any triangle mesh (non-manifold parts, holes, several components); no features at all (an
