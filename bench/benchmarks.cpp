@@ -147,7 +147,9 @@ void BM_ExtractFeatures(benchmark::State& state) {
   state.counters["curves"] = double(curves);
   state.SetLabel(exact ? "exact path" : "scan path");
 }
-BENCHMARK(BM_ExtractFeatures)->Arg(60'000)->Arg(1'000'000)->Arg(4'000'000)->Unit(benchmark::kMillisecond)->Iterations(3);
+// 60k: 20 iterations, the first (cold: fresh pages for every table) weighs less in the mean than in 3.
+BENCHMARK(BM_ExtractFeatures)->Arg(60'000)->Unit(benchmark::kMillisecond)->Iterations(20);
+BENCHMARK(BM_ExtractFeatures)->Arg(1'000'000)->Arg(4'000'000)->Unit(benchmark::kMillisecond)->Iterations(3);
 
 // The scan path: scan-like panels with 0.05 mm noise (seed 3, as the tests), at 60k and 1M faces.
 void BM_ExtractFeaturesScan(benchmark::State& state) {

@@ -56,6 +56,8 @@ constexpr double kAcrossShare = std::numbers::sqrt2 / 2;
 // Exact path: a face is flat beside itself when the dihedral to a neighbour is under this share of
 // bend_angle_deg (a straight wall's rung: exactly 0; a rounded corner's cone facets kink by ~bend or more).
 constexpr double kFlatBesideFraction = 0.1;
+// Interior edges sampled (evenly) for the reported median dihedral angle.
+constexpr std::size_t kMedianSample = 4096;
 
 glm::dvec3 g(const OpenMesh::Vec3d& p) { return {p[0], p[1], p[2]}; }
 
@@ -281,7 +283,7 @@ Chain resample_chain(const Chain& c, double spacing) {
 // number of chain edges other than two (ends and junctions); the rest are closed loops.
 std::vector<Chain> trace_chains(const PanelMesh& mesh, std::unordered_map<int, std::vector<int>>& adj) {
   std::vector<Chain> chains;
-  std::unordered_map<int, char> used;
+  std::vector<char> used(mesh.n_edges(), 0);
   auto other = [&](int e, int v) {
     const auto h = mesh.halfedge_handle(PanelMesh::EdgeHandle(e), 0);
     const int a = mesh.from_vertex_handle(h).idx();
@@ -292,8 +294,8 @@ std::vector<Chain> trace_chains(const PanelMesh& mesh, std::unordered_map<int, s
     const int start = v;
     c.vertices.push_back(v);
     c.points.push_back(g(mesh.point(PanelMesh::VertexHandle(v))));
-    while (e >= 0 && !used[e]) {
-      used[e] = 1;
+    while (e >= 0 && !used[std::size_t(e)]) {
+      used[std::size_t(e)] = 1;
       c.edges.push_back(e);
       v = other(e, v);
       if (v == start) {
@@ -306,7 +308,7 @@ std::vector<Chain> trace_chains(const PanelMesh& mesh, std::unordered_map<int, s
       e = -1;
       if (es.size() == 2)
         for (int x : es)
-          if (!used[x]) e = x;
+          if (!used[std::size_t(x)]) e = x;
     }
     return c;
   };
@@ -318,10 +320,10 @@ std::vector<Chain> trace_chains(const PanelMesh& mesh, std::unordered_map<int, s
   for (int v : keys)
     if (adj[v].size() != 2)
       for (int e : adj[v])
-        if (!used[e]) chains.push_back(walk(v, e));
+        if (!used[std::size_t(e)]) chains.push_back(walk(v, e));
   for (int v : keys)
     for (int e : adj[v])
-      if (!used[e]) chains.push_back(walk(v, e));
+      if (!used[std::size_t(e)]) chains.push_back(walk(v, e));
   return chains;
 }
 
@@ -558,33 +560,42 @@ void finish_curves(std::vector<RawCurve>& curves, const FeatureOptions& o, Featu
     }
   }
   // Outlines first, then longest first; stretches of a curve within merge distance of accepted ones go.
-  std::stable_sort(curves.begin(), curves.end(), [](const RawCurve& a, const RawCurve& b) {
-    if ((a.type == FeatureCurveType::outline) != (b.type == FeatureCurveType::outline))
-      return a.type == FeatureCurveType::outline;
-    return polyline_length(a.points, a.closed) > polyline_length(b.points, b.closed);
+  std::vector<double> lengths(curves.size());
+  std::vector<std::size_t> order(curves.size());
+  for (std::size_t i = 0; i < curves.size(); ++i) {
+    lengths[i] = polyline_length(curves[i].points, curves[i].closed);
+    order[i] = i;
+  }
+  std::stable_sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) {
+    const bool oa = curves[a].type == FeatureCurveType::outline, ob = curves[b].type == FeatureCurveType::outline;
+    if (oa != ob) return oa;
+    return lengths[a] > lengths[b];
   });
   std::vector<glm::dvec3> accepted_pts;
   std::unordered_map<int64_t, std::vector<uint32_t>> hash;
-  const double hc = std::max(o.merge_distance_mm, 1e-6);
+  // Cells twice the merge distance: a point's neighbours within it lie in the 2 x 2 x 2 cells on its nearer
+  // sides.
+  const double hc = 2.0 * std::max(o.merge_distance_mm, 1e-6);
   auto cell = [&](const glm::dvec3& p) {
     return glm::i64vec3(int64_t(std::floor(p.x / hc)), int64_t(std::floor(p.y / hc)), int64_t(std::floor(p.z / hc)));
   };
   auto key = [](glm::i64vec3 c) { return (c.x * 73856093) ^ (c.y * 19349663) ^ (c.z * 83492791); };
   auto near_accepted = [&](const glm::dvec3& p) {
     const auto c = cell(p);
-    for (int64_t dz = -1; dz <= 1; ++dz)
-      for (int64_t dy = -1; dy <= 1; ++dy)
-        for (int64_t dx = -1; dx <= 1; ++dx) {
-          const auto it = hash.find(key(c + glm::i64vec3(dx, dy, dz)));
-          if (it == hash.end()) continue;
-          for (auto i : it->second)
-            if (glm::length(accepted_pts[i] - p) <= o.merge_distance_mm) return true;
-        }
+    glm::i64vec3 side;  // the nearer neighbouring cell per axis
+    for (int a = 0; a < 3; ++a) side[a] = p[a] - double(c[a]) * hc < 0.5 * hc ? -1 : 1;
+    for (int k = 0; k < 8; ++k) {
+      const auto it = hash.find(key(c + glm::i64vec3(k & 1 ? side.x : 0, k & 2 ? side.y : 0, k & 4 ? side.z : 0)));
+      if (it == hash.end()) continue;
+      for (auto i : it->second)
+        if (glm::length(accepted_pts[i] - p) <= o.merge_distance_mm) return true;
+    }
     return false;
   };
   int next_id = int(set.curves.size());
-  for (auto& c : curves) {
-    if (polyline_length(c.points, c.closed) < o.min_length_mm) continue;
+  for (std::size_t ci : order) {
+    auto& c = curves[ci];
+    if (lengths[ci] < o.min_length_mm) continue;
     std::vector<std::vector<glm::dvec3>> pieces(1);
     std::size_t covered = 0;
     for (const auto& p : c.points) {
@@ -620,58 +631,80 @@ tl::expected<FeatureCurveSet, std::string> extract_feature_curves(const PanelMes
     if (!std::isfinite(p[0]) || !std::isfinite(p[1]) || !std::isfinite(p[2]))
       return tl::unexpected(fmt("vertex %d is not finite", v.idx()));
   }
-  // Face normals, centroids, areas.
-  std::vector<glm::dvec3> fn(nf, glm::dvec3(0.0)), fc(nf, glm::dvec3(0.0));
-  std::vector<double> fa(nf, 0.0), fl(nf, 0.0);  // areas, mm²; longest edges, mm
+  // Face normals, areas and vertices, over the face list (circulators cost more than the rest together).
+  std::vector<glm::dvec3> fn(nf, glm::dvec3(0.0));
+  std::vector<double> fa(nf, 0.0);  // areas, mm²
+  std::vector<std::array<uint32_t, 3>> fv(nf, {0, 0, 0});
   std::vector<char> alive(nf, 0);
-  std::vector<double> edge_lengths;
-  for (auto f : mesh.faces()) {
-    if (mesh.status(f).deleted()) continue;
-    glm::dvec3 p[3];
-    int k = 0;
-    for (auto v : mesh.fv_range(f)) {
-      if (k < 3) p[k] = g(mesh.point(v));
-      ++k;
+  parallel_blocks(nf, o.threads, kFaceBlock, [&](std::size_t, std::size_t begin, std::size_t end) {
+    for (std::size_t i = begin; i < end; ++i) {
+      const PanelMesh::FaceHandle f{int(i)};
+      if (mesh.status(f).deleted()) continue;
+      uint32_t vi[3] = {0, 0, 0};
+      int k = 0;
+      for (auto v : mesh.fv_range(f)) {
+        if (k < 3) vi[k] = uint32_t(v.idx());
+        ++k;
+      }
+      if (k != 3) continue;
+      const glm::dvec3 p0 = g(mesh.point(PanelMesh::VertexHandle(int(vi[0]))));
+      const glm::dvec3 n = glm::cross(g(mesh.point(PanelMesh::VertexHandle(int(vi[1])))) - p0,
+                                      g(mesh.point(PanelMesh::VertexHandle(int(vi[2])))) - p0);
+      const double a2 = glm::length(n);
+      fv[i] = {vi[0], vi[1], vi[2]};
+      fa[i] = 0.5 * a2;
+      fn[i] = a2 > 0 ? n / a2 : glm::dvec3(0.0);
+      alive[i] = a2 > 0;
     }
-    if (k != 3) continue;
-    const glm::dvec3 n = glm::cross(p[1] - p[0], p[2] - p[0]);
-    const double a2 = glm::length(n);
-    const auto i = std::size_t(f.idx());
-    fc[i] = (p[0] + p[1] + p[2]) / 3.0;
-    fa[i] = 0.5 * a2;
-    fl[i] = std::max({glm::length(p[1] - p[0]), glm::length(p[2] - p[1]), glm::length(p[0] - p[2])});
-    fn[i] = a2 > 0 ? n / a2 : glm::dvec3(0.0);
-    alive[i] = a2 > 0;
-    if (edge_lengths.size() < 200'000) edge_lengths.push_back(glm::length(p[1] - p[0]));
-  }
-  std::nth_element(edge_lengths.begin(), edge_lengths.begin() + std::ptrdiff_t(edge_lengths.size() / 2), edge_lengths.end());
-  const double median_edge = edge_lengths.empty() ? 1.0 : edge_lengths[edge_lengths.size() / 2];
-  const double rho = o.normal_radius_mm > 0 ? o.normal_radius_mm : 1.2 * median_edge;
+  });
   FeatureCurveSet set;
-  set.normal_radius_mm = rho;
 
   // Exact (CAD-like) meshes: flat regions are exactly flat, so most dihedral angles are zero and features
   // are chains of mesh edges. There the bent-vertex rule below finds them exactly and fast; noisy scans
-  // take the scale-aware path.
-  std::vector<double> dihedral(mesh.n_edges(), 0.0);
-  std::vector<double> interior_dihedrals;
-  for (auto e : mesh.edges()) {
-    const auto h = mesh.halfedge_handle(e, 0);
-    const auto f0 = mesh.face_handle(h), f1 = mesh.opposite_face_handle(h);
-    if (!f0.is_valid() || !f1.is_valid() || !alive[std::size_t(f0.idx())] || !alive[std::size_t(f1.idx())]) continue;
-    const double d = std::acos(std::clamp(glm::dot(fn[std::size_t(f0.idx())], fn[std::size_t(f1.idx())]), -1.0, 1.0));
-    dihedral[std::size_t(e.idx())] = d;
-    if (interior_dihedrals.size() < 400'000) interior_dihedrals.push_back(d);
+  // take the scale-aware path. Dihedrals are kept as cosines (1: flat or a boundary edge); the angle is
+  // taken only where it is needed.
+  const std::size_t ne = mesh.n_edges();
+  std::vector<double> dihedral_cos(ne, 1.0);
+  const double exact_cos = std::cos(o.exact_median_dihedral_deg * kPi / 180.0);
+  // Per worker: interior edges, and those under exact_median_dihedral_deg.
+  std::vector<std::array<std::size_t, 2>> edge_counts(worker_count(ne, o.threads, kFaceBlock), {0, 0});
+  parallel_blocks(ne, o.threads, kFaceBlock, [&](std::size_t worker, std::size_t begin, std::size_t end) {
+    for (std::size_t i = begin; i < end; ++i) {
+      const PanelMesh::EdgeHandle e{int(i)};
+      if (mesh.status(e).deleted()) continue;
+      const auto h = mesh.halfedge_handle(e, 0);
+      const PanelMesh::FaceHandle f0 = mesh.face_handle(h), f1 = mesh.opposite_face_handle(h);
+      if (!f0.is_valid() || !f1.is_valid() || !alive[std::size_t(f0.idx())] || !alive[std::size_t(f1.idx())]) continue;
+      const double c = std::clamp(glm::dot(fn[std::size_t(f0.idx())], fn[std::size_t(f1.idx())]), -1.0, 1.0);
+      dihedral_cos[i] = c;
+      ++edge_counts[worker][0];
+      edge_counts[worker][1] += c > exact_cos;
+    }
+  });
+  std::size_t interior = 0, below_exact = 0;
+  for (const auto& c : edge_counts) {
+    interior += c[0];
+    below_exact += c[1];
   }
-  double median_dihedral = 0.0;
-  if (!interior_dihedrals.empty()) {
-    std::nth_element(interior_dihedrals.begin(), interior_dihedrals.begin() + std::ptrdiff_t(interior_dihedrals.size() / 2),
-                     interior_dihedrals.end());
-    median_dihedral = interior_dihedrals[interior_dihedrals.size() / 2];
+  // The median for the report, from an even sample of the interior edges (the decision counts them all).
+  {
+    std::vector<double> sample;
+    const std::size_t stride = std::max<std::size_t>(1, interior / kMedianSample);
+    std::size_t seen = 0;
+    for (auto e : mesh.edges()) {
+      const auto h = mesh.halfedge_handle(e, 0);
+      const auto f0 = mesh.face_handle(h), f1 = mesh.opposite_face_handle(h);
+      if (!f0.is_valid() || !f1.is_valid() || !alive[std::size_t(f0.idx())] || !alive[std::size_t(f1.idx())]) continue;
+      if (seen++ % stride == 0) sample.push_back(std::acos(dihedral_cos[std::size_t(e.idx())]));
+    }
+    if (!sample.empty()) {
+      std::nth_element(sample.begin(), sample.begin() + std::ptrdiff_t(sample.size() / 2), sample.end());
+      set.median_dihedral_deg = sample[sample.size() / 2] * 180.0 / kPi;
+    }
   }
-  set.median_dihedral_deg = median_dihedral * 180.0 / kPi;
+  // Median below the threshold <=> more than half of the interior edges are.
   set.exact_mesh = o.mode == FeatureMode::exact ||
-                   (o.mode == FeatureMode::automatic && median_dihedral < o.exact_median_dihedral_deg * kPi / 180.0);
+                   (o.mode == FeatureMode::automatic && interior > 0 && 2 * below_exact > interior);
   const double bend = o.bend_angle_deg * kPi / 180.0;
   if (set.exact_mesh) {
     // Bent vertices: some incident face normal deviates from the vertex's mean normal by >= bend.
@@ -680,13 +713,9 @@ tl::expected<FeatureCurveSet, std::string> extract_feature_curves(const PanelMes
     std::vector<double> vdev(mesh.n_vertices(), 0.0);  // largest deviation of a face normal from the mean, rad
     {
       // Over the faces (not vertex circulators): area-weighted mean normals, then the smallest cosine.
-      std::vector<std::array<uint32_t, 3>> fv(nf);
-      for (std::size_t i = 0; i < nf; ++i) {
-        if (!alive[i]) continue;
-        int k = 0;
-        for (auto v : mesh.fv_range(PanelMesh::FaceHandle(int(i)))) fv[i][std::size_t(k++)] = uint32_t(v.idx());
-        for (auto v : fv[i]) vmean[v] += fa[i] * fn[i];
-      }
+      for (std::size_t i = 0; i < nf; ++i)
+        if (alive[i])
+          for (auto v : fv[i]) vmean[v] += fa[i] * fn[i];
       std::vector<double> min_cos(mesh.n_vertices(), 1.0);
       for (auto& m : vmean) {
         const double l = glm::length(m);
@@ -704,73 +733,106 @@ tl::expected<FeatureCurveSet, std::string> extract_feature_curves(const PanelMes
     // Of a bent vertex: how far its face normals turn across a direction t (about t), rad. A fillet's
     // vertex turns across the fillet's lines; a wall curving only along a feature (a cone in a rounded
     // corner) turns its normals along it, hardly across.
+    // Each vertex's live faces (vertex_faces[vf_start[v] .. vf_start[v + 1]]).
+    std::vector<uint32_t> vf_start(mesh.n_vertices() + 1, 0), vertex_faces;
+    for (std::size_t i = 0; i < nf; ++i)
+      if (alive[i])
+        for (auto v : fv[i]) ++vf_start[v + 1];
+    for (std::size_t v = 0; v < mesh.n_vertices(); ++v) vf_start[v + 1] += vf_start[v];
+    vertex_faces.resize(vf_start.back());
+    {
+      std::vector<uint32_t> fill(vf_start.begin(), vf_start.end() - 1);
+      for (std::size_t i = 0; i < nf; ++i)
+        if (alive[i])
+          for (auto v : fv[i]) vertex_faces[fill[v]++] = uint32_t(i);
+    }
     auto turn_across = [&](std::size_t v, const glm::dvec3& t) {
       glm::dvec3 u = glm::cross(vmean[v], t);
       const double ul = glm::length(u);
       if (!(ul > 1e-9)) return vdev[v];
       u /= ul;
       double d = 0.0;
-      for (auto f : mesh.vf_range(PanelMesh::VertexHandle(int(v))))
-        if (alive[std::size_t(f.idx())]) d = std::max(d, std::abs(glm::dot(fn[std::size_t(f.idx())], u)));
+      for (uint32_t k = vf_start[v]; k < vf_start[v + 1]; ++k) d = std::max(d, std::abs(glm::dot(fn[vertex_faces[k]], u)));
       return std::asin(std::min(1.0, d));
     };
-    std::unordered_map<int, std::vector<int>> adj[3];  // sharp, fillet boundary, outline
-    for (auto e : mesh.edges()) {
-      if (mesh.status(e).deleted()) continue;
-      const auto h = mesh.halfedge_handle(e, 0), ho = mesh.halfedge_handle(e, 1);
-      const auto f0 = mesh.face_handle(h), f1 = mesh.face_handle(ho);
-      const bool b0 = f0.is_valid() && alive[std::size_t(f0.idx())], b1 = f1.is_valid() && alive[std::size_t(f1.idx())];
-      const int v0 = mesh.from_vertex_handle(h).idx(), v1 = mesh.to_vertex_handle(h).idx();
-      int kind = -1;
-      if (b0 != b1) {
-        kind = 2;
-      } else if (b0 && b1 && dihedral[std::size_t(e.idx())] >= bend && bent[std::size_t(v0)] && bent[std::size_t(v1)]) {
-        const auto s0 = std::size_t(mesh.to_vertex_handle(mesh.next_halfedge_handle(h)).idx());
-        const auto s1 = std::size_t(mesh.to_vertex_handle(mesh.next_halfedge_handle(ho)).idx());
-        const bool o0 = bent[s0], o1 = bent[s1];
-        const glm::dvec3 d = g(mesh.point(PanelMesh::VertexHandle(v1))) - g(mesh.point(PanelMesh::VertexHandle(v0)));
-        const double len = glm::length(d);
-        const glm::dvec3 t = d / len;
-        const double w0 = 2.0 * fa[std::size_t(f0.idx())] / len, w1 = 2.0 * fa[std::size_t(f1.idx())] / len;
-        if (!o0 && !o1) {
-          // A crease: the kink stands out from the bending around it (a fine cone's facets kink by about
-          // as much as their vertices bend: no crease).
-          if (dihedral[std::size_t(e.idx())] >= o.curvature_jump * std::max(vdev[s0], vdev[s1])) kind = 0;
-        } else {
-          // A fillet boundary: one side turns across the edge (a fillet), the other hardly does (flat, or
-          // bending along the edge as a cone wall does in a rounded corner). Where both sides bend, the
-          // fillet side is the one turning more per width of its face (a wall one face wide between two
-          // fillets turns at its far side, a face width away; a fillet's strip is narrow); otherwise the
-          // bent one. Where both bend, it must turn curvature_jump times more than the other side and mostly
-          // across the edge; always tighter than the largest fillet: by at least half its face's width over
-          // max_fillet_radius_mm (a vertex inside a fillet sees about half the turn of a face width; a fine
-          // cone's facets turn as a 60-170 mm radius does: their ray edges are no features).
-          const double a0 = turn_across(s0, t), a1 = turn_across(s1, t);
-          const bool first = o0 != o1 ? o0 : a0 * w1 >= a1 * w0;  // both: a0 / w0 >= a1 / w1
-          const double a_hi = first ? a0 : a1, a_lo = first ? a1 : a0, w_hi = first ? w0 : w1;
-          // (Where only one side bends it is the fillet side and known to bend: the across-share and jump
-          // tests there only dropped boundaries, in rounded corners and of large fillets finely meshed,
-          // whose per-vertex turn is near a gently curved flat side's.)
-          const bool one = o0 != o1;
-          const bool across = one || (a_hi >= bend && a_hi >= kAcrossShare * vdev[first ? s0 : s1]);
-          // The jump per face width, too, where the other side's face is flat beside itself (a straight
-          // wall one face wide, whose far vertex turns with the next fillet, a face width away).
-          const double w_lo = first ? w1 : w0;
-          auto flat_beside = [&] {
-            double m = kInf;
-            for (auto hh : mesh.fh_range(first ? f1 : f0))
-              if (mesh.edge_handle(hh) != e) m = std::min(m, dihedral[std::size_t(mesh.edge_handle(hh).idx())]);
-            return m < kFlatBesideFraction * bend;
-          };
-          const bool jump = one || a_lo * o.curvature_jump <= a_hi ||
-                            (a_lo * w_hi * o.curvature_jump <= a_hi * w_lo && flat_beside());
-          if (across && jump && 2.0 * a_hi * o.max_fillet_radius_mm >= w_hi)
-            kind = 1;
+    // Each edge's kind (-1: none, else sharp, fillet boundary, outline), in parallel; then the chains'
+    // adjacency in edge order.
+    const double bend_cos_screen = std::cos(bend) + 1e-12;
+    std::vector<int8_t> kinds(ne, -1);
+    parallel_blocks(ne, o.threads, kFaceBlock, [&](std::size_t, std::size_t begin, std::size_t end) {
+      for (std::size_t ei = begin; ei < end; ++ei) {
+        const PanelMesh::EdgeHandle e{int(ei)};
+        if (mesh.status(e).deleted()) continue;
+        const auto h = mesh.halfedge_handle(e, 0), ho = mesh.halfedge_handle(e, 1);
+        const auto f0 = mesh.face_handle(h), f1 = mesh.face_handle(ho);
+        const bool b0 = f0.is_valid() && alive[std::size_t(f0.idx())], b1 = f1.is_valid() && alive[std::size_t(f1.idx())];
+        const int v0 = mesh.from_vertex_handle(h).idx(), v1 = mesh.to_vertex_handle(h).idx();
+        int kind = -1;
+        const double dc = dihedral_cos[std::size_t(e.idx())];
+        // (The cosine screens out the flat edges; the angle itself decides.)
+        const double dihedral = b0 && b1 && dc <= bend_cos_screen ? std::acos(dc) : 0.0;
+        if (b0 != b1) {
+          kind = 2;
+        } else if (b0 && b1 && dihedral >= bend && bent[std::size_t(v0)] && bent[std::size_t(v1)]) {
+          const auto s0 = std::size_t(mesh.to_vertex_handle(mesh.next_halfedge_handle(h)).idx());
+          const auto s1 = std::size_t(mesh.to_vertex_handle(mesh.next_halfedge_handle(ho)).idx());
+          const bool o0 = bent[s0], o1 = bent[s1];
+          const glm::dvec3 d = g(mesh.point(PanelMesh::VertexHandle(v1))) - g(mesh.point(PanelMesh::VertexHandle(v0)));
+          const double len = glm::length(d);
+          const glm::dvec3 t = d / len;
+          const double w0 = 2.0 * fa[std::size_t(f0.idx())] / len, w1 = 2.0 * fa[std::size_t(f1.idx())] / len;
+          if (!o0 && !o1) {
+            // A crease: the kink stands out from the bending around it (a fine cone's facets kink by about
+            // as much as their vertices bend: no crease).
+            if (dihedral >= o.curvature_jump * std::max(vdev[s0], vdev[s1])) kind = 0;
+          } else {
+            // A fillet boundary: one side turns across the edge (a fillet), the other hardly does (flat, or
+            // bending along the edge as a cone wall does in a rounded corner). Where both sides bend, the
+            // fillet side is the one turning more per width of its face (a wall one face wide between two
+            // fillets turns at its far side, a face width away; a fillet's strip is narrow); otherwise the
+            // bent one. Where both bend, it must turn curvature_jump times more than the other side and mostly
+            // across the edge; always tighter than the largest fillet: by at least half its face's width over
+            // max_fillet_radius_mm (a vertex inside a fillet sees about half the turn of a face width; a fine
+            // cone's facets turn as a 60-170 mm radius does: their ray edges are no features).
+            const double a0 = turn_across(s0, t), a1 = turn_across(s1, t);
+            const bool first = o0 != o1 ? o0 : a0 * w1 >= a1 * w0;  // both: a0 / w0 >= a1 / w1
+            const double a_hi = first ? a0 : a1, a_lo = first ? a1 : a0, w_hi = first ? w0 : w1;
+            // (Where only one side bends it is the fillet side and known to bend: the across-share and jump
+            // tests there only dropped boundaries, in rounded corners and of large fillets finely meshed,
+            // whose per-vertex turn is near a gently curved flat side's.)
+            const bool one = o0 != o1;
+            const bool across = one || (a_hi >= bend && a_hi >= kAcrossShare * vdev[first ? s0 : s1]);
+            // The jump per face width, too, where the other side's face is flat beside itself (a straight
+            // wall one face wide, whose far vertex turns with the next fillet, a face width away).
+            const double w_lo = first ? w1 : w0;
+            auto flat_beside = [&] {
+              double m = kInf;
+              for (auto hh : mesh.fh_range(first ? f1 : f0))
+                if (mesh.edge_handle(hh) != e) m = std::min(m, std::acos(dihedral_cos[std::size_t(mesh.edge_handle(hh).idx())]));
+              return m < kFlatBesideFraction * bend;
+            };
+            const bool jump = one || a_lo * o.curvature_jump <= a_hi ||
+                              (a_lo * w_hi * o.curvature_jump <= a_hi * w_lo && flat_beside());
+            if (across && jump && 2.0 * a_hi * o.max_fillet_radius_mm >= w_hi)
+              kind = 1;
+          }
         }
+        kinds[ei] = int8_t(kind);
       }
-      if (kind < 0) continue;
-      adj[kind][v0].push_back(e.idx());
-      adj[kind][v1].push_back(e.idx());
+    });
+    std::unordered_map<int, std::vector<int>> adj[3];  // sharp, fillet boundary, outline
+    {
+      std::size_t count[3] = {0, 0, 0};
+      for (auto k : kinds)
+        if (k >= 0) ++count[k];
+      for (int k = 0; k < 3; ++k) adj[k].reserve(2 * count[k]);
+    }
+    for (std::size_t ei = 0; ei < ne; ++ei) {
+      if (kinds[ei] < 0) continue;
+      const auto h = mesh.halfedge_handle(PanelMesh::EdgeHandle(int(ei)), 0);
+      auto& a = adj[kinds[ei]];
+      a[mesh.from_vertex_handle(h).idx()].push_back(int(ei));
+      a[mesh.to_vertex_handle(h).idx()].push_back(int(ei));
     }
     const FeatureCurveType types[3] = {FeatureCurveType::sharp, FeatureCurveType::fillet_boundary, FeatureCurveType::outline};
     std::vector<RawCurve> raw_curves;
@@ -782,6 +844,29 @@ tl::expected<FeatureCurveSet, std::string> extract_feature_curves(const PanelMes
     set.extract_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
     return set;
   }
+
+  // Scan path: face centroids and longest edges, the median edge (a sample of each face's first edge).
+  std::vector<glm::dvec3> fc(nf, glm::dvec3(0.0));
+  std::vector<double> fl(nf, 0.0);  // longest edges, mm
+  std::vector<double> edge_lengths;
+  for (auto f : mesh.faces()) {
+    if (mesh.status(f).deleted()) continue;
+    glm::dvec3 p[3];
+    int k = 0;
+    for (auto v : mesh.fv_range(f)) {
+      if (k < 3) p[k] = g(mesh.point(v));
+      ++k;
+    }
+    if (k != 3) continue;
+    const auto i = std::size_t(f.idx());
+    fc[i] = (p[0] + p[1] + p[2]) / 3.0;
+    fl[i] = std::max({glm::length(p[1] - p[0]), glm::length(p[2] - p[1]), glm::length(p[0] - p[2])});
+    if (edge_lengths.size() < 200'000) edge_lengths.push_back(glm::length(p[1] - p[0]));
+  }
+  std::nth_element(edge_lengths.begin(), edge_lengths.begin() + std::ptrdiff_t(edge_lengths.size() / 2), edge_lengths.end());
+  const double median_edge = edge_lengths.empty() ? 1.0 : edge_lengths[edge_lengths.size() / 2];
+  const double rho = o.normal_radius_mm > 0 ? o.normal_radius_mm : 1.2 * median_edge;
+  set.normal_radius_mm = rho;
 
   // 1. Normals averaged over a geodesic neighbourhood (faces reached through edges, centroids within rho).
   // Face neighbours across each edge (-1: none), in the mesh's halfedge order: the walks below use them.

@@ -178,6 +178,22 @@ TEST(FeatureCurves, NoisyScanPanelAtHalfScanResolution) {
 }
 
 // The scan path's fits run on threads; the curves must not depend on how many (bit for bit).
+namespace {
+// Both sets hold the same curves, bit for bit.
+void expect_same_curves(const FeatureCurveSet& one, const FeatureCurveSet& many) {
+  ASSERT_EQ(one.curves.size(), many.curves.size());
+  for (std::size_t i = 0; i < one.curves.size(); ++i) {
+    const auto& a = one.curves[i];
+    const auto& b = many.curves[i];
+    EXPECT_EQ(a.id, b.id);
+    EXPECT_EQ(a.type, b.type);
+    EXPECT_EQ(a.closed, b.closed);
+    ASSERT_EQ(a.points.size(), b.points.size()) << "curve " << i;
+    for (std::size_t k = 0; k < a.points.size(); ++k) ASSERT_EQ(a.points[k], b.points[k]) << "curve " << i << " point " << k;
+  }
+}
+}  // namespace
+
 TEST(FeatureCurves, ScanPathIsTheSameOnAnyNumberOfThreads) {
   const GenerateOptions g{.target_faces = 20000, .seed = 4, .triangulation = Triangulation::scan, .scan_noise_mm = 0.05};
   auto panel = generate_panel(default_panel_design(), g);
@@ -187,16 +203,18 @@ TEST(FeatureCurves, ScanPathIsTheSameOnAnyNumberOfThreads) {
   ASSERT_TRUE(one && many);
   ASSERT_FALSE(one->exact_mesh);
   ASSERT_GT(one->curves.size(), 10u);
-  ASSERT_EQ(one->curves.size(), many->curves.size());
-  for (std::size_t i = 0; i < one->curves.size(); ++i) {
-    const auto& a = one->curves[i];
-    const auto& b = many->curves[i];
-    EXPECT_EQ(a.id, b.id);
-    EXPECT_EQ(a.type, b.type);
-    EXPECT_EQ(a.closed, b.closed);
-    ASSERT_EQ(a.points.size(), b.points.size()) << "curve " << i;
-    for (std::size_t k = 0; k < a.points.size(); ++k) ASSERT_EQ(a.points[k], b.points[k]) << "curve " << i << " point " << k;
-  }
+  expect_same_curves(*one, *many);
+}
+
+TEST(FeatureCurves, ExactPathIsTheSameOnAnyNumberOfThreads) {
+  PanelMesh mesh;
+  ASSERT_TRUE(load_mesh_into((fs::path(test::kSourceDir) / "assets/panel/panel.ply").string(), mesh));
+  auto one = extract_feature_curves(mesh, {.threads = 1});
+  auto many = extract_feature_curves(mesh, {.threads = 5});
+  ASSERT_TRUE(one && many);
+  ASSERT_TRUE(one->exact_mesh);
+  ASSERT_GT(one->curves.size(), 10u);
+  expect_same_curves(*one, *many);
 }
 
 // The bunny (no sharp features), scaled to a 150 mm scan: no more than a few short false features.

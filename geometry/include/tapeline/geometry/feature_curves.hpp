@@ -29,7 +29,8 @@
 // `curvature_jump` times more than the other (or per face width, where the other side's face is flat
 // beside itself: a straight wall one face wide). A crease's kink must stand out from its surroundings, and a
 // fillet side bend tighter than `max_fillet_radius_mm` (a finely faceted cone's ray edges kink by a degree).
-// Spurs shorter than min_length_mm are pruned before chaining.
+// Spurs shorter than min_length_mm are pruned before chaining. The per-face and per-edge passes run on
+// `threads` threads; the result does not depend on their number.
 // Supports: any triangle mesh (non-manifold parts, holes, several components); no features at all (an
 // empty set); single triangles.
 // Does not support: classification of convex vs concave (not needed for snapping); on the scan path, fillets
@@ -66,9 +67,10 @@ struct FeatureCurve {
 struct FeatureCurveSet {
   std::vector<FeatureCurve> curves;
   bool exact_mesh = false;         // the CAD-like path ran (features on mesh edges)
-  double median_dihedral_deg = 0.0;  // over the interior edges: ~0 on CAD meshes, the noise level on scans
+  double median_dihedral_deg = 0.0;  // of the interior edges (an even sample of 4,096), degrees: ~0 on CAD
+                                     //   meshes, the noise level on scans
   double extract_ms = 0.0;         // time taken
-  double normal_radius_mm = 0.0;   // the averaging radius used
+  double normal_radius_mm = 0.0;   // the scan path's averaging radius, mm (0: the exact path averages nothing)
 };
 
 enum class FeatureMode {
@@ -114,7 +116,7 @@ struct FeatureOptions {
   double point_spacing_mm = 1.0;     // output point spacing, mm
   int smoothing_iterations = 2;      // along-curve smoothing passes (points re-projected onto the mesh)
   bool refine = true;                // step 3 (off: curves follow mesh edges, for comparison)
-  int threads = 0;                   // scan path: threads for the normal averaging and the fits; 0 = one per
+  int threads = 0;                   // threads for the per-face and per-edge passes and the scan fits; 0 = one per
                                      //   hardware thread (the result is the same for any number)
 };
 
