@@ -56,6 +56,12 @@ constexpr double kAcrossShare = std::numbers::sqrt2 / 2;
 // Exact path: a face is flat beside itself when the dihedral to a neighbour is under this share of
 // bend_angle_deg (a straight wall's rung: exactly 0; a rounded corner's cone facets kink by ~bend or more).
 constexpr double kFlatBesideFraction = 0.1;
+// Exact path: a boundary edge's own vertices need only this share of bend_angle_deg. A vertex on a fillet's
+// tangent line sees half the turn of the first strip's face (its other faces are flat), while the edge
+// along it kinks by that whole turn: at half the angle both tests pass together (at the full angle, strips
+// turning 1-2 degrees put the boundary one strip row into the fillet: 0.45 mm on the R 25 fillet at 4M
+// faces). The sides are still told apart at the full angle.
+constexpr double kTangentVertexShare = 0.5;
 // Interior edges sampled (evenly) for the reported median dihedral angle.
 constexpr std::size_t kMedianSample = 4096;
 
@@ -596,21 +602,40 @@ void finish_curves(std::vector<RawCurve>& curves, const FeatureOptions& o, Featu
   for (std::size_t ci : order) {
     auto& c = curves[ci];
     if (lengths[ci] < o.min_length_mm) continue;
-    std::vector<std::vector<glm::dvec3>> pieces(1);
+    // Runs of points not covered by accepted curves, each reaching to the covered point beside it (a
+    // boundary that ends on the outline keeps its last edge).
+    const std::size_t n = c.points.size();
+    std::vector<char> cov(n, 0);
     std::size_t covered = 0;
-    for (const auto& p : c.points) {
-      if (c.type != FeatureCurveType::outline && near_accepted(p)) {
-        ++covered;
-        if (!pieces.back().empty()) pieces.emplace_back();
+    if (c.type != FeatureCurveType::outline)
+      for (std::size_t i = 0; i < n; ++i) {
+        cov[i] = near_accepted(c.points[i]);
+        covered += cov[i] ? 1u : 0u;
+      }
+    std::vector<std::vector<glm::dvec3>> pieces;
+    std::vector<double> own_lengths;  // of the uncovered run alone: what min_length_mm applies to
+    for (std::size_t i = 0; i < n;) {
+      if (cov[i]) {
+        ++i;
         continue;
       }
-      pieces.back().push_back(p);
+      auto& piece = pieces.emplace_back();
+      if (i > 0) piece.push_back(c.points[i - 1]);
+      const std::size_t first = i;
+      double own = 0.0;
+      for (; i < n && !cov[i]; ++i) {
+        if (i > first) own += glm::length(c.points[i] - c.points[i - 1]);
+        piece.push_back(c.points[i]);
+      }
+      if (i < n) piece.push_back(c.points[i]);
+      own_lengths.push_back(own);
     }
     const bool whole = covered == 0;
-    for (auto& piece : pieces) {
+    for (std::size_t k = 0; k < pieces.size(); ++k) {
+      auto& piece = pieces[k];
       const bool closed = whole && c.closed;
       const double l = polyline_length(piece, closed);
-      if (l < o.min_length_mm || piece.size() < 2) continue;
+      if ((whole ? l : own_lengths[k]) < o.min_length_mm || piece.size() < 2) continue;
       for (const auto& p : piece) {
         hash[key(cell(p))].push_back(uint32_t(accepted_pts.size()));
         accepted_pts.push_back(p);
@@ -758,6 +783,7 @@ tl::expected<FeatureCurveSet, std::string> extract_feature_curves(const PanelMes
     // Each edge's kind (-1: none, else sharp, fillet boundary, outline), in parallel; then the chains'
     // adjacency in edge order.
     const double bend_cos_screen = std::cos(bend) + 1e-12;
+    const double tangent_bend = kTangentVertexShare * bend;  // rad
     std::vector<int8_t> kinds(ne, -1);
     parallel_blocks(ne, o.threads, kFaceBlock, [&](std::size_t, std::size_t begin, std::size_t end) {
       for (std::size_t ei = begin; ei < end; ++ei) {
@@ -773,7 +799,8 @@ tl::expected<FeatureCurveSet, std::string> extract_feature_curves(const PanelMes
         const double dihedral = b0 && b1 && dc <= bend_cos_screen ? std::acos(dc) : 0.0;
         if (b0 != b1) {
           kind = 2;
-        } else if (b0 && b1 && dihedral >= bend && bent[std::size_t(v0)] && bent[std::size_t(v1)]) {
+        } else if (b0 && b1 && dihedral >= bend && vdev[std::size_t(v0)] >= tangent_bend &&
+                   vdev[std::size_t(v1)] >= tangent_bend) {
           const auto s0 = std::size_t(mesh.to_vertex_handle(mesh.next_halfedge_handle(h)).idx());
           const auto s1 = std::size_t(mesh.to_vertex_handle(mesh.next_halfedge_handle(ho)).idx());
           const bool o0 = bent[s0], o1 = bent[s1];
@@ -801,6 +828,9 @@ tl::expected<FeatureCurveSet, std::string> extract_feature_curves(const PanelMes
             // tests there only dropped boundaries, in rounded corners and of large fillets finely meshed,
             // whose per-vertex turn is near a gently curved flat side's.)
             const bool one = o0 != o1;
+            // Only one side bends, but the other's vertex is a tangent vertex itself (bent at the tangent
+            // share): the boundary may be a strip further out; the jump decides.
+            const bool lo_tangent = one && vdev[first ? s1 : s0] >= tangent_bend;
             const bool across = one || (a_hi >= bend && a_hi >= kAcrossShare * vdev[first ? s0 : s1]);
             // The jump per face width, too, where the other side's face is flat beside itself (a straight
             // wall one face wide, whose far vertex turns with the next fillet, a face width away).
@@ -811,7 +841,7 @@ tl::expected<FeatureCurveSet, std::string> extract_feature_curves(const PanelMes
                 if (mesh.edge_handle(hh) != e) m = std::min(m, std::acos(dihedral_cos[std::size_t(mesh.edge_handle(hh).idx())]));
               return m < kFlatBesideFraction * bend;
             };
-            const bool jump = one || a_lo * o.curvature_jump <= a_hi ||
+            const bool jump = (one && !lo_tangent) || a_lo * o.curvature_jump <= a_hi ||
                               (a_lo * w_hi * o.curvature_jump <= a_hi * w_lo && flat_beside());
             if (across && jump && 2.0 * a_hi * o.max_fillet_radius_mm >= w_hi)
               kind = 1;

@@ -14,6 +14,7 @@
 #include <filesystem>
 #include <fstream>
 #include <optional>
+#include <numbers>
 #include <random>
 
 namespace tapeline::geometry {
@@ -40,8 +41,9 @@ void report(const char* what, const FeatureCurveSet& set, const test::MatchFigur
               m.precision, m.recall, m.mean_distance_mm, m.recall * m.truth_mm, m.truth_mm);
 }
 
-// The bundled CAD-like panel. Acceptance (issue 5): precision and recall >= 0.95, mean <= 0.1 mm. Every
-// truth curve is mostly found, the walls' boundaries in the rounded corners (cones meeting tori, 36-40%
+// The bundled CAD-like panel. Acceptance (issue 5): precision and recall >= 0.95, mean <= 0.1 mm (this
+// version: 0.968 / 0.982, 0.001 mm: the exact path's points are mesh vertices, which the generator puts on
+// the feature lines). Every truth curve is mostly found, the walls' boundaries in the rounded corners (cones meeting tori, 36-40%
 // of each step's length) included.
 TEST(FeatureCurves, BundledCadPanelAgainstGroundTruth) {
   PanelMesh mesh;
@@ -64,7 +66,7 @@ TEST(FeatureCurves, BundledCadPanelAgainstGroundTruth) {
   EXPECT_GE(m.precision, 0.95);
   EXPECT_LE(m.mean_distance_mm, 0.1);
   EXPECT_GE(m.recall, 0.95);
-  constexpr double kPerCurveRecall = 0.85;  // this version's weakest, cluster_hood:inner_start, is 0.906; before the cone rule 0.48
+  constexpr double kPerCurveRecall = 0.85;  // this version's weakest, cluster_hood:inner_start, is 0.907; before the cone rule 0.48
   for (const auto& t : truth) {
     const auto one = test::match_curve_sets(set->curves, std::vector<TruthCurve>{t}, kMatchToleranceMm, kStepMm);
     EXPECT_GE(one.recall, kPerCurveRecall) << "truth curve " << t.source;
@@ -81,7 +83,8 @@ TEST(FeatureCurves, BundledCadPanelAgainstGroundTruth) {
 
 // The CAD-like panel at the benchmark's 1M faces: finer fillet strips and a finely faceted cone in every
 // rounded corner (its ray edges kink by about a degree, which the exact path must not take for features).
-// No acceptance figure at this size; this version: 0.969 / 0.942, 0.063 mm (precision before the cone rule 0.877).
+// No acceptance figure at this size; this version: 0.988 / 0.945, 0.001 mm (precision before the cone rule 0.877,
+// before the tangent-vertex share 0.969).
 TEST(FeatureCurves, CadPanelAtOneMillionFaces) {
 #ifdef TAPELINE_SANITIZED
   GTEST_SKIP() << "generation and extraction of 1M faces take minutes under ASan at -O0";
@@ -93,8 +96,8 @@ TEST(FeatureCurves, CadPanelAtOneMillionFaces) {
   EXPECT_TRUE(set->exact_mesh);
   const auto m = figures(*set, panel->curves);
   report("CAD-like panel, 1M faces", *set, m);
-  EXPECT_GE(m.precision, 0.95);
-  EXPECT_GE(m.recall, 0.92);
+  EXPECT_GE(m.precision, 0.97);
+  EXPECT_GE(m.recall, 0.93);
   EXPECT_LE(m.mean_distance_mm, 0.1);
 }
 
@@ -125,7 +128,7 @@ std::optional<ScanRun> run_scan(std::size_t faces, double noise_mm, const char* 
 
 // A scan-like panel with normal noise at the generator's default 60k faces (median edge 5.7 mm): the
 // scale-aware path on a mesh too coarse for the acceptance. Its chords cut across the R 4-12 fillets, so
-// the mesh itself stays farther than the match tolerance from a fifth of the truth (0.807 within it; the
+// the mesh itself stays farther than the match tolerance from a fifth of the truth (0.805 within it; the
 // same without noise): no curves on this mesh can reach recall 0.95, which is why the acceptance is asserted
 // at a scan's resolution below. The floors record where this version is.
 TEST(FeatureCurves, NoisyScanPanel) {
@@ -133,13 +136,13 @@ TEST(FeatureCurves, NoisyScanPanel) {
   ASSERT_TRUE(run);
   EXPECT_LT(run->bound.recall_bound, 0.95) << "the 60k scan now resolves its fillets: assert the acceptance here";
   const auto& m = run->m;
-  EXPECT_GE(m.recall, 0.40);     // this version: 0.430 (5.7 mm edges cannot place R 4-12 fillets to 0.5 mm)
-  EXPECT_GE(m.precision, 0.48);  // this version: 0.528
+  EXPECT_GE(m.recall, 0.40);     // this version: 0.425 (5.7 mm edges cannot place R 4-12 fillets to 0.5 mm)
+  EXPECT_GE(m.precision, 0.48);  // this version: 0.531
 }
 
 // The same design at a laser scan's resolution (1M faces, median edge ~1.4 mm): where a scan of a clay
 // model is, and where the mesh resolves its features (within the tolerance of all of the truth). The
-// acceptance: >= 0.95 / 0.95 and mean <= 0.2 mm (this version: 0.966 / 0.975, 0.125 mm).
+// acceptance: >= 0.95 / 0.95 and mean <= 0.2 mm (this version: 0.962 / 0.976, 0.096 mm; seed 5: 0.967 / 0.980).
 TEST(FeatureCurves, NoisyScanPanelAtScanResolution) {
 #ifdef TAPELINE_SANITIZED
   GTEST_SKIP() << "4 min under ASan at -O0; NoisyScanPanel runs the same code at 60k faces there";
@@ -153,7 +156,7 @@ TEST(FeatureCurves, NoisyScanPanelAtScanResolution) {
   EXPECT_GE(m.recall, 0.95);
   // Twice the noise: the curvature threshold rises with the normals' roughness (without that floor the
   // curved class floods the panel and recall falls to 0.28). No acceptance figure; floors at this version
-  // (0.906 / 0.939, 0.171 mm).
+  // (0.898 / 0.940, 0.149 mm).
   const auto rough = run_scan(1'000'000, 0.1, "scan-like panel, 1M faces, noise 0.1 mm");
   ASSERT_TRUE(rough);
   const auto& mr = rough->m;
@@ -164,7 +167,7 @@ TEST(FeatureCurves, NoisyScanPanelAtScanResolution) {
 
 // Half a scan's resolution (500k faces, median edge ~2 mm, a steep wall's faces 6.5 mm long across it): the
 // mesh still comes within the tolerance of all of the truth. No acceptance figure here; this version is at
-// it (0.951 / 0.954, 0.152 mm; seed 5: 0.949 / 0.953); the floors keep it near.
+// it (0.946 / 0.954, 0.125 mm; seed 5: 0.945 / 0.953); the floors keep it near.
 TEST(FeatureCurves, NoisyScanPanelAtHalfScanResolution) {
 #ifdef TAPELINE_SANITIZED
   GTEST_SKIP() << "minutes under ASan at -O0; NoisyScanPanel runs the same code at 60k faces there";
@@ -278,6 +281,56 @@ TEST(FeatureCurves, DegenerateInput) {
 
 // A noisy flat plate (the scan path): noise makes small curved patches; they are taken for what they are.
 // Without the patch rule the same plate shows spurious features; with it, at most a few short ones.
+// A CAD-like strip across an R 25 fillet (flat, 30 degrees of fillet in equal strips, a flat slope), 100 mm
+// long: both fillet boundaries lie on the tangent rows, however finely the strips turn down to twice
+// bend_angle_deg (a tangent vertex sees half a strip's turn; at bend_angle_deg itself, strips of 1-2 degrees
+// put the boundary a row into the fillet: 0.45 mm at 4M faces).
+TEST(FeatureCurves, FilletBoundariesOnTheTangentRows) {
+  constexpr double kR = 25.0, kTurnDeg = 30.0, kLength = 100.0, kOnRowMm = 1e-6;
+  const double turn = kTurnDeg * std::numbers::pi / 180.0;
+  const glm::dvec2 far_tangent{kR * std::sin(turn), -kR * (1.0 - std::cos(turn))};  // (y, z)
+  for (const double strip_deg : {1.2, 1.5, 2.0, 3.0, 6.0, 15.0}) {
+    // The profile in (y, z): flat to y = 0, the fillet's strips, then the slope.
+    std::vector<glm::dvec2> profile;
+    for (int i = 15; i > 0; --i) profile.push_back({-2.0 * i, 0.0});
+    const int strips = int(std::lround(kTurnDeg / strip_deg));
+    for (int i = 0; i <= strips; ++i) {
+      const double a = turn * i / strips;
+      profile.push_back({kR * std::sin(a), -kR * (1.0 - std::cos(a))});
+    }
+    for (int i = 1; i <= 15; ++i) profile.push_back(far_tangent + 2.0 * i * glm::dvec2(std::cos(turn), -std::sin(turn)));
+    TriangleSoup soup;
+    constexpr int kColumns = 50;
+    for (const auto& q : profile)
+      for (int x = 0; x <= kColumns; ++x) soup.points.push_back({kLength * x / kColumns, q.x, q.y});
+    for (uint32_t r = 0; r + 1 < profile.size(); ++r)
+      for (uint32_t x = 0; x < uint32_t(kColumns); ++x) {
+        const uint32_t i = r * (kColumns + 1) + x, j = i + kColumns + 1;
+        soup.triangles.push_back({i, i + 1, j + 1});
+        soup.triangles.push_back({i, j + 1, j});
+      }
+    PanelMesh mesh;
+    ASSERT_TRUE(build_mesh_into(soup, mesh));
+    auto set = extract_feature_curves(mesh, {.mode = FeatureMode::exact});
+    ASSERT_TRUE(set) << set.error();
+    double at_start = 0.0, at_end = 0.0;  // boundary length on each tangent row, mm
+    for (const auto& c : set->curves) {
+      if (c.type == FeatureCurveType::outline) continue;
+      EXPECT_EQ(c.type, FeatureCurveType::fillet_boundary) << strip_deg << " deg strips";
+      for (const auto& p : c.points) {
+        const bool start = glm::length(glm::dvec2(p.y, p.z)) <= kOnRowMm;
+        const bool end = glm::length(glm::dvec2(p.y, p.z) - far_tangent) <= kOnRowMm;
+        EXPECT_TRUE(start || end) << strip_deg << " deg strips: a boundary point off the tangent rows at y " << p.y
+                                  << ", z " << p.z;
+      }
+      const bool start = glm::length(glm::dvec2(c.points[0].y, c.points[0].z)) <= kOnRowMm;
+      (start ? at_start : at_end) += c.length_mm;
+    }
+    EXPECT_NEAR(at_start, kLength, 1e-6) << strip_deg << " deg strips";
+    EXPECT_NEAR(at_end, kLength, 1e-6) << strip_deg << " deg strips";
+  }
+}
+
 TEST(FeatureCurves, NoisyFlatPlateHasNoFeatures) {
   constexpr double kNoiseMm = 0.3;  // sigma along the normal on a 2 mm grid: a rough scan of a flat part
   PanelMesh plate;

@@ -22,8 +22,10 @@
 //      to `bridge_gap_mm` bridged, duplicates (both borders of a sharp line) merged; points are smoothed
 //      along the curve and projected back onto the mesh.
 // Exact path (CAD-like meshes, where flat is exactly flat and features run along mesh edges): a vertex is
-// bent when a face normal around it leaves its mean by bend_angle_deg; an edge between bent vertices is a
-// crease when neither opposite vertex is bent, a fillet boundary when one is. When both are (a fillet
+// bent when a face normal around it leaves its mean by bend_angle_deg; an edge kinked by that angle whose
+// own vertices bend by half of it (a tangent vertex sees half the first strip's turn) is a crease when
+// neither opposite vertex is bent, a fillet boundary when one is (and the other is flat; where the other
+// bends by half the angle, a tangent vertex itself, only if the jump below holds). When both are (a fillet
 // meeting a wall that curves along it, as a cone does in a rounded corner, or a wall one face wide), the
 // side whose normals turn more across the edge, per width of its face, is the fillet if it turns
 // `curvature_jump` times more than the other (or per face width, where the other side's face is flat
@@ -33,7 +35,9 @@
 // `threads` threads; the result does not depend on their number.
 // Supports: any triangle mesh (non-manifold parts, holes, several components); no features at all (an
 // empty set); single triangles.
-// Does not support: classification of convex vs concave (not needed for snapping); on the scan path, fillets
+// Does not support: classification of convex vs concave (not needed for snapping); on the exact path, fillets
+// whose strips turn less than twice bend_angle_deg (1 degree: an R 25 fillet in strips under 0.44 mm; lower
+// bend_angle_deg for such exports); on the scan path, fillets
 // only one or two faces across (a 60k-face panel's R 4-12 mm fillets at 5.7 mm edges: the mesh's chords
 // leave a fifth of the true boundaries farther than 0.5 mm from any mesh point), the far boundary of a
 // fillet whose far flat is under 1 mm wide, and two fillets in one cross-section window (their plateau
