@@ -646,6 +646,46 @@ tl::expected<GeneratedPanel, std::string> generate_once(const PanelDesign& desig
     }
     out.curves.push_back(std::move(c));
   }
+  // Scan: each hole's rim as cut (the mesh's boundary loops other than the outline), noise-free. The mesh
+  // holds the referenced soup vertices in order (build_mesh_into drops the hole's inner ones).
+  if (opt.triangulation == Triangulation::scan && opt.scan_holes > 0) {
+    std::vector<size_t> domain_of;  // mesh vertex -> domain point
+    {
+      std::vector<uint8_t> used(D.p.size(), 0);
+      for (size_t f = 0; f < D.t.size(); ++f)
+        if (!drop[f])
+          for (auto v : D.t[f]) used[v] = 1;
+      for (size_t v = 0; v < D.p.size(); ++v)
+        if (used[v]) domain_of.push_back(v);
+    }
+    std::vector<uint8_t> seen(out.mesh.n_halfedges(), 0);
+    std::vector<std::vector<glm::dvec3>> loops;
+    for (auto h0 : out.mesh.halfedges()) {
+      if (!out.mesh.is_boundary(h0) || seen[size_t(h0.idx())]) continue;
+      std::vector<glm::dvec3> loop;
+      bool mapped = true;
+      auto he = h0;
+      do {
+        seen[size_t(he.idx())] = 1;
+        const auto v = size_t(out.mesh.from_vertex_handle(he).idx());
+        mapped = mapped && v < domain_of.size();
+        if (mapped) loop.push_back(lift(D.p[domain_of[v]]));
+        he = out.mesh.next_halfedge_handle(he);
+      } while (he != h0 && loop.size() <= out.mesh.n_halfedges());
+      if (mapped) loops.push_back(std::move(loop));
+    }
+    // The outline is the longest loop.
+    auto length = [](const std::vector<glm::dvec3>& l) {
+      double s = 0.0;
+      for (size_t i = 0; i < l.size(); ++i) s += glm::length(l[(i + 1) % l.size()] - l[i]);
+      return s;
+    };
+    size_t outline = 0;
+    for (size_t i = 1; i < loops.size(); ++i)
+      if (length(loops[i]) > length(loops[outline])) outline = i;
+    for (size_t i = 0; i < loops.size(); ++i)
+      if (i != outline) out.curves.push_back({next_id++, FeatureType::outline, true, "hole_rim", 0.0, std::move(loops[i])});
+  }
   out.used = opt;
   return out;
 }

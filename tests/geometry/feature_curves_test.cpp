@@ -128,7 +128,7 @@ std::optional<ScanRun> run_scan(std::size_t faces, double noise_mm, const char* 
 
 // A scan-like panel with normal noise at the generator's default 60k faces (median edge 5.7 mm): the
 // scale-aware path on a mesh too coarse for the acceptance. Its chords cut across the R 4-12 fillets, so
-// the mesh itself stays farther than the match tolerance from a fifth of the truth (0.805 within it; the
+// the mesh itself stays farther than the match tolerance from a fifth of the truth (0.810 within it; the
 // same without noise): no curves on this mesh can reach recall 0.95, which is why the acceptance is asserted
 // at a scan's resolution below. The floors record where this version is.
 TEST(FeatureCurves, NoisyScanPanel) {
@@ -136,13 +136,13 @@ TEST(FeatureCurves, NoisyScanPanel) {
   ASSERT_TRUE(run);
   EXPECT_LT(run->bound.recall_bound, 0.95) << "the 60k scan now resolves its fillets: assert the acceptance here";
   const auto& m = run->m;
-  EXPECT_GE(m.recall, 0.40);     // this version: 0.425 (5.7 mm edges cannot place R 4-12 fillets to 0.5 mm)
-  EXPECT_GE(m.precision, 0.48);  // this version: 0.531
+  EXPECT_GE(m.recall, 0.42);     // this version: 0.443 (5.7 mm edges cannot place R 4-12 fillets to 0.5 mm)
+  EXPECT_GE(m.precision, 0.53);  // this version: 0.565
 }
 
 // The same design at a laser scan's resolution (1M faces, median edge ~1.4 mm): where a scan of a clay
 // model is, and where the mesh resolves its features (within the tolerance of all of the truth). The
-// acceptance: >= 0.95 / 0.95 and mean <= 0.2 mm (this version: 0.962 / 0.976, 0.096 mm; seed 5: 0.967 / 0.980).
+// acceptance: >= 0.95 / 0.95 and mean <= 0.2 mm (this version: 0.967 / 0.976, 0.096 mm; seed 5: 0.972 / 0.981).
 TEST(FeatureCurves, NoisyScanPanelAtScanResolution) {
 #ifdef TAPELINE_SANITIZED
   GTEST_SKIP() << "4 min under ASan at -O0; NoisyScanPanel runs the same code at 60k faces there";
@@ -156,7 +156,7 @@ TEST(FeatureCurves, NoisyScanPanelAtScanResolution) {
   EXPECT_GE(m.recall, 0.95);
   // Twice the noise: the curvature threshold rises with the normals' roughness (without that floor the
   // curved class floods the panel and recall falls to 0.28). No acceptance figure; floors at this version
-  // (0.898 / 0.940, 0.149 mm).
+  // (0.901 / 0.940, 0.148 mm).
   const auto rough = run_scan(1'000'000, 0.1, "scan-like panel, 1M faces, noise 0.1 mm");
   ASSERT_TRUE(rough);
   const auto& mr = rough->m;
@@ -167,7 +167,7 @@ TEST(FeatureCurves, NoisyScanPanelAtScanResolution) {
 
 // Half a scan's resolution (500k faces, median edge ~2 mm, a steep wall's faces 6.5 mm long across it): the
 // mesh still comes within the tolerance of all of the truth. No acceptance figure here; this version is at
-// it (0.946 / 0.954, 0.125 mm; seed 5: 0.945 / 0.953); the floors keep it near.
+// it (0.952 / 0.955, 0.124 mm; seed 5: 0.952 / 0.954); the floors keep it near.
 TEST(FeatureCurves, NoisyScanPanelAtHalfScanResolution) {
 #ifdef TAPELINE_SANITIZED
   GTEST_SKIP() << "minutes under ASan at -O0; NoisyScanPanel runs the same code at 60k faces there";

@@ -10,6 +10,8 @@
 // Triangulations: CAD-like (regular grid whose rows follow the base profile; every feature curve and
 // fillet strip embedded as a chain of mesh edges by exact level-set cuts) and scan-like (jittered
 // irregular grid, optional Gaussian noise along the normal, small holes).
+// Ground truth: the crease, both boundaries of every fillet, the outline and, on scans, each hole's rim as
+// cut (an outline curve, source "hole_rim", through the rim's vertices without the noise).
 // Does not model: overhangs (the surface is a height field), air vents, trim gaps.
 #pragma once
 
