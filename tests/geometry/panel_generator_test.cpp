@@ -7,6 +7,7 @@
 
 #include <filesystem>
 #include <fstream>
+#include <limits>
 #include <map>
 
 namespace fs = std::filesystem;
@@ -199,6 +200,25 @@ TEST(PanelGenerator, ScanHasNoiseOfTheRequestedSigmaAndSmallHoles) {
   EXPECT_EQ(loaded->report.non_manifold_edges, 0u);
   EXPECT_GE(loaded->report.boundary_loops, 4u);
   EXPECT_LE(loaded->report.boundary_loops, 7u);
+  // The truth holds every hole's rim: closed outline curves through the mesh's rim vertices, which are the
+  // truth's points plus the noise (within 6 sigma of them).
+  std::vector<glm::dvec3> rim_vertices;
+  for (auto h : g->mesh.halfedges())
+    if (g->mesh.is_boundary(h)) rim_vertices.push_back(to_glm(g->mesh.point(g->mesh.from_vertex_handle(h))));
+  std::size_t rims = 0;
+  for (const auto& c : g->curves) {
+    if (c.source != "hole_rim") continue;
+    ++rims;
+    EXPECT_EQ(c.type, FeatureType::outline);
+    EXPECT_TRUE(c.closed);
+    EXPECT_GE(c.points.size(), 3u);
+    for (const auto& p : c.points) {
+      double nearest = std::numeric_limits<double>::infinity();
+      for (const auto& q : rim_vertices) nearest = std::min(nearest, glm::length(p - q));
+      EXPECT_LE(nearest, 6.0 * sigma);
+    }
+  }
+  EXPECT_EQ(rims + 1, loaded->report.boundary_loops);
 }
 
 TEST(PanelGenerator, BundledDefaultPanelMatchesTheGenerator) {
