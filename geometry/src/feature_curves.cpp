@@ -692,14 +692,20 @@ tl::expected<FeatureCurveSet, std::string> extract_feature_curves(const PanelMes
   std::vector<double> dihedral_cos(ne, 1.0);
   const double exact_cos = std::cos(o.exact_median_dihedral_deg * kPi / 180.0);
   // Per worker: interior edges, and those under exact_median_dihedral_deg.
+  // An interior edge: live faces on both sides (those faces, or invalid handles).
+  auto interior_faces = [&](PanelMesh::EdgeHandle e) -> std::array<PanelMesh::FaceHandle, 2> {
+    const std::array<PanelMesh::FaceHandle, 2> none{PanelMesh::FaceHandle(), PanelMesh::FaceHandle()};
+    if (mesh.status(e).deleted()) return none;
+    const auto h = mesh.halfedge_handle(e, 0);
+    const PanelMesh::FaceHandle f0 = mesh.face_handle(h), f1 = mesh.opposite_face_handle(h);
+    if (!f0.is_valid() || !f1.is_valid() || !alive[std::size_t(f0.idx())] || !alive[std::size_t(f1.idx())]) return none;
+    return {f0, f1};
+  };
   std::vector<std::array<std::size_t, 2>> edge_counts(worker_count(ne, o.threads, kFaceBlock), {0, 0});
   parallel_blocks(ne, o.threads, kFaceBlock, [&](std::size_t worker, std::size_t begin, std::size_t end) {
     for (std::size_t i = begin; i < end; ++i) {
-      const PanelMesh::EdgeHandle e{int(i)};
-      if (mesh.status(e).deleted()) continue;
-      const auto h = mesh.halfedge_handle(e, 0);
-      const PanelMesh::FaceHandle f0 = mesh.face_handle(h), f1 = mesh.opposite_face_handle(h);
-      if (!f0.is_valid() || !f1.is_valid() || !alive[std::size_t(f0.idx())] || !alive[std::size_t(f1.idx())]) continue;
+      const auto [f0, f1] = interior_faces(PanelMesh::EdgeHandle{int(i)});
+      if (!f0.is_valid()) continue;
       const double c = std::clamp(glm::dot(fn[std::size_t(f0.idx())], fn[std::size_t(f1.idx())]), -1.0, 1.0);
       dihedral_cos[i] = c;
       ++edge_counts[worker][0];
@@ -716,12 +722,9 @@ tl::expected<FeatureCurveSet, std::string> extract_feature_curves(const PanelMes
     std::vector<double> sample;
     const std::size_t stride = std::max<std::size_t>(1, interior / kMedianSample);
     std::size_t seen = 0;
-    for (auto e : mesh.edges()) {
-      const auto h = mesh.halfedge_handle(e, 0);
-      const auto f0 = mesh.face_handle(h), f1 = mesh.opposite_face_handle(h);
-      if (!f0.is_valid() || !f1.is_valid() || !alive[std::size_t(f0.idx())] || !alive[std::size_t(f1.idx())]) continue;
-      if (seen++ % stride == 0) sample.push_back(std::acos(dihedral_cos[std::size_t(e.idx())]));
-    }
+    for (std::size_t i = 0; i < ne; ++i)
+      if (interior_faces(PanelMesh::EdgeHandle{int(i)})[0].is_valid() && seen++ % stride == 0)
+        sample.push_back(std::acos(dihedral_cos[i]));
     if (!sample.empty()) {
       std::nth_element(sample.begin(), sample.begin() + std::ptrdiff_t(sample.size() / 2), sample.end());
       set.median_dihedral_deg = sample[sample.size() / 2] * 180.0 / kPi;
@@ -794,7 +797,7 @@ tl::expected<FeatureCurveSet, std::string> extract_feature_curves(const PanelMes
         const bool b0 = f0.is_valid() && alive[std::size_t(f0.idx())], b1 = f1.is_valid() && alive[std::size_t(f1.idx())];
         const int v0 = mesh.from_vertex_handle(h).idx(), v1 = mesh.to_vertex_handle(h).idx();
         int kind = -1;
-        const double dc = dihedral_cos[std::size_t(e.idx())];
+        const double dc = dihedral_cos[ei];
         // (The cosine screens out the flat edges; the angle itself decides.)
         const double dihedral = b0 && b1 && dc <= bend_cos_screen ? std::acos(dc) : 0.0;
         if (b0 != b1) {
@@ -879,16 +882,10 @@ tl::expected<FeatureCurveSet, std::string> extract_feature_curves(const PanelMes
   std::vector<glm::dvec3> fc(nf, glm::dvec3(0.0));
   std::vector<double> fl(nf, 0.0);  // longest edges, mm
   std::vector<double> edge_lengths;
-  for (auto f : mesh.faces()) {
-    if (mesh.status(f).deleted()) continue;
+  for (std::size_t i = 0; i < nf; ++i) {
+    if (mesh.status(PanelMesh::FaceHandle(int(i))).deleted()) continue;
     glm::dvec3 p[3];
-    int k = 0;
-    for (auto v : mesh.fv_range(f)) {
-      if (k < 3) p[k] = g(mesh.point(v));
-      ++k;
-    }
-    if (k != 3) continue;
-    const auto i = std::size_t(f.idx());
+    for (std::size_t k = 0; k < 3; ++k) p[k] = g(mesh.point(PanelMesh::VertexHandle(int(fv[i][k]))));
     fc[i] = (p[0] + p[1] + p[2]) / 3.0;
     fl[i] = std::max({glm::length(p[1] - p[0]), glm::length(p[2] - p[1]), glm::length(p[0] - p[2])});
     if (edge_lengths.size() < 200'000) edge_lengths.push_back(glm::length(p[1] - p[0]));
@@ -901,13 +898,11 @@ tl::expected<FeatureCurveSet, std::string> extract_feature_curves(const PanelMes
   // 1. Normals averaged over a geodesic neighbourhood (faces reached through edges, centroids within rho).
   // Face neighbours across each edge (-1: none), in the mesh's halfedge order: the walks below use them.
   std::vector<std::array<int32_t, 3>> ff(nf, {-1, -1, -1});
-  std::vector<std::array<uint32_t, 3>> fvi(nf, {0, 0, 0});  // and the faces' vertices
   for (std::size_t i = 0; i < nf; ++i) {
     if (!alive[i]) continue;
     std::size_t k = 0;
     for (auto h : mesh.fh_range(PanelMesh::FaceHandle(int(i)))) {
       if (k == 3) break;
-      fvi[i][k] = uint32_t(mesh.to_vertex_handle(h).idx());
       ff[i][k++] = mesh.opposite_face_handle(h).idx();
     }
   }
@@ -1234,7 +1229,7 @@ tl::expected<FeatureCurveSet, std::string> extract_feature_curves(const PanelMes
       vs.clear();
       ids.clear();
       for (const uint32_t f : section_faces)
-        for (const uint32_t v : fvi[f]) ids.push_back(v);
+        for (const uint32_t v : fv[f]) ids.push_back(v);
       std::sort(ids.begin(), ids.end());
       ids.erase(std::unique(ids.begin(), ids.end()), ids.end());
       for (const uint32_t v : ids) {

@@ -681,8 +681,12 @@ tl::expected<GeneratedPanel, std::string> generate_once(const PanelDesign& desig
       return s;
     };
     size_t outline = 0;
-    for (size_t i = 1; i < loops.size(); ++i)
-      if (length(loops[i]) > length(loops[outline])) outline = i;
+    double longest = 0.0;
+    for (size_t i = 0; i < loops.size(); ++i)
+      if (const double l = length(loops[i]); l > longest) {
+        longest = l;
+        outline = i;
+      }
     for (size_t i = 0; i < loops.size(); ++i)
       if (i != outline) out.curves.push_back({next_id++, FeatureType::outline, true, "hole_rim", 0.0, std::move(loops[i])});
   }
