@@ -1,17 +1,17 @@
 // tapeline — command-line entry point. All lengths are millimetres.
+#include "pen_commands.hpp"
 #include "scene.hpp"
 #include "viewer.hpp"
-#include "pen_commands.hpp"
 #ifdef TAPELINE_HAS_BENCH
 #include "benchmarks.hpp"
 #endif
 
 #include "tapeline/engine/renderer.hpp"
-#include "tapeline/geometry/feature_curves.hpp"
-#include "tapeline/geometry/mesh_io.hpp"
-#include "tapeline/geometry/panel_generator.hpp"
-#include "tapeline/geometry/scissor.hpp"
-#include "tapeline/geometry/stroke_io.hpp"
+#include "tapeline/geometry/features/feature_curves.hpp"
+#include "tapeline/geometry/mesh/mesh_io.hpp"
+#include "tapeline/geometry/mesh/panel_generator.hpp"
+#include "tapeline/geometry/scissor/scissor.hpp"
+#include "tapeline/geometry/sketch/stroke_io.hpp"
 #include "tapeline/input/usb_devices.hpp"
 
 #include <CLI/CLI.hpp>
@@ -20,9 +20,9 @@
 #include <filesystem>
 #include <fstream>
 
-#include <nlohmann/json.hpp>
 #include <cstdio>
 #include <iostream>
+#include <nlohmann/json.hpp>
 
 namespace {
 
@@ -58,8 +58,7 @@ int run_render(const RenderArgs& a) {
   if (!id) return fail(id.error());
   const auto [w, h] = *size;
   engine::Frame frame;
-  frame.camera = app::make_camera(*view, app::to_bounds(geometry::bounding_box(mesh)), mesh.axes,
-                                  float(w) / float(h));
+  frame.camera = app::make_camera(*view, app::to_bounds(geometry::bounding_box(mesh)), mesh.axes, float(w) / float(h));
   frame.meshes.push_back({.mesh = *id, .wireframe = a.wireframe});
   frame.curves = std::move(curves);
   auto image = (*renderer)->render(frame, w, h);
@@ -107,8 +106,11 @@ int run_cut(const CutArgs& a) {
   j["loop"] = a.loop;
   j["before"] = {{"faces", r.faces_before}, {"vertices", r.vertices_before}, {"area_mm2", r.area_before}};
   j["panel"] = {{"faces", panel.n_faces()}, {"vertices", panel.n_vertices()}, {"area_mm2", r.area_panel}};
-  j["subpanel"] = {{"faces", sub.n_faces()}, {"vertices", sub.n_vertices()}, {"area_mm2", r.area_subpanel},
-                   {"boundary_loops", r.subpanel_boundary_loops}, {"region", r.subpanel_region}};
+  j["subpanel"] = {{"faces", sub.n_faces()},
+                   {"vertices", sub.n_vertices()},
+                   {"area_mm2", r.area_subpanel},
+                   {"boundary_loops", r.subpanel_boundary_loops},
+                   {"region", r.subpanel_region}};
   j["average_normal"] = {r.average_normal.x, r.average_normal.y, r.average_normal.z};
   j["move_out_mm"] = a.has_move_out ? a.move_out : 0.0;
   j["seam_vertices"] = r.loop_vertices;
@@ -120,9 +122,9 @@ int run_cut(const CutArgs& a) {
   j["index_build_ms"] = index.build_ms();
   if (auto ok = geometry::write_text_atomic((fs::path(a.out) / "report.json").string(), j.dump(2) + "\n"); !ok)
     return fail(ok.error());
-  std::cout << "cut " << sub.n_faces() << " faces (" << r.area_subpanel << " mm^2) out of " << r.faces_before
-            << " in " << r.cut_ms << " ms; smallest new angle " << r.smallest_new_angle_deg << " deg; wrote "
-            << a.out << "/{panel,subpanel" << (a.has_move_out ? ",subpanel_moved" : "") << "}.ply and report.json\n";
+  std::cout << "cut " << sub.n_faces() << " faces (" << r.area_subpanel << " mm^2) out of " << r.faces_before << " in "
+            << r.cut_ms << " ms; smallest new angle " << r.smallest_new_angle_deg << " deg; wrote " << a.out
+            << "/{panel,subpanel" << (a.has_move_out ? ",subpanel_moved" : "") << "}.ply and report.json\n";
   return 0;
 }
 
@@ -144,7 +146,7 @@ int run_features(const FeaturesArgs& a) {
     set = std::move(r->set);
   } else {
     geometry::FeatureOptions o;
-    o.mode = a.mode == "exact" ? geometry::FeatureMode::exact
+    o.mode = a.mode == "exact"  ? geometry::FeatureMode::exact
              : a.mode == "scan" ? geometry::FeatureMode::scan
                                 : geometry::FeatureMode::automatic;
     auto r = geometry::extract_feature_curves(mesh, o);
@@ -154,7 +156,8 @@ int run_features(const FeaturesArgs& a) {
     for (const auto& c : set.curves) ++counts[int(c.type)];
     std::cout << "extracted " << set.curves.size() << " curves (" << counts[0] << " sharp, " << counts[1]
               << " fillet boundaries, " << counts[2] << " outline) in " << set.extract_ms << " ms ("
-              << (set.exact_mesh ? "exact" : "scan") << " path, median dihedral " << set.median_dihedral_deg << " deg)\n";
+              << (set.exact_mesh ? "exact" : "scan") << " path, median dihedral " << set.median_dihedral_deg
+              << " deg)\n";
   }
   if (!a.out.empty()) {
     if (auto ok = geometry::write_text_atomic(a.out, geometry::feature_curves_json(set)); !ok) return fail(ok.error());
@@ -167,8 +170,8 @@ int run_features(const FeaturesArgs& a) {
     auto id = (*renderer)->upload_mesh(buffers.positions, buffers.normals, buffers.indices);
     if (!id) return fail(id.error());
     engine::Frame frame;
-    frame.camera = app::make_camera({app::ViewSpec::Kind::driver}, app::to_bounds(geometry::bounding_box(mesh)), mesh.axes,
-                                    1600.0f / 900.0f);
+    frame.camera = app::make_camera({app::ViewSpec::Kind::driver}, app::to_bounds(geometry::bounding_box(mesh)),
+                                    mesh.axes, 1600.0f / 900.0f);
     frame.meshes.push_back({.mesh = *id});
     for (const auto& c : set.curves) {
       engine::CurveDraw d;
@@ -210,6 +213,49 @@ int run_beautify(const std::string& strokes_path, const std::string& out) {
   return refused == strokes->size() && !strokes->empty() ? 1 : 0;
 }
 
+// `tapeline bench`: the same benchmarks as tapeline_bench (bench/), selected by a regular expression.
+int run_bench(const std::string& filter, bool list, const std::string& out) {
+#ifdef TAPELINE_HAS_BENCH
+  std::vector<std::string> args = {"tapeline bench", "--benchmark_counters_tabular=true"};
+  if (!filter.empty()) args.push_back("--benchmark_filter=" + filter);
+  if (list) args.emplace_back("--benchmark_list_tests=true");
+  if (!out.empty()) {
+    args.push_back("--benchmark_out=" + out);
+    args.emplace_back("--benchmark_out_format=json");
+  }
+  std::vector<char*> bargv;
+  for (auto& a : args) bargv.push_back(a.data());
+  bargv.push_back(nullptr);
+  return tapeline::bench::run(int(args.size()), bargv.data());
+#else
+  (void)filter;
+  (void)list;
+  (void)out;
+  return fail("bench: this build has no benchmarks (configured with -DTAPELINE_BENCH=OFF)");
+#endif
+}
+
+// `tapeline info`: the validation report of a mesh (repaired with --repair).
+int run_info(const std::string& path, bool repair, bool json, double weld) {
+  geometry::PanelMesh mesh;
+  auto report = geometry::load_mesh_into(path, mesh, {.repair = repair, .weld_tolerance_mm = weld});
+  if (!report) return fail(report.error());
+  std::cout << (json ? report->to_json() + "\n" : report->to_text());
+  return 0;
+}
+
+// `tapeline generate-panel`: the default design's mesh and ground truth.
+int run_generate(geometry::GenerateOptions gen, const std::string& triangulation, const std::string& out) {
+  gen.triangulation = triangulation == "scan" ? geometry::Triangulation::scan : geometry::Triangulation::cad;
+  const auto t0 = std::chrono::steady_clock::now();
+  auto panel = geometry::generate_panel(geometry::default_panel_design(), gen);
+  if (!panel) return fail(panel.error());
+  if (auto ok = geometry::write_generated_panel(*panel, gen, out); !ok) return fail(ok.error());
+  const double ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+  std::cout << "wrote " << out << "/panel.ply (" << panel->mesh.n_faces() << " faces, " << panel->mesh.n_vertices()
+            << " vertices) and ground_truth.json (" << panel->curves.size() << " curves) in " << ms << " ms\n";
+  return 0;
+}
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -243,7 +289,8 @@ int main(int argc, char** argv) {
   generate->add_option("--seed", gen.seed, "Random seed (scan jitter, noise, holes)")->capture_default_str();
   generate->add_option("--scan-noise", gen.scan_noise_mm, "Gaussian noise along the normal, sigma in mm (scan only)");
   generate->add_option("--triangulation", gen_tri, "cad (regular, feature-aligned) | scan (irregular, holes)")
-      ->check(CLI::IsMember({"cad", "scan"}))->capture_default_str();
+      ->check(CLI::IsMember({"cad", "scan"}))
+      ->capture_default_str();
   generate->add_option("--out", gen_out, "Output folder (panel.ply, ground_truth.json)")->required();
 
   app::ViewerArgs va;
@@ -258,7 +305,8 @@ int main(int argc, char** argv) {
   CutArgs ca;
   auto* cut = cli.add_subcommand("cut", "Scissor a mesh along a loop drawn on the imaging plane");
   cut->add_option("--mesh", ca.mesh, "Mesh file")->required();
-  cut->add_option("--loop", ca.loop, "Loop JSON ({units, plane: {origin, right, up, forward}, points: [[u, v], ...]})")->required();
+  cut->add_option("--loop", ca.loop, "Loop JSON ({units, plane: {origin, right, up, forward}, points: [[u, v], ...]})")
+      ->required();
   auto* move_opt = cut->add_option("--move-out", ca.move_out, "Move the sub-panel out along its average normal (mm)");
   cut->add_option("--snap", ca.snap, "Snap tolerance, fraction of the local edge length")->capture_default_str();
   cut->add_option("--out", ca.out, "Output folder")->required();
@@ -268,13 +316,17 @@ int main(int argc, char** argv) {
   features->add_option("--mesh", fa.mesh, "Mesh file")->required();
   features->add_option("--out", fa.out, "Curves JSON ({units, curves: [{id, type, closed, points}]})");
   features->add_option("--png", fa.png, "Render the panel with its curves (driver's view)");
-  features->add_option("--import", fa.import_file, "Import CAD curves (curves JSON or OBJ polylines) instead, snapped to the mesh");
-  features->add_option("--snap-tolerance", fa.snap_tolerance, "Import: report points farther than this from the mesh (mm)");
-  features->add_option("--mode", fa.mode, "auto | exact (CAD-like mesh) | scan")->check(CLI::IsMember({"auto", "exact", "scan"}));
+  features->add_option("--import", fa.import_file,
+                       "Import CAD curves (curves JSON or OBJ polylines) instead, snapped to the mesh");
+  features->add_option("--snap-tolerance", fa.snap_tolerance,
+                       "Import: report points farther than this from the mesh (mm)");
+  features->add_option("--mode", fa.mode, "auto | exact (CAD-like mesh) | scan")
+      ->check(CLI::IsMember({"auto", "exact", "scan"}));
 
   std::string bz_strokes, bz_out;
   auto* beautify = cli.add_subcommand("beautify", "Beautify strokes into ranked candidates (line, arc, ellipse, ...)");
-  beautify->add_option("--strokes", bz_strokes, "Strokes JSON ({units: mm, strokes: [{points: [[x, y, t_ms, p], ...]}]})")
+  beautify
+      ->add_option("--strokes", bz_strokes, "Strokes JSON ({units: mm, strokes: [{points: [[x, y, t_ms, p], ...]}]})")
       ->required();
   beautify->add_option("--out", bz_out, "Candidates JSON (best first per stroke)")->required();
 
@@ -294,37 +346,26 @@ int main(int argc, char** argv) {
   pen_replay->add_option("--speed", pen_speed, "With --realtime: playback speed factor")->check(CLI::PositiveNumber);
   std::string pen_out;
   double pen_seconds = 10.0;
-  auto* pen_record = pen->add_subcommand("record", "Record a live tablet's descriptor and reports (hid-recorder format)");
+  auto* pen_record =
+      pen->add_subcommand("record", "Record a live tablet's descriptor and reports (hid-recorder format)");
   pen_record->add_option("--out", pen_out, "Output .hid file")->required();
-  pen_record->add_option("--seconds", pen_seconds, "How long to record")->capture_default_str()->check(CLI::PositiveNumber);
+  pen_record->add_option("--seconds", pen_seconds, "How long to record")
+      ->capture_default_str()
+      ->check(CLI::PositiveNumber);
 
   // Benchmarks: the same as tapeline_bench (bench/), selected by a regular expression over their names.
   std::string bench_filter, bench_out;
   bool bench_list = false;
-  auto* bench = cli.add_subcommand("bench", "Run the benchmarks (render, load, generate, scissor, features, pen, beautify)");
-  bench->add_option("--filter", bench_filter, "Only benchmarks whose name matches this regular expression (e.g. Scissor)");
+  auto* bench =
+      cli.add_subcommand("bench", "Run the benchmarks (render, load, generate, scissor, features, pen, beautify)");
+  bench->add_option("--filter", bench_filter,
+                    "Only benchmarks whose name matches this regular expression (e.g. Scissor)");
   bench->add_flag("--list", bench_list, "List the benchmarks' names and stop");
   bench->add_option("--json", bench_out, "Also write the results to this JSON file");
 
   CLI11_PARSE(cli, argc, argv);
 
-  if (bench->parsed()) {
-#ifdef TAPELINE_HAS_BENCH
-    std::vector<std::string> args = {"tapeline bench", "--benchmark_counters_tabular=true"};
-    if (!bench_filter.empty()) args.push_back("--benchmark_filter=" + bench_filter);
-    if (bench_list) args.emplace_back("--benchmark_list_tests=true");
-    if (!bench_out.empty()) {
-      args.push_back("--benchmark_out=" + bench_out);
-      args.emplace_back("--benchmark_out_format=json");
-    }
-    std::vector<char*> bargv;
-    for (auto& a : args) bargv.push_back(a.data());
-    bargv.push_back(nullptr);
-    return tapeline::bench::run(int(args.size()), bargv.data());
-#else
-    return fail("bench: this build has no benchmarks (configured with -DTAPELINE_BENCH=OFF)");
-#endif
-  }
+  if (bench->parsed()) return run_bench(bench_filter, bench_list, bench_out);
 
   if (render->parsed()) return run_render(ra);
   if (beautify->parsed()) return run_beautify(bz_strokes, bz_out);
@@ -334,24 +375,8 @@ int main(int argc, char** argv) {
     ca.has_move_out = move_opt->count() > 0;
     return run_cut(ca);
   }
-  if (info->parsed()) {
-    geometry::PanelMesh mesh;
-    auto report = geometry::load_mesh_into(info_mesh, mesh, {.repair = info_repair, .weld_tolerance_mm = weld});
-    if (!report) return fail(report.error());
-    std::cout << (info_json ? report->to_json() + "\n" : report->to_text());
-    return 0;
-  }
-  if (generate->parsed()) {
-    gen.triangulation = gen_tri == "scan" ? geometry::Triangulation::scan : geometry::Triangulation::cad;
-    const auto t0 = std::chrono::steady_clock::now();
-    auto panel = geometry::generate_panel(geometry::default_panel_design(), gen);
-    if (!panel) return fail(panel.error());
-    if (auto ok = geometry::write_generated_panel(*panel, gen, gen_out); !ok) return fail(ok.error());
-    const double ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
-    std::cout << "wrote " << gen_out << "/panel.ply (" << panel->mesh.n_faces() << " faces, " << panel->mesh.n_vertices()
-              << " vertices) and ground_truth.json (" << panel->curves.size() << " curves) in " << ms << " ms\n";
-    return 0;
-  }
+  if (info->parsed()) return run_info(info_mesh, info_repair, info_json, weld);
+  if (generate->parsed()) return run_generate(gen, gen_tri, gen_out);
   if (pen_describe->parsed()) return app::pen_describe(pen_file);
   if (pen_replay->parsed()) return app::pen_replay(pen_file, pen_json, pen_realtime, pen_speed);
   if (pen_record->parsed()) return app::pen_record(pen_out, pen_seconds);

@@ -1,6 +1,6 @@
 #include "pen_commands.hpp"
 
-#include "tapeline/geometry/mesh_io.hpp"
+#include "tapeline/geometry/mesh/mesh_io.hpp"
 #include "tapeline/input/hid_descriptor.hpp"
 #include "tapeline/input/hid_recording.hpp"
 
@@ -30,9 +30,14 @@ nlohmann::ordered_json field_json(const input::HidField& f) {
   std::snprintf(usage, sizeof usage, "0x%08x", f.usage);
   char raw[16];
   std::snprintf(raw, sizeof raw, "0x%08x", f.raw_usage);
-  return {{"usage", usage}, {"declared_usage", raw}, {"bit_offset", f.bit_offset}, {"bit_size", f.bit_size},
-          {"logical", {f.logical_min, f.logical_max}}, {"physical", {f.physical_min, f.physical_max}},
-          {"unit", f.unit}, {"unit_exponent", f.unit_exponent}};
+  return {{"usage", usage},
+          {"declared_usage", raw},
+          {"bit_offset", f.bit_offset},
+          {"bit_size", f.bit_size},
+          {"logical", {f.logical_min, f.logical_max}},
+          {"physical", {f.physical_min, f.physical_max}},
+          {"unit", f.unit},
+          {"unit_exponent", f.unit_exponent}};
 }
 
 }  // namespace
@@ -55,9 +60,18 @@ int pen_describe(const std::string& path) {
     r["height_mm"] = p.height_mm();
     auto& fields = r["fields"];
     const std::pair<const char*, const std::optional<input::HidField>*> named[] = {
-        {"x", &p.x}, {"y", &p.y}, {"tip_pressure", &p.pressure}, {"x_tilt", &p.tilt_x}, {"y_tilt", &p.tilt_y},
-        {"tip_switch", &p.tip}, {"barrel_switch", &p.barrel1}, {"secondary_barrel_switch", &p.barrel2},
-        {"eraser", &p.eraser}, {"invert", &p.invert}, {"in_range", &p.in_range}, {"serial", &p.serial},
+        {"x", &p.x},
+        {"y", &p.y},
+        {"tip_pressure", &p.pressure},
+        {"x_tilt", &p.tilt_x},
+        {"y_tilt", &p.tilt_y},
+        {"tip_switch", &p.tip},
+        {"barrel_switch", &p.barrel1},
+        {"secondary_barrel_switch", &p.barrel2},
+        {"eraser", &p.eraser},
+        {"invert", &p.invert},
+        {"in_range", &p.in_range},
+        {"serial", &p.serial},
         {"tool_type", &p.tool_type}};
     for (const auto& [name, f] : named)
       if (*f) fields[name] = field_json(**f);
@@ -65,7 +79,9 @@ int pen_describe(const std::string& path) {
   }
   auto& all = j["reports"] = nlohmann::ordered_json::array();
   for (const auto& r : d->reports) {
-    const char* kind = r.kind == input::ReportKind::input ? "input" : r.kind == input::ReportKind::output ? "output" : "feature";
+    const char* kind = r.kind == input::ReportKind::input    ? "input"
+                       : r.kind == input::ReportKind::output ? "output"
+                                                             : "feature";
     all.push_back({{"report_id", r.id}, {"kind", kind}, {"bits", r.bit_length}, {"fields", r.fields.size()}});
   }
   std::cout << j.dump(2) << "\n";
@@ -75,9 +91,18 @@ int pen_describe(const std::string& path) {
 namespace {
 
 nlohmann::ordered_json sample_json(const input::PenSample& s) {
-  nlohmann::ordered_json o{{"t_us", s.timestamp_us}, {"x", s.x}, {"y", s.y}, {"x_raw", s.x_raw}, {"y_raw", s.y_raw},
-                           {"pressure", s.pressure}, {"pressure_raw", s.pressure_raw}, {"in_range", s.in_range},
-                           {"tip", s.tip}, {"barrel1", s.barrel1}, {"barrel2", s.barrel2}, {"eraser", s.eraser},
+  nlohmann::ordered_json o{{"t_us", s.timestamp_us},
+                           {"x", s.x},
+                           {"y", s.y},
+                           {"x_raw", s.x_raw},
+                           {"y_raw", s.y_raw},
+                           {"pressure", s.pressure},
+                           {"pressure_raw", s.pressure_raw},
+                           {"in_range", s.in_range},
+                           {"tip", s.tip},
+                           {"barrel1", s.barrel1},
+                           {"barrel2", s.barrel2},
+                           {"eraser", s.eraser},
                            {"invert", s.invert}};
   if (s.tilt_x_deg) o["tilt_x_deg"] = *s.tilt_x_deg;
   if (s.tilt_y_deg) o["tilt_y_deg"] = *s.tilt_y_deg;
@@ -135,7 +160,8 @@ int pen_list() {
   if (!pens) return fail(pens.error());
   std::cout << pens->size() << " pen tablet(s)\n";
   for (const auto& p : *pens) {
-    std::printf("  bus %03u address %03u  %04x:%04x  %s\n", p.bus, p.address, p.vendor_id, p.product_id, p.name.c_str());
+    std::printf("  bus %03u address %03u  %04x:%04x  %s\n", p.bus, p.address, p.vendor_id, p.product_id,
+                p.name.c_str());
     if (!p.problem.empty()) {
       std::printf("      not usable: %s\n", p.problem.c_str());
       continue;
@@ -153,22 +179,21 @@ int pen_record(const std::string& out, double seconds) {
   bool have_device = false;
   uint64_t t0 = 0;
   std::string device_name;
-  auto source = input::UsbPenSource::open({.custom_mode = true,
-                                           .raw_report = [&](const input::UsbPenInfo& d, const std::vector<uint8_t>& r,
-                                                             uint64_t t) {
-                                             std::lock_guard lock(mutex);
-                                             if (!have_device) {  // the first device that reports is recorded
-                                               have_device = true;
-                                               device_name = d.name;
-                                               rec.name = d.name;
-                                               rec.bus = 3;
-                                               rec.vendor_id = d.vendor_id;
-                                               rec.product_id = d.product_id;
-                                               rec.descriptor = d.descriptor;
-                                               t0 = t;
-                                             }
-                                             if (d.name == device_name) rec.events.push_back({t - t0, r});
-                                           }});
+  auto source = input::UsbPenSource::open(
+      {.custom_mode = true, .raw_report = [&](const input::UsbPenInfo& d, const std::vector<uint8_t>& r, uint64_t t) {
+         std::lock_guard lock(mutex);
+         if (!have_device) {  // the first device that reports is recorded
+           have_device = true;
+           device_name = d.name;
+           rec.name = d.name;
+           rec.bus = 3;
+           rec.vendor_id = d.vendor_id;
+           rec.product_id = d.product_id;
+           rec.descriptor = d.descriptor;
+           t0 = t;
+         }
+         if (d.name == device_name) rec.events.push_back({t - t0, r});
+       }});
   if (!source) return fail(source.error());
   if ((*source)->device_count() == 0) {
     std::string why;

@@ -66,7 +66,8 @@ tl::expected<std::vector<engine::CurveDraw>, std::string> load_curves(const std:
       for (const auto& p : c.at("points")) {
         if (!p.is_array() || p.size() < 3) return tl::unexpected(path + ": a curve point is not [x, y, z]");
         glm::vec3 q(float(p[0].get<double>()), float(p[1].get<double>()), float(p[2].get<double>()));
-        if (!std::isfinite(q.x) || !std::isfinite(q.y) || !std::isfinite(q.z)) return tl::unexpected(path + ": a curve point is not finite");
+        if (!std::isfinite(q.x) || !std::isfinite(q.y) || !std::isfinite(q.z))
+          return tl::unexpected(path + ": a curve point is not finite");
         d.points.push_back(q);
       }
       out.push_back(std::move(d));
@@ -77,11 +78,10 @@ tl::expected<std::vector<engine::CurveDraw>, std::string> load_curves(const std:
   }
 }
 
-engine::Bounds to_bounds(const geometry::BoundingBox& b) {
-  return {glm::vec3(b.min), glm::vec3(b.max)};
-}
+engine::Bounds to_bounds(const geometry::BoundingBox& b) { return {glm::vec3(b.min), glm::vec3(b.max)}; }
 
-engine::Camera make_camera(const ViewSpec& view, const engine::Bounds& bounds, const geometry::Axes& axes, float aspect) {
+engine::Camera make_camera(const ViewSpec& view, const engine::Bounds& bounds, const geometry::Axes& axes,
+                           float aspect) {
   const glm::vec3 forward(axes.forward), up(axes.up), right(axes.right());
   if (view.kind == ViewSpec::Kind::driver) return engine::imaging_plane_camera(bounds, right, up, forward, aspect);
   return engine::orbit_camera(bounds, view.azimuth_deg, view.elevation_deg, up, forward, aspect);

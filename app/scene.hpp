@@ -3,7 +3,7 @@
 #pragma once
 
 #include "tapeline/engine/renderer.hpp"
-#include "tapeline/geometry/mesh.hpp"
+#include "tapeline/geometry/mesh/mesh.hpp"
 
 #include <tl/expected.hpp>
 
@@ -28,6 +28,7 @@ tl::expected<std::vector<engine::CurveDraw>, std::string> load_curves(const std:
 glm::vec4 curve_color(const std::string& type);
 
 engine::Bounds to_bounds(const geometry::BoundingBox& b);
-engine::Camera make_camera(const ViewSpec& view, const engine::Bounds& bounds, const geometry::Axes& axes, float aspect);
+engine::Camera make_camera(const ViewSpec& view, const engine::Bounds& bounds, const geometry::Axes& axes,
+                           float aspect);
 
 }  // namespace tapeline::app

@@ -6,7 +6,7 @@
 #include "scene.hpp"
 
 #include "tapeline/engine/renderer.hpp"
-#include "tapeline/geometry/mesh_io.hpp"
+#include "tapeline/geometry/mesh/mesh_io.hpp"
 #include "tapeline/input/glfw_mouse.hpp"
 #include "tapeline/input/wacom_hid.hpp"
 
@@ -87,12 +87,17 @@ int run_viewer(const ViewerArgs& args) {
     return fail(std::string("no display: cannot open a window (") + (why ? why : "glfwInit failed") +
                 "); use 'tapeline render' for a headless PNG");
   }
-  struct GlfwGuard { ~GlfwGuard() { glfwTerminate(); } } glfw_guard;
+  struct GlfwGuard {
+    ~GlfwGuard() { glfwTerminate(); }
+  } glfw_guard;
   if (!glfwVulkanSupported()) return fail("the Vulkan loader cannot present to this display");
   glfwWindowHint(GLFW_CLIENT_API, GLFW_NO_API);
   GLFWwindow* window = glfwCreateWindow(1600, 900, "Tapeline", nullptr, nullptr);
   if (!window) return fail("cannot create a window");
-  struct WindowGuard { GLFWwindow* w; ~WindowGuard() { glfwDestroyWindow(w); } } window_guard{window};
+  struct WindowGuard {
+    GLFWwindow* w;
+    ~WindowGuard() { glfwDestroyWindow(w); }
+  } window_guard{window};
   Input input;
   input.wireframe = args.wireframe;
   glfwSetWindowUserPointer(window, &input);
@@ -165,8 +170,9 @@ int run_viewer(const ViewerArgs& args) {
     engine::Bounds b = bounds;
     const glm::vec3 c = 0.5f * (b.min + b.max), half = 0.5f * (b.max - b.min) / input.zoom;
     b = {c - half, c + half};
-    frame.camera = input.driver ? make_camera({ViewSpec::Kind::driver}, b, mesh.axes, aspect)
-                                : make_camera({ViewSpec::Kind::orbit, input.azimuth, input.elevation}, b, mesh.axes, aspect);
+    frame.camera = input.driver
+                       ? make_camera({ViewSpec::Kind::driver}, b, mesh.axes, aspect)
+                       : make_camera({ViewSpec::Kind::orbit, input.azimuth, input.elevation}, b, mesh.axes, aspect);
     frame.meshes = {{.mesh = *id, .wireframe = input.wireframe}};
     frame.curves = input.curves ? curves : std::vector<engine::CurveDraw>{};
     auto ok = (*renderer)->present(frame, uint32_t(fw), uint32_t(fh));

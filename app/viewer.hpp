@@ -8,8 +8,8 @@ namespace tapeline::app {
 struct ViewerArgs {
   std::string mesh;
   std::string curves;
-  int frames = 0;            // > 0: present this many frames, then exit (tests, demos)
-  std::string screenshot;    // when set: write the last frame to this PNG on exit
+  int frames = 0;          // > 0: present this many frames, then exit (tests, demos)
+  std::string screenshot;  // when set: write the last frame to this PNG on exit
   bool validation = false;
   bool wireframe = false;
 };

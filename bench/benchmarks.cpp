@@ -4,11 +4,11 @@
 #include "benchmarks.hpp"
 
 #include "tapeline/engine/renderer.hpp"
-#include "tapeline/geometry/beautify.hpp"
-#include "tapeline/geometry/feature_curves.hpp"
-#include "tapeline/geometry/mesh_io.hpp"
-#include "tapeline/geometry/panel_generator.hpp"
-#include "tapeline/geometry/scissor.hpp"
+#include "tapeline/geometry/features/feature_curves.hpp"
+#include "tapeline/geometry/mesh/mesh_io.hpp"
+#include "tapeline/geometry/mesh/panel_generator.hpp"
+#include "tapeline/geometry/scissor/scissor.hpp"
+#include "tapeline/geometry/sketch/beautify.hpp"
 #include "tapeline/input/hid_descriptor.hpp"
 #include "tapeline/input/hid_recording.hpp"
 
@@ -58,33 +58,51 @@ void BM_RenderFrame1080p(benchmark::State& state) {
   static std::unique_ptr<engine::Renderer> renderer;
   if (!renderer) {
     auto r = engine::Renderer::create({});
-    if (!r) { state.SkipWithError(r.error().c_str()); return; }
+    if (!r) {
+      state.SkipWithError(r.error().c_str());
+      return;
+    }
     renderer = std::move(*r);
   }
   auto b = geometry::render_buffers(mesh);
   auto id = renderer->upload_mesh(b.positions, b.normals, b.indices);
-  if (!id) { state.SkipWithError(id.error().c_str()); return; }
+  if (!id) {
+    state.SkipWithError(id.error().c_str());
+    return;
+  }
   auto bb = geometry::bounding_box(mesh);
   engine::Frame f;
-  f.camera = engine::orbit_camera({glm::vec3(bb.min), glm::vec3(bb.max)}, -35, 20, {0, 1, 0}, {0, 0, -1}, 1920.0f / 1080.0f);
+  f.camera =
+      engine::orbit_camera({glm::vec3(bb.min), glm::vec3(bb.max)}, -35, 20, {0, 1, 0}, {0, 0, -1}, 1920.0f / 1080.0f);
   f.meshes.push_back({.mesh = *id});
   for (auto _ : state) {
     auto img = renderer->render(f, 1920, 1080);
-    if (!img) { state.SkipWithError(img.error().c_str()); break; }
+    if (!img) {
+      state.SkipWithError(img.error().c_str());
+      break;
+    }
     benchmark::DoNotOptimize(img->rgba.data());
   }
   renderer->release_mesh(*id);
   state.counters["faces"] = double(mesh.n_faces());
   state.SetLabel(renderer->device().name);
 }
-BENCHMARK(BM_RenderFrame1080p)->Arg(60'000)->Arg(1'000'000)->Arg(4'000'000)->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_RenderFrame1080p)
+    ->Arg(60'000)
+    ->Arg(1'000'000)
+    ->Arg(4'000'000)
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime();
 
 void BM_LoadMesh1M(benchmark::State& state, const std::string& ext, bool binary) {
   const std::string path = panel_file(ext, binary);
   for (auto _ : state) {
     geometry::PanelMesh mesh;
     auto m = geometry::load_mesh_into(path, mesh);
-    if (!m) { state.SkipWithError(m.error().c_str()); break; }
+    if (!m) {
+      state.SkipWithError(m.error().c_str());
+      break;
+    }
     benchmark::DoNotOptimize(mesh.n_faces());
   }
   state.counters["MB"] = double(fs::file_size(path)) / 1e6;
@@ -95,7 +113,10 @@ BENCHMARK_CAPTURE(BM_LoadMesh1M, ply_binary, std::string(".ply"), true)->Unit(be
 void BM_GeneratePanel(benchmark::State& state) {
   for (auto _ : state) {
     auto g = geometry::generate_panel(geometry::default_panel_design(), {.target_faces = size_t(state.range(0))});
-    if (!g) { state.SkipWithError(g.error().c_str()); break; }
+    if (!g) {
+      state.SkipWithError(g.error().c_str());
+      break;
+    }
     benchmark::DoNotOptimize(g->mesh.n_faces());
   }
 }
@@ -106,7 +127,10 @@ BENCHMARK(BM_GeneratePanel)->Arg(60'000)->Arg(1'000'000)->Unit(benchmark::kMilli
 void BM_Scissor(benchmark::State& state) {
   const auto& original = panel(size_t(state.range(0)));
   auto loop = geometry::read_loop_json(TAPELINE_SOURCE_DIR "/assets/loops/glovebox.json");
-  if (!loop) { state.SkipWithError(loop.error().c_str()); return; }
+  if (!loop) {
+    state.SkipWithError(loop.error().c_str());
+    return;
+  }
   double index_ms = 0, angle = 180;
   size_t enclosed = 0, seam = 0;
   for (auto _ : state) {
@@ -117,7 +141,10 @@ void BM_Scissor(benchmark::State& state) {
     geometry::VisibilityIndex index(mesh, loop->plane);
     state.ResumeTiming();
     auto r = geometry::scissor(mesh, index, *loop);
-    if (!r) { state.SkipWithError(r.error().message.c_str()); break; }
+    if (!r) {
+      state.SkipWithError(r.error().message.c_str());
+      break;
+    }
     state.SetIterationTime(r->cut_ms / 1000.0);
     index_ms = index.build_ms();
     angle = std::min(angle, r->smallest_new_angle_deg);
@@ -130,7 +157,13 @@ void BM_Scissor(benchmark::State& state) {
   state.counters["seam_verts"] = double(seam);
   state.counters["min_angle"] = angle;
 }
-BENCHMARK(BM_Scissor)->Arg(60'000)->Arg(1'000'000)->Arg(4'000'000)->UseManualTime()->Unit(benchmark::kMillisecond)->Iterations(5);
+BENCHMARK(BM_Scissor)
+    ->Arg(60'000)
+    ->Arg(1'000'000)
+    ->Arg(4'000'000)
+    ->UseManualTime()
+    ->Unit(benchmark::kMillisecond)
+    ->Iterations(5);
 
 // Feature-curve extraction on the CAD-like panels (issue target: <= 20 ms / 400 ms / 2 s at 60k / 1M / 4M)
 // and on a 60k scan-like panel with 0.05 mm noise (the scale-aware path).
@@ -140,7 +173,10 @@ void BM_ExtractFeatures(benchmark::State& state) {
   bool exact = false;
   for (auto _ : state) {
     auto set = geometry::extract_feature_curves(mesh);
-    if (!set) { state.SkipWithError(set.error().c_str()); return; }
+    if (!set) {
+      state.SkipWithError(set.error().c_str());
+      return;
+    }
     curves = set->curves.size();
     exact = set->exact_mesh;
   }
@@ -156,16 +192,24 @@ void BM_ExtractFeaturesScan(benchmark::State& state) {
   static std::map<std::int64_t, geometry::GeneratedPanel> scans;
   auto it = scans.find(state.range(0));
   if (it == scans.end()) {
-    auto scan = geometry::generate_panel(geometry::default_panel_design(),
-        {.target_faces = std::size_t(state.range(0)), .seed = 3, .triangulation = geometry::Triangulation::scan,
-         .scan_noise_mm = 0.05});
-    if (!scan) { state.SkipWithError(scan.error().c_str()); return; }
+    auto scan =
+        geometry::generate_panel(geometry::default_panel_design(), {.target_faces = std::size_t(state.range(0)),
+                                                                    .seed = 3,
+                                                                    .triangulation = geometry::Triangulation::scan,
+                                                                    .scan_noise_mm = 0.05});
+    if (!scan) {
+      state.SkipWithError(scan.error().c_str());
+      return;
+    }
     it = scans.emplace(state.range(0), std::move(*scan)).first;
   }
   std::size_t curves = 0;
   for (auto _ : state) {
     auto set = geometry::extract_feature_curves(it->second.mesh);
-    if (!set) { state.SkipWithError(set.error().c_str()); return; }
+    if (!set) {
+      state.SkipWithError(set.error().c_str());
+      return;
+    }
     curves = set->curves.size();
   }
   state.counters["faces"] = double(it->second.mesh.n_faces());
@@ -175,13 +219,21 @@ BENCHMARK(BM_ExtractFeaturesScan)->Arg(60'000)->Arg(1'000'000)->Unit(benchmark::
 
 // Decoding real pen reports (the XP-Pen Artist 16 Pro pressure recording, 7,803 reports), items/s = reports/s.
 void BM_DecodePenReports(benchmark::State& state) {
-  auto rec = input::read_hid_recording(TAPELINE_SOURCE_DIR "/../shared/data/hid/recordings/xp-pen-artist-16-pro__0003-28bd-900a__pen-pressure.hid");
-  if (!rec) { state.SkipWithError(rec.error().c_str()); return; }
+  auto rec = input::read_hid_recording(
+      TAPELINE_SOURCE_DIR "/../shared/data/hid/recordings/xp-pen-artist-16-pro__0003-28bd-900a__pen-pressure.hid");
+  if (!rec) {
+    state.SkipWithError(rec.error().c_str());
+    return;
+  }
   auto d = input::parse_hid_descriptor(rec->descriptor);
   const auto layouts = input::pen_layouts(*d);
   const input::PenLayout* layout = nullptr;
-  for (const auto& l : layouts) if (l.report_id == 7) layout = &l;
-  if (!layout) { state.SkipWithError("no pen layout for report 7"); return; }
+  for (const auto& l : layouts)
+    if (l.report_id == 7) layout = &l;
+  if (!layout) {
+    state.SkipWithError("no pen layout for report 7");
+    return;
+  }
   size_t n = 0;
   for (auto _ : state)
     for (const auto& e : rec->events) {
@@ -212,7 +264,8 @@ void BM_Beautify2000(benchmark::State& state) {
       // Perimeter walk of a rounded rectangle.
       const double w = 300, h = 120, r = 6, straight = 2 * (w - 2 * r) + 2 * (h - 2 * r), per = straight + 2 * M_PI * r;
       double s = t * per;
-      const double seg[8] = {w - 2 * r, M_PI * r / 2, h - 2 * r, M_PI * r / 2, w - 2 * r, M_PI * r / 2, h - 2 * r, M_PI * r / 2};
+      const double seg[8] = {w - 2 * r, M_PI * r / 2, h - 2 * r, M_PI * r / 2,
+                             w - 2 * r, M_PI * r / 2, h - 2 * r, M_PI * r / 2};
       glm::dvec2 c[4] = {{w - r, r}, {w - r, h - r}, {r, h - r}, {r, r}};
       int k = 0;
       while (k < 7 && s > seg[k]) s -= seg[k++];
@@ -232,7 +285,10 @@ void BM_Beautify2000(benchmark::State& state) {
   std::string best;
   for (auto _ : state) {
     auto list = geometry::beautify(stroke);
-    if (!list) { state.SkipWithError(list.error().c_str()); return; }
+    if (!list) {
+      state.SkipWithError(list.error().c_str());
+      return;
+    }
     best = list->candidates.front().label;
     benchmark::DoNotOptimize(list);
   }

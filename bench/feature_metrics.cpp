@@ -1,13 +1,13 @@
 // Feature-extraction figures on generated panels against the generator's ground truth, with options
 // overridden: feature_metrics [cad|scan] [faces=N] [noise=MM] [seed=N] [name=value ...]
 #include "feature_match.hpp"
-#include "tapeline/geometry/feature_curves.hpp"
-#include "tapeline/geometry/panel_generator.hpp"
+#include "tapeline/geometry/features/feature_curves.hpp"
+#include "tapeline/geometry/mesh/panel_generator.hpp"
 
-#include <cstdio>
-#include <cstring>
-#include <cstdlib>
 #include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
 #include <map>
 #include <string>
 
@@ -15,13 +15,23 @@ int main(int argc, char** argv) {
   using namespace tapeline::geometry;
   GenerateOptions g{.target_faces = 60000, .seed = 3, .triangulation = Triangulation::scan, .scan_noise_mm = 0.05};
   FeatureOptions o;
-  std::map<std::string, double*> knobs = {
-      {"normal_radius_mm", &o.normal_radius_mm}, {"max_radius_mm", &o.max_radius_mm},
-      {"sharp_width_mm", &o.sharp_width_mm}, {"profile_half_width_mm", &o.profile_half_width_mm},
-      {"profile_bin_mm", &o.profile_bin_mm}, {"min_length_mm", &o.min_length_mm},
-      {"bridge_gap_mm", &o.bridge_gap_mm}, {"merge_distance_mm", &o.merge_distance_mm},
-      {"corner_angle_deg", &o.corner_angle_deg}, {"bend_angle_deg", &o.bend_angle_deg}, {"curvature_jump", &o.curvature_jump}, {"max_fillet_radius_mm", &o.max_fillet_radius_mm}, {"far_agreement_mm", &o.far_agreement_mm},
-      {"min_region_mm2", &o.min_region_mm2}, {"spike_mm", &o.spike_mm}, {"tangent_span_factor", &o.tangent_span_factor}, {"noise", &g.scan_noise_mm}};
+  std::map<std::string, double*> knobs = {{"normal_radius_mm", &o.normal_radius_mm},
+                                          {"max_radius_mm", &o.max_radius_mm},
+                                          {"sharp_width_mm", &o.sharp_width_mm},
+                                          {"profile_half_width_mm", &o.profile_half_width_mm},
+                                          {"profile_bin_mm", &o.profile_bin_mm},
+                                          {"min_length_mm", &o.min_length_mm},
+                                          {"bridge_gap_mm", &o.bridge_gap_mm},
+                                          {"merge_distance_mm", &o.merge_distance_mm},
+                                          {"corner_angle_deg", &o.corner_angle_deg},
+                                          {"bend_angle_deg", &o.bend_angle_deg},
+                                          {"curvature_jump", &o.curvature_jump},
+                                          {"max_fillet_radius_mm", &o.max_fillet_radius_mm},
+                                          {"far_agreement_mm", &o.far_agreement_mm},
+                                          {"min_region_mm2", &o.min_region_mm2},
+                                          {"spike_mm", &o.spike_mm},
+                                          {"tangent_span_factor", &o.tangent_span_factor},
+                                          {"noise", &g.scan_noise_mm}};
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
     if (a == "cad") g.triangulation = Triangulation::cad;
@@ -29,25 +39,49 @@ int main(int argc, char** argv) {
     const auto eq = a.find('=');
     if (eq == std::string::npos) continue;
     const std::string name = a.substr(0, eq);
-    if (name == "faces") { g.target_faces = std::size_t(std::stoul(a.substr(eq + 1))); continue; }
-    if (name == "seed") { g.seed = std::uint32_t(std::stoul(a.substr(eq + 1))); continue; }
-    if (name == "threads") { o.threads = std::stoi(a.substr(eq + 1)); continue; }
-    if (name == "cross_plateaus") { o.cross_plateaus = std::stoi(a.substr(eq + 1)) != 0; continue; }
+    if (name == "faces") {
+      g.target_faces = std::size_t(std::stoul(a.substr(eq + 1)));
+      continue;
+    }
+    if (name == "seed") {
+      g.seed = std::uint32_t(std::stoul(a.substr(eq + 1)));
+      continue;
+    }
+    if (name == "threads") {
+      o.threads = std::stoi(a.substr(eq + 1));
+      continue;
+    }
+    if (name == "cross_plateaus") {
+      o.cross_plateaus = std::stoi(a.substr(eq + 1)) != 0;
+      continue;
+    }
     const auto it = knobs.find(name);
-    if (it == knobs.end()) { std::fprintf(stderr, "unknown knob %s\n", a.c_str()); return 2; }
+    if (it == knobs.end()) {
+      std::fprintf(stderr, "unknown knob %s\n", a.c_str());
+      return 2;
+    }
     *it->second = std::stod(a.substr(eq + 1));
   }
   auto panel = generate_panel(default_panel_design(), g);
-  if (!panel) { std::fprintf(stderr, "%s\n", panel.error().c_str()); return 1; }
+  if (!panel) {
+    std::fprintf(stderr, "%s\n", panel.error().c_str());
+    return 1;
+  }
   auto set = extract_feature_curves(panel->mesh, o);
-  if (!set) { std::fprintf(stderr, "%s\n", set.error().c_str()); return 1; }
+  if (!set) {
+    std::fprintf(stderr, "%s\n", set.error().c_str());
+    return 1;
+  }
   constexpr double kStep = 0.25, kTolerance = 0.5;  // as the tests
   const auto m = tapeline::test::match_curve_sets(set->curves, panel->curves, kTolerance, kStep);
   if (std::getenv("MESH_BOUND")) {
     // Curves on the mesh can match a truth sample only where the mesh itself comes that close to it.
-    const auto bound = tapeline::test::mesh_recall_bound(ClosestPointIndex(panel->mesh), panel->curves, kTolerance, kStep);
-    std::printf("mesh bound: %.3f of the truth lies within %.2f mm of the mesh (the best recall of curves on it), "
-                "mean distance %.3f mm\n", bound.recall_bound, kTolerance, bound.mean_distance_mm);
+    const auto bound =
+        tapeline::test::mesh_recall_bound(ClosestPointIndex(panel->mesh), panel->curves, kTolerance, kStep);
+    std::printf(
+        "mesh bound: %.3f of the truth lies within %.2f mm of the mesh (the best recall of curves on it), "
+        "mean distance %.3f mm\n",
+        bound.recall_bound, kTolerance, bound.mean_distance_mm);
   }
   if (std::getenv("PER_CURVE")) {
     // Recall per truth curve.
@@ -57,7 +91,9 @@ int main(int argc, char** argv) {
                   one.truth_mm, one.recall);
     }
   }
-  std::printf("%zu faces, %s path: %zu curves, %.0f ms; precision %.3f recall %.3f mean %.3f mm (extracted %.0f, truth %.0f mm)\n",
-              panel->mesh.n_faces(), set->exact_mesh ? "exact" : "scan", set->curves.size(), set->extract_ms, m.precision,
-              m.recall, m.mean_distance_mm, m.extracted_mm, m.truth_mm);
+  std::printf(
+      "%zu faces, %s path: %zu curves, %.0f ms; precision %.3f recall %.3f mean %.3f mm (extracted %.0f, truth %.0f "
+      "mm)\n",
+      panel->mesh.n_faces(), set->exact_mesh ? "exact" : "scan", set->curves.size(), set->extract_ms, m.precision,
+      m.recall, m.mean_distance_mm, m.extracted_mm, m.truth_mm);
 }

@@ -4,11 +4,11 @@
 // tuning subjects' polygons. Options apply to every mode.
 #include "stroke_corpus.hpp"
 
-#include <cstdio>
-#include <cstring>
-#include <cmath>
-#include <cstdlib>
 #include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
 
 namespace {
 
@@ -29,25 +29,49 @@ void print_quantiles(const char* what, std::vector<double> v, const char* unit) 
   std::printf("(%zu %s)\n", v.size(), what);
 }
 
-}  // namespace
-
-int main(int argc, char** argv) {
-  using namespace tapeline::test;
-  const bool held_out = argc > 1 && std::strcmp(argv[1], "held-out") == 0;
-  tapeline::geometry::BeautifyOptions o;
-  // Overrides for tuning: name=value.
-  std::map<std::string, double*> knobs = {
-      {"error_weight", &o.error_weight}, {"segment_penalty", &o.segment_penalty},
-      {"arc_segment_penalty", &o.arc_segment_penalty}, {"circle_penalty", &o.circle_penalty},
-      {"ellipse_penalty", &o.ellipse_penalty}, {"freeform_penalty", &o.freeform_penalty},
-      {"uncovered_weight", &o.uncovered_weight}, {"alternative_penalty", &o.alternative_penalty},
-      {"split_gain", &o.split_gain}, {"arc_gain", &o.arc_gain}, {"hook_fraction", &o.hook_fraction}, {"hook_min_turn_deg", &o.hook_min_turn_deg},
-      {"closed_gap_fraction", &o.closed_gap_fraction}, {"fillet_min_fraction", &o.fillet_min_fraction}, {"closed_freeform_penalty", &o.closed_freeform_penalty}, {"composite_shallow_weight", &o.composite_shallow_weight}, {"fillet_penalty", &o.fillet_penalty}, {"max_deviation_weight", &o.max_deviation_weight}, {"corner_max_deviation_fraction", &o.corner_max_deviation_fraction}, {"freeform_control_penalty", &o.freeform_control_penalty}, {"freeform_jitter_factor", &o.freeform_jitter_factor}, {"shallow_arc_penalty", &o.shallow_arc_penalty}, {"shallow_arc_deg", &o.shallow_arc_deg}, {"simplified_polygon_penalty", &o.simplified_polygon_penalty}, {"shallow_arc_full_deg", &o.shallow_arc_full_deg}, {"flat_ellipse_penalty", &o.flat_ellipse_penalty}, {"weak_corner_penalty", &o.weak_corner_penalty}, {"weak_corner_deg", &o.weak_corner_deg}, {"duplicate_tolerance_fraction", &o.duplicate_tolerance_fraction}, {"polygon_penalty", &o.polygon_penalty}, {"loop_max_turns", &o.loop_max_turns}, {"closed_sweep_turns", &o.closed_sweep_turns}, {"relative_window", &o.relative_window}, {"smooth_join_deg", &o.smooth_join_deg}};
-  std::map<std::string, std::size_t*> counts = {
-      {"fit_points", &o.fit_points}, {"piece_fit_points", &o.piece_fit_points},
-      {"freeform_fit_points", &o.freeform_fit_points}, {"ellipse_fit_points", &o.ellipse_fit_points},
-      {"scoring_points", &o.scoring_points}, {"segmentation_max_points", &o.segmentation_max_points},
-      {"max_segments", &o.max_segments}};
+// Overrides for tuning: name=value arguments set the options' knobs and counts (false: an unknown knob).
+bool apply_knobs(int argc, char** argv, tapeline::geometry::BeautifyOptions& o) {
+  std::map<std::string, double*> knobs = {{"error_weight", &o.error_weight},
+                                          {"segment_penalty", &o.segment_penalty},
+                                          {"arc_segment_penalty", &o.arc_segment_penalty},
+                                          {"circle_penalty", &o.circle_penalty},
+                                          {"ellipse_penalty", &o.ellipse_penalty},
+                                          {"freeform_penalty", &o.freeform_penalty},
+                                          {"uncovered_weight", &o.uncovered_weight},
+                                          {"alternative_penalty", &o.alternative_penalty},
+                                          {"split_gain", &o.split_gain},
+                                          {"arc_gain", &o.arc_gain},
+                                          {"hook_fraction", &o.hook_fraction},
+                                          {"hook_min_turn_deg", &o.hook_min_turn_deg},
+                                          {"closed_gap_fraction", &o.closed_gap_fraction},
+                                          {"fillet_min_fraction", &o.fillet_min_fraction},
+                                          {"closed_freeform_penalty", &o.closed_freeform_penalty},
+                                          {"composite_shallow_weight", &o.composite_shallow_weight},
+                                          {"fillet_penalty", &o.fillet_penalty},
+                                          {"max_deviation_weight", &o.max_deviation_weight},
+                                          {"corner_max_deviation_fraction", &o.corner_max_deviation_fraction},
+                                          {"freeform_control_penalty", &o.freeform_control_penalty},
+                                          {"freeform_jitter_factor", &o.freeform_jitter_factor},
+                                          {"shallow_arc_penalty", &o.shallow_arc_penalty},
+                                          {"shallow_arc_deg", &o.shallow_arc_deg},
+                                          {"simplified_polygon_penalty", &o.simplified_polygon_penalty},
+                                          {"shallow_arc_full_deg", &o.shallow_arc_full_deg},
+                                          {"flat_ellipse_penalty", &o.flat_ellipse_penalty},
+                                          {"weak_corner_penalty", &o.weak_corner_penalty},
+                                          {"weak_corner_deg", &o.weak_corner_deg},
+                                          {"duplicate_tolerance_fraction", &o.duplicate_tolerance_fraction},
+                                          {"polygon_penalty", &o.polygon_penalty},
+                                          {"loop_max_turns", &o.loop_max_turns},
+                                          {"closed_sweep_turns", &o.closed_sweep_turns},
+                                          {"relative_window", &o.relative_window},
+                                          {"smooth_join_deg", &o.smooth_join_deg}};
+  std::map<std::string, std::size_t*> counts = {{"fit_points", &o.fit_points},
+                                                {"piece_fit_points", &o.piece_fit_points},
+                                                {"freeform_fit_points", &o.freeform_fit_points},
+                                                {"ellipse_fit_points", &o.ellipse_fit_points},
+                                                {"scoring_points", &o.scoring_points},
+                                                {"segmentation_max_points", &o.segmentation_max_points},
+                                                {"max_segments", &o.max_segments}};
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
     const auto eq = a.find('=');
@@ -58,9 +82,22 @@ int main(int argc, char** argv) {
       continue;
     }
     const auto it = knobs.find(name);
-    if (it == knobs.end()) { std::fprintf(stderr, "unknown knob %s\n", a.c_str()); return 2; }
+    if (it == knobs.end()) {
+      std::fprintf(stderr, "unknown knob %s\n", a.c_str());
+      return false;
+    }
     *it->second = std::stod(a.substr(eq + 1));
   }
+  return true;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  using namespace tapeline::test;
+  const bool held_out = argc > 1 && std::strcmp(argv[1], "held-out") == 0;
+  tapeline::geometry::BeautifyOptions o;
+  if (!apply_knobs(argc, argv, o)) return 2;
   if (argc > 1 && std::strcmp(argv[1], "sides") == 0) {
     // How much hand-drawn straight sides bow: the sweep of a circle fitted to each side of the intended
     // polygon reading of the tuning subjects' rectangles and triangles (what "shallow" must cover).
@@ -120,17 +157,20 @@ int main(int argc, char** argv) {
   }
   if (argc > 2 && std::strcmp(argv[1], "show") == 0) {
     auto all = load_dollar1(TAPELINE_STROKE_DATA_DIR, [](const std::string&) { return true; });
-    auto qd = load_quickdraw(TAPELINE_STROKE_DATA_DIR, {"line", "circle", "square", "triangle", "squiggle", "hurricane", "moon", "zigzag"});
+    auto qd = load_quickdraw(TAPELINE_STROKE_DATA_DIR,
+                             {"line", "circle", "square", "triangle", "squiggle", "hurricane", "moon", "zigzag"});
     all.insert(all.end(), qd.begin(), qd.end());
     for (const auto& cs : all) {
       if (cs.path.find(argv[2]) == std::string::npos) continue;
       auto list = tapeline::geometry::beautify(cs.stroke, o);
       std::printf("%s (%zu samples)\n", cs.path.c_str(), cs.stroke.samples.size());
-      if (!list) { std::printf("  error: %s\n", list.error().c_str()); continue; }
-      for (const auto& c : list->candidates)
-      {
-        std::printf("  %.4f  %-12s %s  rms %.2f cov %.2f\n", c.score, std::string(to_string(c.kind)).c_str(), c.label.c_str(),
-                    c.quality.rms_mm, c.quality.coverage);
+      if (!list) {
+        std::printf("  error: %s\n", list.error().c_str());
+        continue;
+      }
+      for (const auto& c : list->candidates) {
+        std::printf("  %.4f  %-12s %s  rms %.2f cov %.2f\n", c.score, std::string(to_string(c.kind)).c_str(),
+                    c.label.c_str(), c.quality.rms_mm, c.quality.coverage);
         if (std::getenv("SHOW_SEGMENTS"))
           for (const auto& seg : c.segments)
             std::printf("        %s  angle %.1f\n", seg.label.c_str(), seg.param("angle_deg"));
@@ -148,5 +188,6 @@ int main(int argc, char** argv) {
   const auto stats = evaluate(corpus, 0.02, &failures, o);
   std::fputs(format_stats(stats).c_str(), stdout);
   std::printf("not in top 3 (%zu):\n", failures.size());
-  for (std::size_t i = 0; i < std::min<std::size_t>(failures.size(), 40); ++i) std::printf("  %s\n", failures[i].c_str());
+  for (std::size_t i = 0; i < std::min<std::size_t>(failures.size(), 40); ++i)
+    std::printf("  %s\n", failures[i].c_str());
 }

@@ -1,19 +1,19 @@
-# tapeline::geometry — meshes, strokes, feature curves, projection, scissoring.
-# Depends on GLM, OpenMesh, Eigen (and header-only JSON / expected) only: no Vulkan, ImGui, GLFW or libusb.
-add_library(tapeline_geometry
-  src/imaging_plane.cpp
-  src/mesh.cpp
-  src/mesh_io.cpp
-  src/panel_generator.cpp
-  src/scissor.cpp
-  src/stroke.cpp
-  src/primitive_fit.cpp
-  src/beautify.cpp
-  src/stroke_io.cpp
-  src/feature_curves.cpp)
+# tapeline::geometry — the geometry stages, one library per room, in the order of the data flow
+# (../shared/ARCHITECTURE.md). Each room links only the rooms above it in this list; none links Vulkan,
+# ImGui, GLFW or libusb, so an include of engine/, input/ or app/ from here fails to compile.
+#   core      the imaging plane (the value type every stage shares), message formatting
+#   mesh      PanelMesh, mesh files with validation and repair, the panel generator
+#   features  feature-curve extraction (exact and scan paths), CAD import, projection, closest point
+#   sketch    stroke preparation, primitive fits, beautification, the strokes / candidates JSON
+#   scissor   the cut: visibility index, planning, embedding, refinement, separation, move-out
+add_subdirectory(core)
+add_subdirectory(mesh)
+add_subdirectory(features)
+add_subdirectory(sketch)
+add_subdirectory(scissor)
+
+# Every room at once, for the app, the tests and the benchmarks.
+add_library(tapeline_geometry INTERFACE)
 add_library(tapeline::geometry ALIAS tapeline_geometry)
-target_include_directories(tapeline_geometry PUBLIC include)
-target_compile_definitions(tapeline_geometry PUBLIC _USE_MATH_DEFINES)
-target_link_libraries(tapeline_geometry
-  PUBLIC OpenMeshCore glm::glm tl::expected Eigen3::Eigen Threads::Threads
-  PRIVATE nlohmann_json::nlohmann_json tapeline::warnings)
+target_link_libraries(tapeline_geometry INTERFACE tapeline::geometry_core tapeline::geometry_mesh
+  tapeline::geometry_features tapeline::geometry_sketch tapeline::geometry_scissor)

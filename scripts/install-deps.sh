@@ -14,6 +14,7 @@ PACKAGES=(
   xvfb xauth                                              # window tests without a display
   glmark2-data                                            # the Stanford bunny, a real scan for the tests
   time bc                                                 # peak-memory figures in the benchmark
+  clang-format universal-ctags                            # the style check (scripts/check_style.sh)
 )
 missing=()
 for p in "${PACKAGES[@]}"; do

@@ -1,10 +1,13 @@
 #!/usr/bin/env bash
-# Builds and runs every test: a -Werror release build, an ASan+UBSan build, and a bounded libFuzzer run.
+# Builds and runs every test: the style check, a -Werror release build, an ASan+UBSan build, and a bounded
+# libFuzzer run.
 # Usage: scripts/test.sh            (the README's test command; CI runs exactly this)
 set -euo pipefail
 cd "$(dirname "$0")/.."
 bash scripts/install-deps.sh
 jobs=$(nproc)
+
+bash scripts/check_style.sh
 
 echo "== release build (-Werror) =="
 cmake -S . -B build -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DTAPELINE_WERROR=ON

@@ -37,7 +37,10 @@ Camera imaging_plane_camera(const Bounds& bounds, glm::vec3 right, glm::vec3 up,
   const float cu = 0.5f * (umax + umin), cv = 0.5f * (vmax + vmin);
   half_w = std::max(half_w, 1e-3f) * (1.0f + margin);
   half_h = std::max(half_h, 1e-3f) * (1.0f + margin);
-  if (half_w / half_h < aspect) half_w = half_h * aspect; else half_h = half_w / aspect;
+  if (half_w / half_h < aspect)
+    half_w = half_h * aspect;
+  else
+    half_h = half_w / aspect;
   const float depth = std::max(dmax - dmin, 1e-3f);
   const glm::vec3 target = center + cu * right + cv * up;
   const glm::vec3 eye = target + (dmin - depth) * forward;

@@ -31,7 +31,9 @@ tl::expected<void, std::string> write_png(const Image& image, const std::string&
 tl::expected<Image, std::string> read_png(const std::string& path) {
   int w = 0, h = 0, n = 0;
   unsigned char* data = stbi_load(path.c_str(), &w, &h, &n, 4);
-  if (!data) return tl::unexpected(path + ": cannot read PNG (" + (stbi_failure_reason() ? stbi_failure_reason() : "unknown") + ")");
+  if (!data)
+    return tl::unexpected(path + ": cannot read PNG (" + (stbi_failure_reason() ? stbi_failure_reason() : "unknown") +
+                          ")");
   Image img;
   img.width = uint32_t(w);
   img.height = uint32_t(h);

@@ -98,28 +98,49 @@ vk::raii::ShaderModule make_module(const vk::raii::Device& device, const uint32_
 void Renderer::Impl::create_render_pass() {
   const bool msaa = samples != vk::SampleCountFlagBits::e1;
   std::vector<vk::AttachmentDescription> attachments;
-  attachments.push_back({{}, kColorFormat, samples, vk::AttachmentLoadOp::eClear,
+  attachments.push_back({{},
+                         kColorFormat,
+                         samples,
+                         vk::AttachmentLoadOp::eClear,
                          msaa ? vk::AttachmentStoreOp::eDontCare : vk::AttachmentStoreOp::eStore,
-                         vk::AttachmentLoadOp::eDontCare, vk::AttachmentStoreOp::eDontCare, vk::ImageLayout::eUndefined,
+                         vk::AttachmentLoadOp::eDontCare,
+                         vk::AttachmentStoreOp::eDontCare,
+                         vk::ImageLayout::eUndefined,
                          msaa ? vk::ImageLayout::eColorAttachmentOptimal : vk::ImageLayout::eTransferSrcOptimal});
-  attachments.push_back({{}, kDepthFormat, samples, vk::AttachmentLoadOp::eClear, vk::AttachmentStoreOp::eDontCare,
-                         vk::AttachmentLoadOp::eDontCare, vk::AttachmentStoreOp::eDontCare, vk::ImageLayout::eUndefined,
+  attachments.push_back({{},
+                         kDepthFormat,
+                         samples,
+                         vk::AttachmentLoadOp::eClear,
+                         vk::AttachmentStoreOp::eDontCare,
+                         vk::AttachmentLoadOp::eDontCare,
+                         vk::AttachmentStoreOp::eDontCare,
+                         vk::ImageLayout::eUndefined,
                          vk::ImageLayout::eDepthStencilAttachmentOptimal});
   if (msaa)
-    attachments.push_back({{}, kColorFormat, vk::SampleCountFlagBits::e1, vk::AttachmentLoadOp::eDontCare,
-                           vk::AttachmentStoreOp::eStore, vk::AttachmentLoadOp::eDontCare,
-                           vk::AttachmentStoreOp::eDontCare, vk::ImageLayout::eUndefined,
+    attachments.push_back({{},
+                           kColorFormat,
+                           vk::SampleCountFlagBits::e1,
+                           vk::AttachmentLoadOp::eDontCare,
+                           vk::AttachmentStoreOp::eStore,
+                           vk::AttachmentLoadOp::eDontCare,
+                           vk::AttachmentStoreOp::eDontCare,
+                           vk::ImageLayout::eUndefined,
                            vk::ImageLayout::eTransferSrcOptimal});
   vk::AttachmentReference color_ref{0, vk::ImageLayout::eColorAttachmentOptimal};
   vk::AttachmentReference depth_ref{1, vk::ImageLayout::eDepthStencilAttachmentOptimal};
   vk::AttachmentReference resolve_ref{2, vk::ImageLayout::eColorAttachmentOptimal};
-  vk::SubpassDescription subpass{{}, vk::PipelineBindPoint::eGraphics, {}, color_ref, msaa ? resolve_ref : vk::ArrayProxyNoTemporaries<const vk::AttachmentReference>{}, &depth_ref};
+  vk::SubpassDescription subpass{{},
+                                 vk::PipelineBindPoint::eGraphics,
+                                 {},
+                                 color_ref,
+                                 msaa ? resolve_ref : vk::ArrayProxyNoTemporaries<const vk::AttachmentReference>{},
+                                 &depth_ref};
   std::array<vk::SubpassDependency, 2> deps{
-      vk::SubpassDependency{VK_SUBPASS_EXTERNAL, 0,
-                            vk::PipelineStageFlagBits::eTransfer,
-                            vk::PipelineStageFlagBits::eColorAttachmentOutput | vk::PipelineStageFlagBits::eEarlyFragmentTests,
-                            vk::AccessFlagBits::eTransferRead,
-                            vk::AccessFlagBits::eColorAttachmentWrite | vk::AccessFlagBits::eDepthStencilAttachmentWrite},
+      vk::SubpassDependency{
+          VK_SUBPASS_EXTERNAL, 0, vk::PipelineStageFlagBits::eTransfer,
+          vk::PipelineStageFlagBits::eColorAttachmentOutput | vk::PipelineStageFlagBits::eEarlyFragmentTests,
+          vk::AccessFlagBits::eTransferRead,
+          vk::AccessFlagBits::eColorAttachmentWrite | vk::AccessFlagBits::eDepthStencilAttachmentWrite},
       vk::SubpassDependency{0, VK_SUBPASS_EXTERNAL, vk::PipelineStageFlagBits::eColorAttachmentOutput,
                             vk::PipelineStageFlagBits::eTransfer, vk::AccessFlagBits::eColorAttachmentWrite,
                             vk::AccessFlagBits::eTransferRead}};
@@ -173,13 +194,31 @@ void Renderer::Impl::create_pipelines() {
   vk::PipelineDepthStencilStateCreateInfo depth_lequal{{}, VK_TRUE, VK_FALSE, vk::CompareOp::eLessOrEqual};
 
   auto make_mesh = [&](vk::PolygonMode mode, bool bias) {
-    vk::PipelineRasterizationStateCreateInfo raster{{}, VK_FALSE, VK_FALSE, mode, vk::CullModeFlagBits::eNone,
-                                                    vk::FrontFace::eCounterClockwise, bias ? VK_TRUE : VK_FALSE,
-                                                    bias ? kWireDepthBiasConstant : 0.0f, 0.0f,
-                                                    bias ? kWireDepthBiasSlope : 0.0f, 1.0f};
-    vk::GraphicsPipelineCreateInfo pipeline_info{{}, mesh_stages, &mesh_input, &assembly, nullptr, &viewport, &raster,
-                                        &multisample, mode == vk::PolygonMode::eFill ? &depth_less : &depth_lequal,
-                                        &blend_opaque, &dynamic, *mesh_layout, *render_pass, 0};
+    vk::PipelineRasterizationStateCreateInfo raster{{},
+                                                    VK_FALSE,
+                                                    VK_FALSE,
+                                                    mode,
+                                                    vk::CullModeFlagBits::eNone,
+                                                    vk::FrontFace::eCounterClockwise,
+                                                    bias ? VK_TRUE : VK_FALSE,
+                                                    bias ? kWireDepthBiasConstant : 0.0f,
+                                                    0.0f,
+                                                    bias ? kWireDepthBiasSlope : 0.0f,
+                                                    1.0f};
+    vk::GraphicsPipelineCreateInfo pipeline_info{{},
+                                                 mesh_stages,
+                                                 &mesh_input,
+                                                 &assembly,
+                                                 nullptr,
+                                                 &viewport,
+                                                 &raster,
+                                                 &multisample,
+                                                 mode == vk::PolygonMode::eFill ? &depth_less : &depth_lequal,
+                                                 &blend_opaque,
+                                                 &dynamic,
+                                                 *mesh_layout,
+                                                 *render_pass,
+                                                 0};
     return vk::raii::Pipeline(device, nullptr, pipeline_info);
   };
   mesh_fill = make_mesh(vk::PolygonMode::eFill, false);
@@ -196,12 +235,20 @@ void Renderer::Impl::create_pipelines() {
   std::array<vk::PipelineShaderStageCreateInfo, 2> curve_stages{
       vk::PipelineShaderStageCreateInfo{{}, vk::ShaderStageFlagBits::eVertex, *curve_vs, "main"},
       vk::PipelineShaderStageCreateInfo{{}, vk::ShaderStageFlagBits::eFragment, *curve_fs, "main"}};
-  vk::PipelineRasterizationStateCreateInfo curve_raster{{}, VK_FALSE, VK_FALSE, vk::PolygonMode::eFill,
-                                                        vk::CullModeFlagBits::eNone, vk::FrontFace::eCounterClockwise,
-                                                        VK_FALSE, 0.0f, 0.0f, 0.0f, 1.0f};
-  vk::GraphicsPipelineCreateInfo curve_info{{}, curve_stages, &curve_input, &assembly, nullptr, &viewport,
-                                            &curve_raster, &multisample, &depth_lequal, &blend_alpha, &dynamic,
-                                            *curve_layout, *render_pass, 0};
+  vk::PipelineRasterizationStateCreateInfo curve_raster{{},
+                                                        VK_FALSE,
+                                                        VK_FALSE,
+                                                        vk::PolygonMode::eFill,
+                                                        vk::CullModeFlagBits::eNone,
+                                                        vk::FrontFace::eCounterClockwise,
+                                                        VK_FALSE,
+                                                        0.0f,
+                                                        0.0f,
+                                                        0.0f,
+                                                        1.0f};
+  vk::GraphicsPipelineCreateInfo curve_info{
+      {},           curve_stages,  &curve_input, &assembly, nullptr,       &viewport,    &curve_raster,
+      &multisample, &depth_lequal, &blend_alpha, &dynamic,  *curve_layout, *render_pass, 0};
   curve = vk::raii::Pipeline(device, nullptr, curve_info);
 }
 
@@ -224,16 +271,20 @@ tl::expected<void, std::string> Renderer::Impl::ensure_target(uint32_t w, uint32
   target = Target{};
   const bool msaa = samples != vk::SampleCountFlagBits::e1;
   auto make_image = [&](vk::Format format, vk::SampleCountFlagBits s, vk::ImageUsageFlags usage) {
-    return vk::raii::Image(ctx->device, vk::ImageCreateInfo{{}, vk::ImageType::e2D, format, vk::Extent3D{w, h, 1}, 1, 1,
-                                                            s, vk::ImageTiling::eOptimal, usage});
+    return vk::raii::Image(
+        ctx->device,
+        vk::ImageCreateInfo{
+            {}, vk::ImageType::e2D, format, vk::Extent3D{w, h, 1}, 1, 1, s, vk::ImageTiling::eOptimal, usage});
   };
   auto make_view = [&](vk::raii::Image& img, vk::Format format, vk::ImageAspectFlags aspect) {
-    return vk::raii::ImageView(ctx->device, vk::ImageViewCreateInfo{{}, *img, vk::ImageViewType::e2D, format, {},
-                                                                     vk::ImageSubresourceRange{aspect, 0, 1, 0, 1}});
+    return vk::raii::ImageView(
+        ctx->device, vk::ImageViewCreateInfo{
+                         {}, *img, vk::ImageViewType::e2D, format, {}, vk::ImageSubresourceRange{aspect, 0, 1, 0, 1}});
   };
-  target.color = make_image(kColorFormat, samples,
-                            msaa ? vk::ImageUsageFlagBits::eColorAttachment | vk::ImageUsageFlagBits::eTransientAttachment
-                                 : vk::ImageUsageFlagBits::eColorAttachment | vk::ImageUsageFlagBits::eTransferSrc);
+  target.color =
+      make_image(kColorFormat, samples,
+                 msaa ? vk::ImageUsageFlagBits::eColorAttachment | vk::ImageUsageFlagBits::eTransientAttachment
+                      : vk::ImageUsageFlagBits::eColorAttachment | vk::ImageUsageFlagBits::eTransferSrc);
   target.color_mem = bind_image_memory(target.color);
   target.color_view = make_view(target.color, kColorFormat, vk::ImageAspectFlagBits::eColor);
   target.depth = make_image(kDepthFormat, samples, vk::ImageUsageFlagBits::eDepthStencilAttachment);
@@ -314,16 +365,22 @@ tl::expected<MeshId, std::string> Renderer::upload_mesh(std::span<const float> p
                                                         std::span<const float> normals,
                                                         std::span<const uint32_t> indices) try {
   if (positions.size() % 3 != 0 || normals.size() != positions.size() || indices.size() % 3 != 0)
-    return tl::unexpected(std::string("upload_mesh: positions/normals must be 3 floats a vertex and match; indices 3 a triangle"));
+    return tl::unexpected(
+        std::string("upload_mesh: positions/normals must be 3 floats a vertex and match; indices 3 a triangle"));
   const auto vertex_count = positions.size() / 3;
   for (uint32_t i : indices)
-    if (i >= vertex_count) return tl::unexpected("upload_mesh: index " + std::to_string(i) + " >= vertex count " + std::to_string(vertex_count));
+    if (i >= vertex_count)
+      return tl::unexpected("upload_mesh: index " + std::to_string(i) + " >= vertex count " +
+                            std::to_string(vertex_count));
   GpuMesh m;
-  auto p = m_impl->ctx->make_device_buffer(positions.data(), positions.size_bytes(), vk::BufferUsageFlagBits::eVertexBuffer);
+  auto p =
+      m_impl->ctx->make_device_buffer(positions.data(), positions.size_bytes(), vk::BufferUsageFlagBits::eVertexBuffer);
   if (!p) return tl::unexpected(p.error());
-  auto n = m_impl->ctx->make_device_buffer(normals.data(), normals.size_bytes(), vk::BufferUsageFlagBits::eVertexBuffer);
+  auto n =
+      m_impl->ctx->make_device_buffer(normals.data(), normals.size_bytes(), vk::BufferUsageFlagBits::eVertexBuffer);
   if (!n) return tl::unexpected(n.error());
-  auto ix = m_impl->ctx->make_device_buffer(indices.data(), indices.size_bytes(), vk::BufferUsageFlagBits::eIndexBuffer);
+  auto ix =
+      m_impl->ctx->make_device_buffer(indices.data(), indices.size_bytes(), vk::BufferUsageFlagBits::eIndexBuffer);
   if (!ix) return tl::unexpected(ix.error());
   m.positions = std::move(*p);
   m.normals = std::move(*n);
@@ -363,7 +420,8 @@ tl::expected<uint32_t, std::string> Renderer::Impl::record_scene(const Frame& fr
   }
   I.curve_buffer = detail::Buffer{};
   if (!curve_vertices.empty()) {
-    auto cb = I.ctx->make_host_buffer(curve_vertices.size() * sizeof(CurveVertex), vk::BufferUsageFlagBits::eVertexBuffer);
+    auto cb =
+        I.ctx->make_host_buffer(curve_vertices.size() * sizeof(CurveVertex), vk::BufferUsageFlagBits::eVertexBuffer);
     if (!cb) return tl::unexpected(cb.error());
     curve_buffer = std::move(*cb);
     void* p = curve_buffer.memory.mapMemory(0, curve_vertices.size() * sizeof(CurveVertex));
@@ -381,13 +439,13 @@ tl::expected<uint32_t, std::string> Renderer::Impl::record_scene(const Frame& fr
   cmd.reset();
   cmd.begin(vk::CommandBufferBeginInfo{vk::CommandBufferUsageFlagBits::eOneTimeSubmit});
   std::array<vk::ClearValue, 3> clears;
-  clears[0].color = vk::ClearColorValue(std::array<float, 4>{frame.background.r, frame.background.g, frame.background.b,
-                                                             frame.background.a});
+  clears[0].color = vk::ClearColorValue(
+      std::array<float, 4>{frame.background.r, frame.background.g, frame.background.b, frame.background.a});
   clears[1].depthStencil = vk::ClearDepthStencilValue{1.0f, 0};
   clears[2].color = clears[0].color;
   const uint32_t clear_count = I.samples == vk::SampleCountFlagBits::e1 ? 2u : 3u;
-  cmd.beginRenderPass(vk::RenderPassBeginInfo{*I.render_pass, *I.target.framebuffer, vk::Rect2D{{0, 0}, {width, height}},
-                                              clear_count, clears.data()},
+  cmd.beginRenderPass(vk::RenderPassBeginInfo{*I.render_pass, *I.target.framebuffer,
+                                              vk::Rect2D{{0, 0}, {width, height}}, clear_count, clears.data()},
                       vk::SubpassContents::eInline);
   cmd.setViewport(0, vk::Viewport{0, 0, float(width), float(height), 0, 1});
   cmd.setScissor(0, vk::Rect2D{{0, 0}, {width, height}});
@@ -399,12 +457,14 @@ tl::expected<uint32_t, std::string> Renderer::Impl::record_scene(const Frame& fr
     cmd.bindPipeline(vk::PipelineBindPoint::eGraphics, wire ? *I.mesh_fill_biased : *I.mesh_fill);
     cmd.bindVertexBuffers(0, {*m.positions.buffer, *m.normals.buffer}, {vk::DeviceSize{0}, vk::DeviceSize{0}});
     cmd.bindIndexBuffer(*m.indices.buffer, 0, vk::IndexType::eUint32);
-    cmd.pushConstants<MeshPush>(*I.mesh_layout, vk::ShaderStageFlagBits::eVertex | vk::ShaderStageFlagBits::eFragment, 0, push);
+    cmd.pushConstants<MeshPush>(*I.mesh_layout, vk::ShaderStageFlagBits::eVertex | vk::ShaderStageFlagBits::eFragment,
+                                0, push);
     cmd.drawIndexed(m.index_count, 1, 0, 0, 0);
     if (wire) {
       push.to_viewer.w = 1.0f;
       cmd.bindPipeline(vk::PipelineBindPoint::eGraphics, *I.mesh_wire);
-      cmd.pushConstants<MeshPush>(*I.mesh_layout, vk::ShaderStageFlagBits::eVertex | vk::ShaderStageFlagBits::eFragment, 0, push);
+      cmd.pushConstants<MeshPush>(*I.mesh_layout, vk::ShaderStageFlagBits::eVertex | vk::ShaderStageFlagBits::eFragment,
+                                  0, push);
       cmd.drawIndexed(m.index_count, 1, 0, 0, 0);
     }
   }
@@ -425,11 +485,16 @@ tl::expected<Image, std::string> Renderer::render(const Frame& frame, uint32_t w
   auto& cmd = I.cmd;
   if (auto rec = I.record_scene(frame, width, height); !rec) return tl::unexpected(rec.error());
   const vk::Image src = I.samples == vk::SampleCountFlagBits::e1 ? *I.target.color : *I.target.resolve;
-  cmd.copyImageToBuffer(src, vk::ImageLayout::eTransferSrcOptimal, *I.target.readback.buffer,
-                        vk::BufferImageCopy{0, 0, 0, vk::ImageSubresourceLayers{vk::ImageAspectFlagBits::eColor, 0, 0, 1},
-                                            vk::Offset3D{0, 0, 0}, vk::Extent3D{width, height, 1}});
-  vk::BufferMemoryBarrier to_host{vk::AccessFlagBits::eTransferWrite, vk::AccessFlagBits::eHostRead,
-                                  VK_QUEUE_FAMILY_IGNORED, VK_QUEUE_FAMILY_IGNORED, *I.target.readback.buffer, 0,
+  cmd.copyImageToBuffer(
+      src, vk::ImageLayout::eTransferSrcOptimal, *I.target.readback.buffer,
+      vk::BufferImageCopy{0, 0, 0, vk::ImageSubresourceLayers{vk::ImageAspectFlagBits::eColor, 0, 0, 1},
+                          vk::Offset3D{0, 0, 0}, vk::Extent3D{width, height, 1}});
+  vk::BufferMemoryBarrier to_host{vk::AccessFlagBits::eTransferWrite,
+                                  vk::AccessFlagBits::eHostRead,
+                                  VK_QUEUE_FAMILY_IGNORED,
+                                  VK_QUEUE_FAMILY_IGNORED,
+                                  *I.target.readback.buffer,
+                                  0,
                                   VK_WHOLE_SIZE};
   cmd.pipelineBarrier(vk::PipelineStageFlagBits::eTransfer, vk::PipelineStageFlagBits::eHost, {}, {}, to_host, {});
   cmd.end();
@@ -471,17 +536,32 @@ tl::expected<void, std::string> Renderer::Impl::ensure_swapchain(uint32_t w, uin
     return tl::unexpected(std::string("present: the window surface cannot be a blit destination"));
   const auto formats = c.physical.getSurfaceFormatsKHR(*c.surface);
   if (formats.empty())
-    return tl::unexpected(std::string("present: the window surface offers no formats (an X server at depth 16? use 24)"));
+    return tl::unexpected(
+        std::string("present: the window surface offers no formats (an X server at depth 16? use 24)"));
   vk::SurfaceFormatKHR format = formats[0];
   for (const auto& f : formats)
-    if (f.format == vk::Format::eB8G8R8A8Unorm || f.format == vk::Format::eR8G8B8A8Unorm) { format = f; break; }
+    if (f.format == vk::Format::eB8G8R8A8Unorm || f.format == vk::Format::eR8G8B8A8Unorm) {
+      format = f;
+      break;
+    }
   uint32_t count = std::max(caps.minImageCount + 1, 2u);
   if (caps.maxImageCount > 0) count = std::min(count, caps.maxImageCount);
   c.device.waitIdle();
-  vk::SwapchainCreateInfoKHR sc_info{{}, *c.surface, count, format.format, format.colorSpace, extent, 1,
-                                  vk::ImageUsageFlagBits::eTransferDst, vk::SharingMode::eExclusive, {},
-                                  caps.currentTransform, vk::CompositeAlphaFlagBitsKHR::eOpaque,
-                                  vk::PresentModeKHR::eFifo, VK_TRUE, *swapchain};
+  vk::SwapchainCreateInfoKHR sc_info{{},
+                                     *c.surface,
+                                     count,
+                                     format.format,
+                                     format.colorSpace,
+                                     extent,
+                                     1,
+                                     vk::ImageUsageFlagBits::eTransferDst,
+                                     vk::SharingMode::eExclusive,
+                                     {},
+                                     caps.currentTransform,
+                                     vk::CompositeAlphaFlagBitsKHR::eOpaque,
+                                     vk::PresentModeKHR::eFifo,
+                                     VK_TRUE,
+                                     *swapchain};
   swapchain = vk::raii::SwapchainKHR(c.device, sc_info);
   swap_images = swapchain.getImages();
   swap_extent = extent;
@@ -507,17 +587,27 @@ tl::expected<bool, std::string> Renderer::present(const Frame& frame, uint32_t w
   const vk::Image src = I.samples == vk::SampleCountFlagBits::e1 ? *I.target.color : *I.target.resolve;
   const vk::Image dst = I.swap_images[index];
   const vk::ImageSubresourceRange range{vk::ImageAspectFlagBits::eColor, 0, 1, 0, 1};
-  vk::ImageMemoryBarrier to_dst{{}, vk::AccessFlagBits::eTransferWrite, vk::ImageLayout::eUndefined,
-                                vk::ImageLayout::eTransferDstOptimal, VK_QUEUE_FAMILY_IGNORED, VK_QUEUE_FAMILY_IGNORED,
-                                dst, range};
+  vk::ImageMemoryBarrier to_dst{{},
+                                vk::AccessFlagBits::eTransferWrite,
+                                vk::ImageLayout::eUndefined,
+                                vk::ImageLayout::eTransferDstOptimal,
+                                VK_QUEUE_FAMILY_IGNORED,
+                                VK_QUEUE_FAMILY_IGNORED,
+                                dst,
+                                range};
   cmd.pipelineBarrier(vk::PipelineStageFlagBits::eTransfer, vk::PipelineStageFlagBits::eTransfer, {}, {}, {}, to_dst);
   const vk::ImageSubresourceLayers layers{vk::ImageAspectFlagBits::eColor, 0, 0, 1};
   const std::array<vk::Offset3D, 2> box{vk::Offset3D{0, 0, 0}, vk::Offset3D{int32_t(w), int32_t(h), 1}};
   cmd.blitImage(src, vk::ImageLayout::eTransferSrcOptimal, dst, vk::ImageLayout::eTransferDstOptimal,
                 vk::ImageBlit{layers, box, layers, box}, vk::Filter::eNearest);
-  vk::ImageMemoryBarrier to_present{vk::AccessFlagBits::eTransferWrite, {}, vk::ImageLayout::eTransferDstOptimal,
-                                    vk::ImageLayout::ePresentSrcKHR, VK_QUEUE_FAMILY_IGNORED, VK_QUEUE_FAMILY_IGNORED,
-                                    dst, range};
+  vk::ImageMemoryBarrier to_present{vk::AccessFlagBits::eTransferWrite,
+                                    {},
+                                    vk::ImageLayout::eTransferDstOptimal,
+                                    vk::ImageLayout::ePresentSrcKHR,
+                                    VK_QUEUE_FAMILY_IGNORED,
+                                    VK_QUEUE_FAMILY_IGNORED,
+                                    dst,
+                                    range};
   cmd.pipelineBarrier(vk::PipelineStageFlagBits::eTransfer, vk::PipelineStageFlagBits::eBottomOfPipe, {}, {}, {},
                       to_present);
   cmd.end();

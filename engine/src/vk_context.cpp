@@ -18,8 +18,7 @@ VKAPI_ATTR VkBool32 VKAPI_CALL on_validation_message(VkDebugUtilsMessageSeverity
     auto* log = static_cast<ValidationLog*>(user);
     std::lock_guard lock(log->mutex);
     log->messages.emplace_back(data && data->pMessage ? data->pMessage : "(no message)");
-  } catch (...) {
-  }
+  } catch (...) {}
   return VK_FALSE;
 }
 
@@ -67,13 +66,14 @@ tl::expected<Buffer, std::string> Context::make_device_buffer(const void* data, 
                                                               vk::BufferUsageFlags usage) {
   Buffer b;
   b.size = std::max<vk::DeviceSize>(size, 16);
-  b.buffer = vk::raii::Buffer(device, vk::BufferCreateInfo{{}, b.size, usage | vk::BufferUsageFlagBits::eTransferDst,
-                                                           vk::SharingMode::eExclusive});
+  b.buffer = vk::raii::Buffer(
+      device,
+      vk::BufferCreateInfo{{}, b.size, usage | vk::BufferUsageFlagBits::eTransferDst, vk::SharingMode::eExclusive});
   auto req = b.buffer.getMemoryRequirements();
   // Unified memory (lavapipe, integrated GPUs): write straight into device-local, host-visible memory.
-  auto direct = find_memory(req.memoryTypeBits,
-                            vk::MemoryPropertyFlagBits::eDeviceLocal | vk::MemoryPropertyFlagBits::eHostVisible |
-                                vk::MemoryPropertyFlagBits::eHostCoherent);
+  auto direct = find_memory(req.memoryTypeBits, vk::MemoryPropertyFlagBits::eDeviceLocal |
+                                                    vk::MemoryPropertyFlagBits::eHostVisible |
+                                                    vk::MemoryPropertyFlagBits::eHostCoherent);
   if (direct) {
     b.memory = vk::raii::DeviceMemory(device, vk::MemoryAllocateInfo{req.size, *direct});
     b.buffer.bindMemory(*b.memory, 0);
@@ -111,8 +111,9 @@ tl::expected<std::unique_ptr<Context>, std::string> create_context(const Context
   std::vector<const char*> extensions = options.instance_extensions;
   if (options.validation) {
     auto available = ctx->context.enumerateInstanceLayerProperties();
-    bool found = std::any_of(available.begin(), available.end(),
-                             [](const vk::LayerProperties& p) { return std::strcmp(p.layerName, kValidationLayer) == 0; });
+    bool found = std::any_of(available.begin(), available.end(), [](const vk::LayerProperties& p) {
+      return std::strcmp(p.layerName, kValidationLayer) == 0;
+    });
     if (!found)
       return tl::unexpected(std::string("Vulkan: validation requested but ") + kValidationLayer +
                             " is not installed (Debian package vulkan-validationlayers)");
@@ -122,9 +123,11 @@ tl::expected<std::unique_ptr<Context>, std::string> create_context(const Context
 
   using Sev = vk::DebugUtilsMessageSeverityFlagBitsEXT;
   using Type = vk::DebugUtilsMessageTypeFlagBitsEXT;
-  vk::DebugUtilsMessengerCreateInfoEXT messenger_info{
-      {}, Sev::eWarning | Sev::eError, Type::eGeneral | Type::eValidation | Type::ePerformance,
-      &on_validation_message, ctx->log.get()};
+  vk::DebugUtilsMessengerCreateInfoEXT messenger_info{{},
+                                                      Sev::eWarning | Sev::eError,
+                                                      Type::eGeneral | Type::eValidation | Type::ePerformance,
+                                                      &on_validation_message,
+                                                      ctx->log.get()};
   vk::InstanceCreateInfo instance_info{{}, &app, layers, extensions};
   if (options.validation) instance_info.pNext = &messenger_info;  // also catches instance create/destroy
   ctx->instance = vk::raii::Instance(ctx->context, instance_info);
@@ -136,7 +139,8 @@ tl::expected<std::unique_ptr<Context>, std::string> create_context(const Context
     ctx->surface = vk::raii::SurfaceKHR(ctx->instance, raw);
   }
   vk::raii::PhysicalDevices devices(ctx->instance);
-  if (devices.empty()) return tl::unexpected(std::string("Vulkan: no physical device (install mesa-vulkan-drivers for lavapipe)"));
+  if (devices.empty())
+    return tl::unexpected(std::string("Vulkan: no physical device (install mesa-vulkan-drivers for lavapipe)"));
   std::vector<size_t> order(devices.size());
   for (size_t i = 0; i < order.size(); ++i) order[i] = i;
   std::stable_sort(order.begin(), order.end(), [&](size_t a, size_t b) {
@@ -160,9 +164,10 @@ tl::expected<std::unique_ptr<Context>, std::string> create_context(const Context
     if (*ctx->physical) break;
   }
   if (!*ctx->physical) {
-    return tl::unexpected("Vulkan: no device with a graphics queue" +
-                          (options.device_filter.empty() ? std::string() : " matching '" + options.device_filter + "'") +
-                          " (found: " + (names.empty() ? std::string("none") : names) + ")");
+    return tl::unexpected(
+        "Vulkan: no device with a graphics queue" +
+        (options.device_filter.empty() ? std::string() : " matching '" + options.device_filter + "'") +
+        " (found: " + (names.empty() ? std::string("none") : names) + ")");
   }
   ctx->properties = ctx->physical.getProperties();
   ctx->memory_properties = ctx->physical.getMemoryProperties();

@@ -2,12 +2,12 @@
 
 #include <nlohmann/json.hpp>
 
+#include <unistd.h>
 #include <cerrno>
 #include <cmath>
 #include <cstdio>
 #include <cstring>
 #include <fstream>
-#include <unistd.h>
 
 namespace tapeline::input {
 
@@ -93,7 +93,8 @@ tl::expected<DisplayMapping, std::string> read_mapping(const std::string& path) 
   DisplayMapping m;
   try {
     const auto& t = j.at("target");
-    m.target = {t.at("x").get<double>(), t.at("y").get<double>(), t.at("width").get<double>(), t.at("height").get<double>()};
+    m.target = {t.at("x").get<double>(), t.at("y").get<double>(), t.at("width").get<double>(),
+                t.at("height").get<double>()};
     m.tablet_width_mm = j.at("tablet_mm").at(0).get<double>();
     m.tablet_height_mm = j.at("tablet_mm").at(1).get<double>();
     m.keep_aspect = j.at("keep_aspect").get<bool>();
@@ -103,7 +104,8 @@ tl::expected<DisplayMapping, std::string> read_mapping(const std::string& path) 
   } catch (const nlohmann::json::exception& e) {
     return tl::unexpected(path + ": " + e.what());
   }
-  if (!(m.target.width > 0 && m.target.height > 0)) return tl::unexpected(path + ": target width and height must be > 0");
+  if (!(m.target.width > 0 && m.target.height > 0))
+    return tl::unexpected(path + ": target width and height must be > 0");
   return m;
 }
 
@@ -118,7 +120,8 @@ tl::expected<void, std::string> write_mapping(const DisplayMapping& m, const std
   const std::string tmp = path + ".tmp-" + std::to_string(::getpid());
   FILE* f = std::fopen(tmp.c_str(), "wb");
   if (!f) return tl::unexpected(path + ": cannot write (" + std::strerror(errno) + ")");
-  const bool ok = std::fwrite(text.data(), 1, text.size(), f) == text.size() && std::fflush(f) == 0 && ::fsync(fileno(f)) == 0;
+  const bool ok =
+      std::fwrite(text.data(), 1, text.size(), f) == text.size() && std::fflush(f) == 0 && ::fsync(fileno(f)) == 0;
   std::fclose(f);
   if (!ok || std::rename(tmp.c_str(), path.c_str()) != 0) {
     std::remove(tmp.c_str());

@@ -47,7 +47,8 @@ void GlfwMouseSource::cursor_entered(bool entered, uint64_t time_us) {
   m_state.in_range = entered;
   m_state.timestamp_us = time_us;
   if (!entered) m_state.tip = false;
-  m_queue.push({.kind = entered ? PenEventKind::proximity_in : PenEventKind::proximity_out, .device = kDevice,
+  m_queue.push({.kind = entered ? PenEventKind::proximity_in : PenEventKind::proximity_out,
+                .device = kDevice,
                 .sample = m_state});
 }
 

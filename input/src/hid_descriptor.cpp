@@ -59,7 +59,10 @@ tl::expected<HidDescriptor, std::string> parse_hid_descriptor(std::span<const ui
   Globals g;
   std::vector<Globals> stack;
   Locals l;
-  struct Collection { uint8_t type; uint32_t usage; };
+  struct Collection {
+    uint8_t type;
+    uint32_t usage;
+  };
   std::vector<Collection> collections;
   std::map<std::pair<uint8_t, int>, size_t> report_index;  // (id, kind) -> reports[]
   size_t total_fields = 0;
@@ -86,9 +89,15 @@ tl::expected<HidDescriptor, std::string> parse_hid_descriptor(std::span<const ui
     if (type == 0) {  // main
       if (tag == 0x8 || tag == 0x9 || tag == 0xB) {
         const ReportKind kind = tag == 0x8 ? ReportKind::input : tag == 0x9 ? ReportKind::output : ReportKind::feature;
-        if (g.report_size > 256) { i = item_at; return fail("report size " + std::to_string(g.report_size) + " bits is out of range"); }
+        if (g.report_size > 256) {
+          i = item_at;
+          return fail("report size " + std::to_string(g.report_size) + " bits is out of range");
+        }
         const uint64_t count = g.report_count;
-        if (total_fields + count > kMaxHidFields) { i = item_at; return fail("more than " + std::to_string(kMaxHidFields) + " fields"); }
+        if (total_fields + count > kMaxHidFields) {
+          i = item_at;
+          return fail("more than " + std::to_string(kMaxHidFields) + " fields");
+        }
         const auto key = std::pair<uint8_t, int>{g.report_id, int(kind)};
         auto it = report_index.find(key);
         if (it == report_index.end()) {
@@ -125,8 +134,10 @@ tl::expected<HidDescriptor, std::string> parse_hid_descriptor(std::span<const ui
           f.physical_collection = physical;
           if (!constant) {
             if (variable) {
-              if (!l.usages.empty()) f.raw_usage = l.usages[std::min<size_t>(k, l.usages.size() - 1)];
-              else if (l.have_min) f.raw_usage = l.usage_min + uint32_t(std::min<uint64_t>(k, uint64_t(l.usage_max - l.usage_min)));
+              if (!l.usages.empty())
+                f.raw_usage = l.usages[std::min<size_t>(k, l.usages.size() - 1)];
+              else if (l.have_min)
+                f.raw_usage = l.usage_min + uint32_t(std::min<uint64_t>(k, uint64_t(l.usage_max - l.usage_min)));
             } else {
               f.raw_usage = !l.usages.empty() ? l.usages.front() : l.usage_min;
               f.usage_max = l.have_max ? map_vendor_usage(l.usage_max) : map_vendor_usage(f.raw_usage);
@@ -139,12 +150,18 @@ tl::expected<HidDescriptor, std::string> parse_hid_descriptor(std::span<const ui
         total_fields += count;
         l.clear();
       } else if (tag == 0xA) {  // collection
-        if (collections.size() >= kMaxHidCollectionDepth) { i = item_at; return fail("collections nested too deep"); }
+        if (collections.size() >= kMaxHidCollectionDepth) {
+          i = item_at;
+          return fail("collections nested too deep");
+        }
         const uint32_t u = !l.usages.empty() ? l.usages.front() : 0;
         collections.push_back({uint8_t(raw), map_vendor_usage(u)});
         l.clear();
       } else if (tag == 0xC) {  // end collection
-        if (collections.empty()) { i = item_at; return fail("End Collection without a Collection"); }
+        if (collections.empty()) {
+          i = item_at;
+          return fail("End Collection without a Collection");
+        }
         collections.pop_back();
         l.clear();
       } else {
@@ -165,30 +182,45 @@ tl::expected<HidDescriptor, std::string> parse_hid_descriptor(std::span<const ui
         case 0x6: g.unit = raw; break;
         case 0x7: g.report_size = raw; break;
         case 0x8:
-          if (raw == 0 || raw > 255) { i = item_at; return fail("report ID " + std::to_string(raw) + " is out of range"); }
+          if (raw == 0 || raw > 255) {
+            i = item_at;
+            return fail("report ID " + std::to_string(raw) + " is out of range");
+          }
           g.report_id = uint8_t(raw);
           out.uses_report_ids = true;
           break;
         case 0x9: g.report_count = raw; break;
         case 0xA:
-          if (stack.size() >= 64) { i = item_at; return fail("Push nested too deep"); }
+          if (stack.size() >= 64) {
+            i = item_at;
+            return fail("Push nested too deep");
+          }
           stack.push_back(g);
           break;
         case 0xB:
-          if (stack.empty()) { i = item_at; return fail("Pop without Push"); }
+          if (stack.empty()) {
+            i = item_at;
+            return fail("Pop without Push");
+          }
           g = stack.back();
           stack.pop_back();
           break;
         default: i = item_at; return fail("unknown global item tag " + hex(uint32_t(tag)));
       }
-    } else if (type == 2) {  // local
+    } else if (type == 2) {                                                // local
       const uint32_t full = size == 4 ? raw : (g.usage_page << 16) | raw;  // 4 bytes: extended usage
       switch (tag) {
         case 0x0:
           if (l.usages.size() < 4096) l.usages.push_back(full);
           break;
-        case 0x1: l.usage_min = full; l.have_min = true; break;
-        case 0x2: l.usage_max = full; l.have_max = true; break;
+        case 0x1:
+          l.usage_min = full;
+          l.have_min = true;
+          break;
+        case 0x2:
+          l.usage_max = full;
+          l.have_max = true;
+          break;
         default: break;  // designators, strings, delimiters: not needed for layouts
       }
     } else {
@@ -204,9 +236,9 @@ static double length_mm(const HidField& f) {
   const double range = double(f.physical_max) - double(f.physical_min);
   const double scale = std::pow(10.0, f.unit_exponent);
   const uint32_t system = f.unit & 0xF, length = (f.unit >> 4) & 0xF;
-  if (length != 1) return 0.0;                      // not length¹
-  if (system == 1) return range * scale * 10.0;     // SI linear: cm
-  if (system == 3) return range * scale * 25.4;     // English linear: inch
+  if (length != 1) return 0.0;                   // not length¹
+  if (system == 1) return range * scale * 10.0;  // SI linear: cm
+  if (system == 3) return range * scale * 25.4;  // English linear: inch
   return 0.0;
 }
 
@@ -220,7 +252,9 @@ std::vector<PenLayout> pen_layouts(const HidDescriptor& d) {
     PenLayout p;
     p.report_id = r.id;
     p.report_bytes = (r.bit_length + 7) / 8 + (d.uses_report_ids ? 1 : 0);
-    auto take = [&](std::optional<HidField>& slot, const HidField& f) { if (!slot) slot = f; };
+    auto take = [&](std::optional<HidField>& slot, const HidField& f) {
+      if (!slot) slot = f;
+    };
     for (const auto& f : r.fields) {
       if (f.constant || !f.variable) continue;
       switch (f.usage) {
@@ -262,8 +296,8 @@ tl::expected<PenSample, std::string> decode_pen_report(const PenLayout& p, std::
   std::span<const uint8_t> payload = report;
   if (p.report_id != 0) {
     if (report.empty() || report[0] != p.report_id)
-      return tl::unexpected("report ID " + std::to_string(report.empty() ? -1 : int(report[0])) + " is not the pen report " +
-                            std::to_string(p.report_id));
+      return tl::unexpected("report ID " + std::to_string(report.empty() ? -1 : int(report[0])) +
+                            " is not the pen report " + std::to_string(p.report_id));
     payload = report.subspan(1);
   }
   if (report.size() < p.report_bytes)

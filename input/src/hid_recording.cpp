@@ -44,7 +44,9 @@ tl::expected<HidRecording, std::string> parse_hid_recording(const std::string& t
   for (size_t lineno = 1; std::getline(lines, line); ++lineno) {
     if (!line.empty() && line.back() == '\r') line.pop_back();
     if (line.empty() || line[0] == '#') continue;
-    auto fail = [&](const std::string& why) { return tl::unexpected(name + ": line " + std::to_string(lineno) + ": " + why); };
+    auto fail = [&](const std::string& why) {
+      return tl::unexpected(name + ": line " + std::to_string(lineno) + ": " + why);
+    };
     if (line.size() < 2 || line[1] != ':') return fail("not a hid-recorder line");
     std::istringstream in(line.substr(2));
     switch (line[0]) {
@@ -56,7 +58,8 @@ tl::expected<HidRecording, std::string> parse_hid_recording(const std::string& t
       }
       case 'I': {
         unsigned bus = 0, vid = 0, pid = 0;
-        if (!(in >> std::hex >> bus >> vid >> pid) || bus > 0xFFFF || vid > 0xFFFF || pid > 0xFFFF) return fail("bad I: line");
+        if (!(in >> std::hex >> bus >> vid >> pid) || bus > 0xFFFF || vid > 0xFFFF || pid > 0xFFFF)
+          return fail("bad I: line");
         r.bus = uint16_t(bus);
         r.vendor_id = uint16_t(vid);
         r.product_id = uint16_t(pid);
@@ -87,8 +90,7 @@ tl::expected<HidRecording, std::string> parse_hid_recording(const std::string& t
         r.events.push_back(std::move(e));
         break;
       }
-      default:
-        break;  // other hid-recorder lines (P:, D:) are not needed
+      default: break;  // other hid-recorder lines (P:, D:) are not needed
     }
   }
   if (!have_descriptor) return tl::unexpected(name + ": no R: (report descriptor) line");
@@ -107,7 +109,10 @@ std::string format_hid_recording(const HidRecording& r) {
   char buf[64];
   os << "# recorded by tapeline\n";
   os << "R: " << r.descriptor.size();
-  for (auto b : r.descriptor) { std::snprintf(buf, sizeof buf, " %02x", b); os << buf; }
+  for (auto b : r.descriptor) {
+    std::snprintf(buf, sizeof buf, " %02x", b);
+    os << buf;
+  }
   os << "\nN: " << r.name << "\n";
   std::snprintf(buf, sizeof buf, "I: %x %04x %04x\n", r.bus, r.vendor_id, r.product_id);
   os << buf;
@@ -115,7 +120,10 @@ std::string format_hid_recording(const HidRecording& r) {
     std::snprintf(buf, sizeof buf, "E: %llu.%06llu %zu", static_cast<unsigned long long>(e.time_us / 1000000),
                   static_cast<unsigned long long>(e.time_us % 1000000), e.bytes.size());
     os << buf;
-    for (auto b : e.bytes) { std::snprintf(buf, sizeof buf, " %02x", b); os << buf; }
+    for (auto b : e.bytes) {
+      std::snprintf(buf, sizeof buf, " %02x", b);
+      os << buf;
+    }
     os << "\n";
   }
   return os.str();
@@ -134,7 +142,10 @@ tl::expected<std::vector<uint8_t>, std::string> read_descriptor_file(const std::
   // Hex text when every character is a hex digit or whitespace; raw bytes otherwise.
   bool text = !data.empty();
   for (char c : data)
-    if (!std::isxdigit(static_cast<unsigned char>(c)) && !std::isspace(static_cast<unsigned char>(c))) { text = false; break; }
+    if (!std::isxdigit(static_cast<unsigned char>(c)) && !std::isspace(static_cast<unsigned char>(c))) {
+      text = false;
+      break;
+    }
   if (text) {
     std::istringstream hex_in(data);
     std::vector<uint8_t> out;

@@ -9,7 +9,8 @@ namespace tapeline::input {
 
 tl::expected<std::vector<UsbPenDevice>, std::string> list_pen_devices() {
   libusb_context* ctx = nullptr;
-  if (int rc = libusb_init(&ctx); rc != 0) return tl::unexpected(std::string("libusb: init failed: ") + libusb_error_name(rc));
+  if (int rc = libusb_init(&ctx); rc != 0)
+    return tl::unexpected(std::string("libusb: init failed: ") + libusb_error_name(rc));
   std::unique_ptr<libusb_context, decltype(&libusb_exit)> guard(ctx, &libusb_exit);
   libusb_device** list = nullptr;
   const ssize_t n = libusb_get_device_list(ctx, &list);

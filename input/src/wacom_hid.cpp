@@ -71,11 +71,13 @@ Candidate find_hid_interface(libusb_device* dev) {
 // Reads descriptor, decides mode and size. `h` is open.
 void describe(libusb_device_handle* h, const Candidate& c, UsbPenInfo& info) {
   std::vector<uint8_t> d(c.report_length ? c.report_length : 4096);
-  const int n = libusb_control_transfer(h, kRequestInInterface, LIBUSB_REQUEST_GET_DESCRIPTOR,
-                                        uint16_t(LIBUSB_DT_REPORT << 8), uint16_t(c.interface_number), d.data(),
-                                        uint16_t(d.size()), kControlTimeoutMs);
-  if (n > 0) d.resize(std::size_t(n));
-  else d.clear();
+  const int n =
+      libusb_control_transfer(h, kRequestInInterface, LIBUSB_REQUEST_GET_DESCRIPTOR, uint16_t(LIBUSB_DT_REPORT << 8),
+                              uint16_t(c.interface_number), d.data(), uint16_t(d.size()), kControlTimeoutMs);
+  if (n > 0)
+    d.resize(std::size_t(n));
+  else
+    d.clear();
   info.descriptor = d;
   if (auto parsed = parse_hid_descriptor(d)) {
     const auto layouts = pen_layouts(*parsed);
@@ -121,7 +123,9 @@ std::string udev_rule_hint(uint16_t vendor_id) {
 }
 
 uint64_t monotonic_us() {
-  return uint64_t(std::chrono::duration_cast<std::chrono::microseconds>(std::chrono::steady_clock::now().time_since_epoch()).count());
+  return uint64_t(
+      std::chrono::duration_cast<std::chrono::microseconds>(std::chrono::steady_clock::now().time_since_epoch())
+          .count());
 }
 
 // Enumerates candidates; `open_each` gets each usable device's info with its open handle (or nullptr).
@@ -173,7 +177,8 @@ tl::expected<std::vector<UsbPenInfo>, std::string> probe_usb_pens() {
   libusb_context* ctx = nullptr;
   if (int rc = libusb_init(&ctx); rc != 0) {
     // No USB subsystem at all (containers): nothing to find.
-    if (rc == LIBUSB_ERROR_OTHER || rc == LIBUSB_ERROR_IO || rc == LIBUSB_ERROR_NOT_FOUND) return std::vector<UsbPenInfo>{};
+    if (rc == LIBUSB_ERROR_OTHER || rc == LIBUSB_ERROR_IO || rc == LIBUSB_ERROR_NOT_FOUND)
+      return std::vector<UsbPenInfo>{};
     return tl::unexpected(std::string("libusb: init failed: ") + libusb_error_name(rc));
   }
   auto r = enumerate(ctx, [](libusb_device*, libusb_device_handle* h, UsbPenInfo&) { libusb_close(h); });
@@ -227,8 +232,7 @@ void LIBUSB_CALL on_transfer(libusb_transfer* t) {
       d->stream->feed(report, now, d->owner->queue);
     }
     if (t->status == LIBUSB_TRANSFER_NO_DEVICE || t->status == LIBUSB_TRANSFER_ERROR) d->gone = true;
-    if (!d->gone && !d->owner->stop.load() && t->status != LIBUSB_TRANSFER_CANCELLED &&
-        libusb_submit_transfer(t) == 0)
+    if (!d->gone && !d->owner->stop.load() && t->status != LIBUSB_TRANSFER_CANCELLED && libusb_submit_transfer(t) == 0)
       return;
   } catch (...) {
     d->gone = true;  // never let an exception cross into libusb
@@ -308,10 +312,11 @@ void UsbPenSource::Impl::scan() {
     }
     if (options.custom_mode && info.data_mode_report >= 0) {
       uint8_t report[2] = {uint8_t(info.data_mode_report), kDataModeCustom};
-      const int rc = libusb_control_transfer(h, kRequestOutClassInterface,
-                                             0x09 /* SET_REPORT */, uint16_t((3 << 8) | info.data_mode_report),
+      const int rc = libusb_control_transfer(h, kRequestOutClassInterface, 0x09 /* SET_REPORT */,
+                                             uint16_t((3 << 8) | info.data_mode_report),
                                              uint16_t(info.interface_number), report, sizeof report, kControlTimeoutMs);
-      if (rc < 0) new_problems.push_back(info.name + ": could not switch to custom mode (" + libusb_error_name(rc) + ")");
+      if (rc < 0)
+        new_problems.push_back(info.name + ": could not switch to custom mode (" + libusb_error_name(rc) + ")");
     }
     const std::size_t size = std::max<std::size_t>(info.max_packet, 64);
     for (int i = 0; i < kTransfers; ++i) {
@@ -380,11 +385,10 @@ tl::expected<std::unique_ptr<UsbPenSource>, std::string> UsbPenSource::open(cons
   }
   impl->scan();
   if (libusb_has_capability(LIBUSB_CAP_HAS_HOTPLUG)) {
-    impl->has_hotplug =
-        libusb_hotplug_register_callback(impl->ctx,
-                                         LIBUSB_HOTPLUG_EVENT_DEVICE_ARRIVED | LIBUSB_HOTPLUG_EVENT_DEVICE_LEFT,
-                                         LIBUSB_HOTPLUG_NO_FLAGS, LIBUSB_HOTPLUG_MATCH_ANY, LIBUSB_HOTPLUG_MATCH_ANY,
-                                         LIBUSB_HOTPLUG_MATCH_ANY, on_hotplug, impl.get(), &impl->hotplug) == 0;
+    impl->has_hotplug = libusb_hotplug_register_callback(
+                            impl->ctx, LIBUSB_HOTPLUG_EVENT_DEVICE_ARRIVED | LIBUSB_HOTPLUG_EVENT_DEVICE_LEFT,
+                            LIBUSB_HOTPLUG_NO_FLAGS, LIBUSB_HOTPLUG_MATCH_ANY, LIBUSB_HOTPLUG_MATCH_ANY,
+                            LIBUSB_HOTPLUG_MATCH_ANY, on_hotplug, impl.get(), &impl->hotplug) == 0;
   }
   Impl* p = impl.get();
   impl->thread = std::thread([p] { p->run(); });

@@ -43,8 +43,8 @@ std::optional<PenSample> decode_protocol4(const Protocol4Model& model, std::span
     state.in_range = true;
     state.serial = (uint64_t(d[3] & 0x0f) << 28) | (uint64_t(d[4]) << 20) | (uint64_t(d[5]) << 12) |
                    (uint64_t(d[6]) << 4) | (uint64_t(d[7]) >> 4);
-    state.tool_id = (uint64_t(d[2]) << 4) | (uint64_t(d[3]) >> 4) | (uint64_t(d[7] & 0x0f) << 20) |
-                    (uint64_t(d[8] & 0xf0) << 12);
+    state.tool_id =
+        (uint64_t(d[2]) << 4) | (uint64_t(d[3]) >> 4) | (uint64_t(d[7] & 0x0f) << 20) | (uint64_t(d[8] & 0xf0) << 12);
     state.eraser = (state.tool_id & kEraserBit) != 0;
     return std::nullopt;
   }

@@ -39,7 +39,8 @@ GoldenResult compare_golden(const engine::Image& actual, const std::string& name
   const size_t n = size_t(actual.width) * actual.height;
   for (size_t i = 0; i < n; ++i) {
     int d = 0;
-    for (int c = 0; c < 3; ++c) d = std::max(d, std::abs(int(actual.rgba[i * 4 + size_t(c)]) - int(expected->rgba[i * 4 + size_t(c)])));
+    for (int c = 0; c < 3; ++c)
+      d = std::max(d, std::abs(int(actual.rgba[i * 4 + size_t(c)]) - int(expected->rgba[i * 4 + size_t(c)])));
     worst = std::max(worst, d);
     const uint8_t v = uint8_t(std::min(255, d * 8));
     diff.rgba[i * 4 + 0] = v;
@@ -50,7 +51,8 @@ GoldenResult compare_golden(const engine::Image& actual, const std::string& name
   const double fraction = double(differing) / double(n);
   std::ostringstream os;
   os << name << ": " << differing << " of " << n << " pixels (" << fraction * 100 << "%) differ by more than "
-     << tol.max_channel_diff << " (allowed " << tol.max_differing_fraction * 100 << "%), worst channel difference " << worst;
+     << tol.max_channel_diff << " (allowed " << tol.max_differing_fraction * 100 << "%), worst channel difference "
+     << worst;
   const bool ok = fraction <= tol.max_differing_fraction;
   if (!ok) {
     dump(&*expected, &diff);

@@ -11,7 +11,7 @@
 namespace tapeline::test {
 
 struct GoldenTolerance {
-  int max_channel_diff = 0;        // a pixel differs when any channel differs by more than this (0..255)
+  int max_channel_diff = 0;           // a pixel differs when any channel differs by more than this (0..255)
   double max_differing_fraction = 0;  // fraction of pixels allowed to differ
 };
 

@@ -4,9 +4,9 @@
 #include "test_paths.hpp"
 
 #include "tapeline/engine/renderer.hpp"
-#include "tapeline/geometry/feature_curves.hpp"
-#include "tapeline/geometry/mesh_io.hpp"
-#include "tapeline/geometry/scissor.hpp"
+#include "tapeline/geometry/features/feature_curves.hpp"
+#include "tapeline/geometry/mesh/mesh_io.hpp"
+#include "tapeline/geometry/scissor/scissor.hpp"
 
 #include <gtest/gtest.h>
 
@@ -95,7 +95,8 @@ TEST_F(Render, DriverViewIsShadedNotASilhouette) {
   double sum = 0, sum2 = 0;
   size_t n = 0;
   for (size_t i = 0; i < size_t(img.width) * img.height; ++i) {
-    if (std::abs(img.rgba[i * 4] - bg[0]) <= 1 && std::abs(img.rgba[i * 4 + 1] - bg[1]) <= 1 && std::abs(img.rgba[i * 4 + 2] - bg[2]) <= 1)
+    if (std::abs(img.rgba[i * 4] - bg[0]) <= 1 && std::abs(img.rgba[i * 4 + 1] - bg[1]) <= 1 &&
+        std::abs(img.rgba[i * 4 + 2] - bg[2]) <= 1)
       continue;
     const double l = luminance(img, i);
     levels.insert(int(l));
@@ -163,7 +164,9 @@ TEST_F(Render, FeatureCurvesOverlay) {
   for (const auto& c : j["curves"]) {
     engine::CurveDraw d;
     d.closed = c["closed"];
-    d.color = c["type"] == "sharp" ? glm::vec4(0.85f, 0.16f, 0.12f, 1) : c["type"] == "outline" ? glm::vec4(0.1f, 0.1f, 0.1f, 1) : glm::vec4(0.1f, 0.4f, 0.85f, 1);
+    d.color = c["type"] == "sharp"     ? glm::vec4(0.85f, 0.16f, 0.12f, 1)
+              : c["type"] == "outline" ? glm::vec4(0.1f, 0.1f, 0.1f, 1)
+                                       : glm::vec4(0.1f, 0.4f, 0.85f, 1);
     d.width_px = 2.0f;
     for (const auto& p : c["points"]) d.points.emplace_back(float(p[0]), float(p[1]), float(p[2]));
     f.curves.push_back(std::move(d));
@@ -240,8 +243,7 @@ TEST_F(Render, CutWithTheSubPanelMovedOut) {
   const auto img = render(f, 640, 400);
   // The moved-out sub-panel is drawn in its own tint: plenty of warm pixels.
   size_t warm = 0;
-  for (size_t i = 0; i < size_t(img.width) * img.height; ++i)
-    warm += img.rgba[i * 4] > img.rgba[i * 4 + 2] + 40;
+  for (size_t i = 0; i < size_t(img.width) * img.height; ++i) warm += img.rgba[i * 4] > img.rgba[i * 4 + 2] + 40;
   EXPECT_GT(warm, 2000u);
   s_renderer->release_mesh(scene.panel);
   s_renderer->release_mesh(scene.sub);

@@ -19,8 +19,8 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
     if (!d) return 0;
     for (const auto& l : tapeline::input::pen_layouts(*d))
       for (const auto& e : r->events) (void)tapeline::input::decode_pen_report(l, e.bytes);
-    if (auto stream = tapeline::input::PenStream::from_descriptor(r->descriptor, 1,
-                                                                  {.vendor_id = r->vendor_id, .product_id = r->product_id})) {
+    if (auto stream = tapeline::input::PenStream::from_descriptor(
+            r->descriptor, 1, {.vendor_id = r->vendor_id, .product_id = r->product_id})) {
       tapeline::input::PenEventQueue q(256);
       std::vector<tapeline::input::PenEvent> out;
       for (const auto& e : r->events) {

@@ -1,11 +1,11 @@
 // libFuzzer target: the mesh loaders (OBJ, PLY, STL, OFF) on arbitrary bytes.
 // The first byte picks the format (the extension decides the reader); the rest is the file.
-#include "tapeline/geometry/mesh_io.hpp"
+#include "tapeline/geometry/mesh/mesh_io.hpp"
 
+#include <unistd.h>
 #include <cstdint>
 #include <cstdio>
 #include <string>
-#include <unistd.h>
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   if (size < 1) return 0;

@@ -1,6 +1,6 @@
 // libFuzzer target: the strokes.json reader and the beautifier on whatever it accepts.
-#include "tapeline/geometry/beautify.hpp"
-#include "tapeline/geometry/stroke_io.hpp"
+#include "tapeline/geometry/sketch/beautify.hpp"
+#include "tapeline/geometry/sketch/stroke_io.hpp"
 
 #include <cmath>
 #include <cstdint>
@@ -8,7 +8,8 @@
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   const std::string text(reinterpret_cast<const char*>(data), size);
-  auto strokes = tapeline::geometry::parse_strokes_json(text, "<fuzz>", {.max_strokes = 64, .max_total_points = 20'000});
+  auto strokes =
+      tapeline::geometry::parse_strokes_json(text, "<fuzz>", {.max_strokes = 64, .max_total_points = 20'000});
   if (!strokes) {
     if (strokes.error().rfind("<fuzz>: ", 0) != 0) __builtin_trap();  // errors name the file
     return 0;

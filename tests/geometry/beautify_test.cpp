@@ -1,7 +1,7 @@
-// Tests for tapeline/geometry/beautify.hpp: synthetic shapes with exact answers, invariants of every
+// Tests for tapeline/geometry/sketch/beautify.hpp: synthetic shapes with exact answers, invariants of every
 // candidate list, cycling, bad input, and the figures on real hand-drawn strokes (../shared/data/strokes).
-#include "tapeline/geometry/beautify.hpp"
-#include "tapeline/geometry/stroke_io.hpp"
+#include "tapeline/geometry/sketch/beautify.hpp"
+#include "tapeline/geometry/sketch/stroke_io.hpp"
 
 #include "stroke_corpus.hpp"
 #include "test_paths.hpp"
@@ -33,7 +33,8 @@ std::vector<glm::dvec2> rounded_rectangle(double w, double h, double r, double s
   };
   auto arc = [&](glm::dvec2 c, double a0) {
     const int n = std::max(2, int(r * kPi / 2 / step));
-    for (int i = 0; i < n; ++i) out.push_back(c + r * glm::dvec2(std::cos(a0 + kPi / 2 * i / n), std::sin(a0 + kPi / 2 * i / n)));
+    for (int i = 0; i < n; ++i)
+      out.push_back(c + r * glm::dvec2(std::cos(a0 + kPi / 2 * i / n), std::sin(a0 + kPi / 2 * i / n)));
   };
   line({r, 0}, {w - r, 0});
   arc({w - r, r}, -kPi / 2);
@@ -103,7 +104,8 @@ TEST(Beautify, LineDrawnOutAndBackSpansTheDrawing) {
 
 TEST(Beautify, CircleRanksFirstWithItsRadius) {
   std::vector<glm::dvec2> pts;
-  for (int i = 0; i <= 300; ++i) pts.push_back(42.0 * glm::dvec2(std::cos(2 * kPi * i / 300), std::sin(2 * kPi * i / 300)));
+  for (int i = 0; i <= 300; ++i)
+    pts.push_back(42.0 * glm::dvec2(std::cos(2 * kPi * i / 300), std::sin(2 * kPi * i / 300)));
   auto list = beautify(stroke_from_points(jitter(pts, 0.2)));
   ASSERT_TRUE(list);
   expect_well_formed(*list);
@@ -279,7 +281,8 @@ TEST(Beautify, AMillionSamples) {
 }
 
 TEST(StrokeJson, ReadsTheSchemaAndNamesTheFileInErrors) {
-  auto ok = parse_strokes_json(R"({"units": "mm", "strokes": [{"points": [[0, 0, 0, 0.5], [1, 2, 8], [3, 4]]}]})", "s.json");
+  auto ok =
+      parse_strokes_json(R"({"units": "mm", "strokes": [{"points": [[0, 0, 0, 0.5], [1, 2, 8], [3, 4]]}]})", "s.json");
   ASSERT_TRUE(ok) << ok.error();
   ASSERT_EQ(ok->size(), 1u);
   const auto& s = (*ok)[0].samples;
@@ -323,7 +326,8 @@ TEST(BeautifyRealStrokes, ClosedOutlineHooksAreLeftOut) {
   const auto s10 = tapeline::test::load_dollar1(root, [](const std::string& s) { return s == "s10"; });
   int checked = 0;
   for (const auto& cs : s10) {
-    if (cs.path.find("fast/rectangle05.xml") == std::string::npos && cs.path.find("fast/rectangle09.xml") == std::string::npos)
+    if (cs.path.find("fast/rectangle05.xml") == std::string::npos &&
+        cs.path.find("fast/rectangle09.xml") == std::string::npos)
       continue;
     ++checked;
     auto in_top3 = [&](const BeautifyOptions& o) {
@@ -355,24 +359,21 @@ TEST(BeautifyRealStrokes, HeldOutFigures) {
 
   // Issue acceptance figures in comments; floors are this version's (rounded down).
   const Floor floors[] = {
-      {"$1/circle", 0.98, 0.99},          // acceptance: top-1 circle/ellipse >= 0.97 (met: 0.987)
-      {"$1/rectangle", 0.96, 0.99},       // acceptance: right segment count >= 0.85 (met)
-      {"$1/triangle", 0.94, 0.98},        // acceptance: >= 0.85 (met)
-      {"$1/left_sq_bracket", 0.96, 0.98}, // acceptance: >= 0.70 (met)
+      {"$1/circle", 0.98, 0.99},           // acceptance: top-1 circle/ellipse >= 0.97 (met: 0.987)
+      {"$1/rectangle", 0.96, 0.99},        // acceptance: right segment count >= 0.85 (met)
+      {"$1/triangle", 0.94, 0.98},         // acceptance: >= 0.85 (met)
+      {"$1/left_sq_bracket", 0.96, 0.98},  // acceptance: >= 0.70 (met)
       {"$1/right_sq_bracket", 0.98, 0.99},
-      {"$1/check", 0.78, 0.99},           // acceptance: >= 0.70 (met)
+      {"$1/check", 0.78, 0.99},  // acceptance: >= 0.70 (met)
       {"$1/caret", 0.97, 0.99},
       {"$1/left_curly_brace", 0.89, 0.99},
-      {"QuickDraw/line", 0.96, 0.99},     // acceptance: top-1 line >= 0.95 (met: 0.961)
+      {"QuickDraw/line", 0.96, 0.99},  // acceptance: top-1 line >= 0.95 (met: 0.961)
       {"QuickDraw/circle", 0.95, 0.99},
       {"QuickDraw/square", 0.97, 0.97},
       {"QuickDraw/triangle", 0.87, 0.95},
-      {"QuickDraw/squiggle", 0.79, 0.96}, // acceptance: free-form first >= 0.80 (met: 0.800)
-      {"QuickDraw/hurricane", 0.9, 0.99}, // acceptance: >= 0.80 (met)
+      {"QuickDraw/squiggle", 0.79, 0.96},  // acceptance: free-form first >= 0.80 (met: 0.800)
+      {"QuickDraw/hurricane", 0.9, 0.99},  // acceptance: >= 0.80 (met)
   };
-
-
-
 
   for (const auto& f : floors) {
     ASSERT_TRUE(stats.count(f.key)) << f.key;

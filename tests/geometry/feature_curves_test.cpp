@@ -1,8 +1,8 @@
-// Tests for tapeline/geometry/feature_curves.hpp: against the generator's exact ground truth (CAD-like and
+// Tests for tapeline/geometry/features/feature_curves.hpp: against the generator's exact ground truth (CAD-like and
 // scan-like panels), the bunny (no sharp features), import, projection and bad input.
-#include "tapeline/geometry/feature_curves.hpp"
-#include "tapeline/geometry/mesh_io.hpp"
-#include "tapeline/geometry/panel_generator.hpp"
+#include "tapeline/geometry/features/feature_curves.hpp"
+#include "tapeline/geometry/mesh/mesh_io.hpp"
+#include "tapeline/geometry/mesh/panel_generator.hpp"
 
 #include "feature_match.hpp"
 #include "test_paths.hpp"
@@ -13,8 +13,8 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
-#include <optional>
 #include <numbers>
+#include <optional>
 #include <random>
 
 namespace tapeline::geometry {
@@ -35,16 +35,17 @@ void report(const char* what, const FeatureCurveSet& set, const test::MatchFigur
     fillet += c.type == FeatureCurveType::fillet_boundary;
     outline += c.type == FeatureCurveType::outline;
   }
-  std::printf("%s: %zu curves (%d sharp, %d fillet boundaries, %d outline) in %.1f ms, %s path; precision %.3f, "
-              "recall %.3f, mean distance %.3f mm (%.0f of %.0f mm of truth)\n",
-              what, set.curves.size(), sharp, fillet, outline, set.extract_ms, set.exact_mesh ? "exact" : "scan",
-              m.precision, m.recall, m.mean_distance_mm, m.recall * m.truth_mm, m.truth_mm);
+  std::printf(
+      "%s: %zu curves (%d sharp, %d fillet boundaries, %d outline) in %.1f ms, %s path; precision %.3f, "
+      "recall %.3f, mean distance %.3f mm (%.0f of %.0f mm of truth)\n",
+      what, set.curves.size(), sharp, fillet, outline, set.extract_ms, set.exact_mesh ? "exact" : "scan", m.precision,
+      m.recall, m.mean_distance_mm, m.recall * m.truth_mm, m.truth_mm);
 }
 
 // The bundled CAD-like panel. Acceptance (issue 5): precision and recall >= 0.95, mean <= 0.1 mm (this
 // version: 0.968 / 0.982, 0.001 mm: the exact path's points are mesh vertices, which the generator puts on
-// the feature lines). Every truth curve is mostly found, the walls' boundaries in the rounded corners (cones meeting tori, 36-40%
-// of each step's length) included.
+// the feature lines). Every truth curve is mostly found, the walls' boundaries in the rounded corners (cones meeting
+// tori, 36-40% of each step's length) included.
 TEST(FeatureCurves, BundledCadPanelAgainstGroundTruth) {
   PanelMesh mesh;
   ASSERT_TRUE(load_mesh_into((fs::path(test::kSourceDir) / "assets/panel/panel.ply").string(), mesh));
@@ -66,7 +67,8 @@ TEST(FeatureCurves, BundledCadPanelAgainstGroundTruth) {
   EXPECT_GE(m.precision, 0.95);
   EXPECT_LE(m.mean_distance_mm, 0.1);
   EXPECT_GE(m.recall, 0.95);
-  constexpr double kPerCurveRecall = 0.85;  // this version's weakest, cluster_hood:inner_start, is 0.907; before the cone rule 0.48
+  constexpr double kPerCurveRecall =
+      0.85;  // this version's weakest, cluster_hood:inner_start, is 0.907; before the cone rule 0.48
   for (const auto& t : truth) {
     const auto one = test::match_curve_sets(set->curves, std::vector<TruthCurve>{t}, kMatchToleranceMm, kStepMm);
     EXPECT_GE(one.recall, kPerCurveRecall) << "truth curve " << t.source;
@@ -109,7 +111,8 @@ struct ScanRun {
   test::MeshBound bound;  // the best recall any curves lying on this mesh could reach
 };
 std::optional<ScanRun> run_scan(std::size_t faces, double noise_mm, const char* what) {
-  const GenerateOptions g{.target_faces = faces, .seed = 3, .triangulation = Triangulation::scan, .scan_noise_mm = noise_mm};
+  const GenerateOptions g{
+      .target_faces = faces, .seed = 3, .triangulation = Triangulation::scan, .scan_noise_mm = noise_mm};
   auto panel = generate_panel(default_panel_design(), g);
   EXPECT_TRUE(panel);
   if (!panel) return std::nullopt;
@@ -121,8 +124,8 @@ std::optional<ScanRun> run_scan(std::size_t faces, double noise_mm, const char* 
   run.m = figures(run.set, panel->curves);
   run.bound = test::mesh_recall_bound(ClosestPointIndex(panel->mesh), panel->curves, kMatchToleranceMm, kStepMm);
   report(what, run.set, run.m);
-  std::printf("  the mesh itself comes within %.2f mm of %.3f of the truth (mean distance %.3f mm)\n", kMatchToleranceMm,
-              run.bound.recall_bound, run.bound.mean_distance_mm);
+  std::printf("  the mesh itself comes within %.2f mm of %.3f of the truth (mean distance %.3f mm)\n",
+              kMatchToleranceMm, run.bound.recall_bound, run.bound.mean_distance_mm);
   return run;
 }
 
@@ -192,13 +195,15 @@ void expect_same_curves(const FeatureCurveSet& one, const FeatureCurveSet& many)
     EXPECT_EQ(a.type, b.type);
     EXPECT_EQ(a.closed, b.closed);
     ASSERT_EQ(a.points.size(), b.points.size()) << "curve " << i;
-    for (std::size_t k = 0; k < a.points.size(); ++k) ASSERT_EQ(a.points[k], b.points[k]) << "curve " << i << " point " << k;
+    for (std::size_t k = 0; k < a.points.size(); ++k)
+      ASSERT_EQ(a.points[k], b.points[k]) << "curve " << i << " point " << k;
   }
 }
 }  // namespace
 
 TEST(FeatureCurves, ScanPathIsTheSameOnAnyNumberOfThreads) {
-  const GenerateOptions g{.target_faces = 20000, .seed = 4, .triangulation = Triangulation::scan, .scan_noise_mm = 0.05};
+  const GenerateOptions g{
+      .target_faces = 20000, .seed = 4, .triangulation = Triangulation::scan, .scan_noise_mm = 0.05};
   auto panel = generate_panel(default_panel_design(), g);
   ASSERT_TRUE(panel) << panel.error();
   auto one = extract_feature_curves(panel->mesh, {.threads = 1});
@@ -238,8 +243,9 @@ TEST(FeatureCurves, StanfordBunnyHasFewFeatures) {
       ++features;
       longest = std::max(longest, c.length_mm);
     }
-  std::printf("bunny (150 mm): %zu curves, %zu features, %.1f mm of features (longest %.1f mm), %.1f mm of outline, %s path\n",
-              set->curves.size(), features, feature_length, longest, outline, set->exact_mesh ? "exact" : "scan");
+  std::printf(
+      "bunny (150 mm): %zu curves, %zu features, %.1f mm of features (longest %.1f mm), %.1f mm of outline, %s path\n",
+      set->curves.size(), features, feature_length, longest, outline, set->exact_mesh ? "exact" : "scan");
   EXPECT_LE(features, 60u);
   EXPECT_LE(feature_length, 2000.0);
 }
@@ -298,7 +304,8 @@ TEST(FeatureCurves, FilletBoundariesOnTheTangentRows) {
       const double a = turn * i / strips;
       profile.push_back({kR * std::sin(a), -kR * (1.0 - std::cos(a))});
     }
-    for (int i = 1; i <= 15; ++i) profile.push_back(far_tangent + 2.0 * i * glm::dvec2(std::cos(turn), -std::sin(turn)));
+    for (int i = 1; i <= 15; ++i)
+      profile.push_back(far_tangent + 2.0 * i * glm::dvec2(std::cos(turn), -std::sin(turn)));
     TriangleSoup soup;
     constexpr int kColumns = 50;
     for (const auto& q : profile)
@@ -360,8 +367,9 @@ TEST(FeatureCurves, NoisyFlatPlateHasNoFeatures) {
   // Without the patch rule and without the largest-fillet gate (either alone removes them all now).
   const double without = feature_length({.max_fillet_radius_mm = 1e9, .min_region_mm2 = 0.0});
   const double with = feature_length({});
-  std::printf("noisy flat plate 200 x 200 mm: %.0f mm of false features without the patch rule and fillet gate, %.0f mm with\n",
-              without, with);
+  std::printf(
+      "noisy flat plate 200 x 200 mm: %.0f mm of false features without the patch rule and fillet gate, %.0f mm with\n",
+      without, with);
   EXPECT_GT(without, 0.0);
   EXPECT_LE(with, 0.5 * without);
 }
@@ -435,8 +443,11 @@ TEST(FeatureCurves, ImportSnapsAndReports) {
 
 TEST(FeatureCurves, ProjectionMapsBackToTheSurface) {
   FeatureCurveSet set;
-  set.curves.push_back({.id = 7, .type = FeatureCurveType::sharp, .closed = false,
-                        .points = {{0, 0, -1}, {10, 0, -2}, {10, 10, -3}}, .length_mm = 0});
+  set.curves.push_back({.id = 7,
+                        .type = FeatureCurveType::sharp,
+                        .closed = false,
+                        .points = {{0, 0, -1}, {10, 0, -2}, {10, 10, -3}},
+                        .length_mm = 0});
   const ImagingPlane plane;  // driver's view: looks down -z
   const auto p = project_curves(set, plane);
   ASSERT_EQ(p.size(), 1u);

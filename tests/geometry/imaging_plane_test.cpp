@@ -1,4 +1,4 @@
-#include "tapeline/geometry/imaging_plane.hpp"
+#include "tapeline/geometry/core/imaging_plane.hpp"
 
 #include <gtest/gtest.h>
 

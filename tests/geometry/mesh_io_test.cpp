@@ -1,13 +1,13 @@
-#include "tapeline/geometry/mesh_io.hpp"
-#include "tapeline/geometry/panel_generator.hpp"
+#include "tapeline/geometry/mesh/mesh_io.hpp"
+#include "tapeline/geometry/mesh/panel_generator.hpp"
 
 #include "test_paths.hpp"
 
 #include <gtest/gtest.h>
 
+#include <cstring>
 #include <filesystem>
 #include <fstream>
-#include <cstring>
 #include <random>
 
 namespace fs = std::filesystem;
@@ -25,9 +25,7 @@ fs::path scratch(const std::string& name) {
   return dir / name;
 }
 
-void write_text(const fs::path& p, const std::string& text) {
-  std::ofstream(p, std::ios::binary) << text;
-}
+void write_text(const fs::path& p, const std::string& text) { std::ofstream(p, std::ios::binary) << text; }
 
 PanelMesh small_panel() {
   auto g = generate_panel(default_panel_design(), {.target_faces = 3000, .triangulation = Triangulation::scan});
@@ -90,7 +88,8 @@ TEST_P(RoundTrip, LoadSaveLoadKeepsTopologyAndPositions) {
 
 INSTANTIATE_TEST_SUITE_P(AllFormats, RoundTrip,
                          ::testing::Values(std::pair{".ply", true}, std::pair{".ply", false}, std::pair{".stl", true},
-                                           std::pair{".stl", false}, std::pair{".obj", false}, std::pair{".off", false}));
+                                           std::pair{".stl", false}, std::pair{".obj", false},
+                                           std::pair{".off", false}));
 
 TEST(MeshIo, LoadsTheStanfordBunnyAndReportsIt) {
   auto bunny = load_mesh(tapeline::test::kBunny);
@@ -126,9 +125,10 @@ TEST(MeshIo, ClearErrorsForBadFiles) {
   expect_error(scratch("unknown.xyz"), "unknown mesh format");
   write_text(scratch("huge.off"), "OFF\n4000000000 4000000000 0\n0 0 0\n");
   expect_error(scratch("huge.off"), "more than");
-  write_text(scratch("huge.ply"), "ply\nformat binary_little_endian 1.0\nelement vertex 3000000000\nproperty float x\n"
-                                 "property float y\nproperty float z\nelement face 1\nproperty list uchar int vertex_indices\n"
-                                 "end_header\n\x01\x02");
+  write_text(scratch("huge.ply"),
+             "ply\nformat binary_little_endian 1.0\nelement vertex 3000000000\nproperty float x\n"
+             "property float y\nproperty float z\nelement face 1\nproperty list uchar int vertex_indices\n"
+             "end_header\n\x01\x02");
   expect_error(scratch("huge.ply"), "truncated");
   {
     std::string stl(84, '\0');
@@ -203,9 +203,14 @@ TEST(MeshIo, RepairWeldsDropsAndOrients) {
   // Two triangles of a square with duplicated corner vertices, the second flipped; plus a degenerate face,
   // a duplicate face, and a NaN vertex with a face on it.
   const double nan = std::nan("");
-  TriangleSoup soup{{{0, 0, 0}, {1, 0, 0}, {1, 1, 0},   // 0 1 2
-                     {0, 0, 0}, {1, 1, 0}, {0, 1, 0},   // 3 4 5 (3, 4 duplicate 0, 2)
-                     {2, 0, 0}, {nan, 0, 0}},           // 6 7
+  TriangleSoup soup{{{0, 0, 0},
+                     {1, 0, 0},
+                     {1, 1, 0},  // 0 1 2
+                     {0, 0, 0},
+                     {1, 1, 0},
+                     {0, 1, 0},  // 3 4 5 (3, 4 duplicate 0, 2)
+                     {2, 0, 0},
+                     {nan, 0, 0}},  // 6 7
                     {{0, 1, 2}, {3, 5, 4}, {0, 1, 6}, {0, 1, 2}, {1, 6, 7}}};
   auto plain = build_mesh(soup, {}, "dirty");
   ASSERT_FALSE(plain.has_value());  // NaN without repair is an error
@@ -230,7 +235,11 @@ TEST(MeshIo, RepairWeldsDropsAndOrients) {
 }
 
 TEST(MeshIo, InconsistentOrientationIsReportedAndKept) {
-  TriangleSoup soup{{{0, 0, 0}, {1, 0, 0}, {1, 1, 0}, {0, 1, 0}}, {{0, 1, 2}, {0, 2, 3}, }};
+  TriangleSoup soup{{{0, 0, 0}, {1, 0, 0}, {1, 1, 0}, {0, 1, 0}},
+                    {
+                        {0, 1, 2},
+                        {0, 2, 3},
+                    }};
   soup.triangles[1] = {0, 3, 2};  // flipped: shares edge (0,2) in the same direction
   auto r = build_mesh(soup);
   ASSERT_TRUE(r.has_value());

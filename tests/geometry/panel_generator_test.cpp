@@ -1,5 +1,5 @@
-#include "tapeline/geometry/mesh_io.hpp"
-#include "tapeline/geometry/panel_generator.hpp"
+#include "tapeline/geometry/mesh/panel_generator.hpp"
+#include "tapeline/geometry/mesh/mesh_io.hpp"
 
 #include "test_paths.hpp"
 
@@ -16,7 +16,7 @@ using namespace tapeline::geometry;
 namespace {
 
 // Ground-truth polylines must lie on the CAD-like mesh within this distance (issue acceptance).
-constexpr double kTruthOnMesh = 0.01;   // mm
+constexpr double kTruthOnMesh = 0.01;  // mm
 // Vertices of the in-memory CAD-like mesh are evaluated on the analytic surface: only rounding remains.
 constexpr double kVertexOnSurface = 1e-9;  // mm
 // Face count within this fraction of the target.
@@ -113,15 +113,17 @@ TEST(PanelGenerator, CadGroundTruthLiesOnTheMesh) {
     glm::dvec3 where{0.0};
     for (const auto& p : c.points) {
       const double d = grid.distance(p, 1.0);
-      if (d > worst) { worst = d; where = p; }
+      if (d > worst) {
+        worst = d;
+        where = p;
+      }
     }
     EXPECT_LE(worst, kTruthOnMesh) << c.source << " at (" << where.x << ", " << where.y << ", " << where.z << ")";
   }
   EXPECT_GE(count[FeatureType::sharp], 1);
   EXPECT_GE(count[FeatureType::fillet_boundary], 2 * 7);  // top fillet + two per step fillet
   EXPECT_EQ(count[FeatureType::outline], 1);
-  for (auto v : g->mesh.vertices())
-    ASSERT_LE(distance_to_panel(g->design, to_glm(g->mesh.point(v))), kVertexOnSurface);
+  for (auto v : g->mesh.vertices()) ASSERT_LE(distance_to_panel(g->design, to_glm(g->mesh.point(v))), kVertexOnSurface);
 }
 
 TEST(PanelGenerator, TruthCurvesAreOnTheAnalyticSurfaceAndFilletRadiiAreExact) {
@@ -144,7 +146,9 @@ TEST(PanelGenerator, TruthCurvesAreOnTheAnalyticSurfaceAndFilletRadiiAreExact) {
 TEST(PanelGenerator, DeterministicFiles) {
   const fs::path root = fs::path(tapeline::test::kOutputDir) / "generator";
   for (auto tri : {Triangulation::cad, Triangulation::scan}) {
-    GenerateOptions o{.target_faces = tri == Triangulation::cad ? 60000u : 8000u, .seed = 7, .triangulation = tri,
+    GenerateOptions o{.target_faces = tri == Triangulation::cad ? 60000u : 8000u,
+                      .seed = 7,
+                      .triangulation = tri,
                       .scan_noise_mm = 0.05};
     auto a = generate_panel(default_panel_design(), o);
     auto b = generate_panel(default_panel_design(), o);
@@ -166,8 +170,9 @@ TEST(PanelGenerator, DeterministicFiles) {
 
 TEST(PanelGenerator, ScanHasNoiseOfTheRequestedSigmaAndSmallHoles) {
   const double sigma = 0.05;
-  auto g = generate_panel(default_panel_design(),
-                          {.target_faces = 30000, .seed = 3, .triangulation = Triangulation::scan, .scan_noise_mm = sigma});
+  auto g =
+      generate_panel(default_panel_design(),
+                     {.target_faces = 30000, .seed = 3, .triangulation = Triangulation::scan, .scan_noise_mm = sigma});
   ASSERT_TRUE(g.has_value());
   EXPECT_NEAR(double(g->mesh.n_faces()), 30000.0, 30000.0 * kFaceCountSlack);
   double sum2 = 0;

@@ -1,5 +1,5 @@
-// Tests for tapeline/geometry/primitive_fit.hpp: exact recovery, noise behaviour, degenerate input.
-#include "tapeline/geometry/primitive_fit.hpp"
+// Tests for tapeline/geometry/sketch/primitive_fit.hpp: exact recovery, noise behaviour, degenerate input.
+#include "tapeline/geometry/sketch/primitive_fit.hpp"
 
 #include <gtest/gtest.h>
 

@@ -1,5 +1,5 @@
-#include "tapeline/geometry/mesh_io.hpp"
-#include "tapeline/geometry/scissor.hpp"
+#include "tapeline/geometry/scissor/scissor.hpp"
+#include "tapeline/geometry/mesh/mesh_io.hpp"
 
 #include "test_paths.hpp"
 
@@ -104,7 +104,10 @@ size_t boundary_loops(const PanelMesh& m) {
     if (m.status(m.edge_handle(h)).deleted() || !m.is_boundary(h) || seen.count(h.idx())) continue;
     ++loops;
     auto c = h;
-    do { seen.insert(c.idx()); c = m.next_halfedge_handle(c); } while (c != h);
+    do {
+      seen.insert(c.idx());
+      c = m.next_halfedge_handle(c);
+    } while (c != h);
   }
   return loops;
 }
@@ -142,7 +145,10 @@ void check_cut(const Snapshot& before, double area_before, size_t loops_before, 
     for (auto f : mesh.vf_range(v)) on_sub_boundary |= mesh.region(f) == r.subpanel_region;
     if (!on_sub_boundary || !mesh.is_boundary(v)) continue;
     for (auto s : r.seam)
-      if (mesh.point(s) == mesh.point(v)) { ++matched; break; }
+      if (mesh.point(s) == mesh.point(v)) {
+        ++matched;
+        break;
+      }
   }
   EXPECT_EQ(matched, r.seam.size());
   // The seam lies on the drawn polygon: within rounding, or within the reported snap distance.
@@ -150,7 +156,8 @@ void check_cut(const Snapshot& before, double area_before, size_t loops_before, 
   double size = 0;
   for (const auto& p : loop.points) size = std::max(size, glm::length(p - loop.points[0]));
   double worst = 0;
-  for (auto v : r.seam) worst = std::max(worst, distance_to_polygon(plane.to_plane(to_glm(mesh.point(v))), loop.points));
+  for (auto v : r.seam)
+    worst = std::max(worst, distance_to_polygon(plane.to_plane(to_glm(mesh.point(v))), loop.points));
   EXPECT_LE(worst, std::max(kOnLoopRelative * size, r.largest_snap_mm * (1 + 1e-9)));
   // Projected area of the sub-panel equals the polygon's, up to the snapping along the perimeter.
   double proj = 0, perimeter = 0;
@@ -160,7 +167,8 @@ void check_cut(const Snapshot& before, double area_before, size_t loops_before, 
                      c = plane.to_plane(to_glm(sub.point(*++it)));
     proj += 0.5 * ((b.x - a.x) * (c.y - a.y) - (b.y - a.y) * (c.x - a.x));
   }
-  for (size_t i = 0; i < loop.points.size(); ++i) perimeter += glm::length(loop.points[(i + 1) % loop.points.size()] - loop.points[i]);
+  for (size_t i = 0; i < loop.points.size(); ++i)
+    perimeter += glm::length(loop.points[(i + 1) % loop.points.size()] - loop.points[i]);
   const double poly = polygon_area(loop.points);
   EXPECT_NEAR(proj, poly, perimeter * r.largest_snap_mm + 1e-9 * poly);
   if (r.largest_snap_mm == 0.0) {
@@ -400,8 +408,14 @@ TEST(Scissor, RefusedLoopsLeaveTheMeshIdentical) {
   // A shelf over two big triangles: one big triangle of floor at z = 0 and a small roof at z = 20 in front of
   // part of it. A loop on the floor whose side runs under the roof between two seam points is refused.
   {
-    TriangleSoup shelf{{{0, 0, 0}, {100, 0, 0}, {100, 100, 0}, {0, 100, 0},     // floor (two triangles)
-                        {60, 40, 20}, {80, 40, 20}, {80, 60, 20}, {60, 60, 20}},  // roof, separate component
+    TriangleSoup shelf{{{0, 0, 0},
+                        {100, 0, 0},
+                        {100, 100, 0},
+                        {0, 100, 0},  // floor (two triangles)
+                        {60, 40, 20},
+                        {80, 40, 20},
+                        {80, 60, 20},
+                        {60, 60, 20}},  // roof, separate component
                        {{0, 1, 2}, {0, 2, 3}, {4, 5, 6}, {4, 6, 7}}};
     // The bottom side's seam points are (45, 45) on the floor's diagonal and the corner (90, 45): neither is
     // under the roof, only the piece between them is.

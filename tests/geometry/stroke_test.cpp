@@ -1,5 +1,5 @@
-// Tests for tapeline/geometry/stroke.hpp: checks, re-sampling, Savitzky–Golay, B-spline approximation.
-#include "tapeline/geometry/stroke.hpp"
+// Tests for tapeline/geometry/sketch/stroke.hpp: checks, re-sampling, Savitzky–Golay, B-spline approximation.
+#include "tapeline/geometry/sketch/stroke.hpp"
 
 #include <gtest/gtest.h>
 
@@ -40,7 +40,7 @@ TEST(Resample, EvenSpacingAndExactEnds) {
   EXPECT_NEAR(r.length_mm, 15.05, kExact);
   EXPECT_EQ(r.points.front(), pts.front());
   EXPECT_EQ(r.points.back(), pts.back());
-  ASSERT_EQ(r.points.size(), 152u);  // ceil(15.05 / 0.1) segments
+  ASSERT_EQ(r.points.size(), 152u);       // ceil(15.05 / 0.1) segments
   EXPECT_LE(r.spacing_mm, 0.1 + kExact);  // the length divided evenly: never coarser than asked
   EXPECT_GE(r.spacing_mm, 0.1 * 150.0 / 151.0);
   // Every step is the spacing (along the polyline; the one across the corner is a chord, shorter).

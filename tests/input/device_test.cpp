@@ -35,7 +35,8 @@ TEST(DisplayMapping, FourTapCalibrationRecoversTheCorrection) {
     // Find the measured point whose correction is e (invert the 2x2 part).
     const double det = truth[0] * truth[4] - truth[1] * truth[3];
     const double x = e.x - truth[2], y = e.y - truth[5];
-    taps.push_back({.expected = e, .measured = {(truth[4] * x - truth[1] * y) / det, (-truth[3] * x + truth[0] * y) / det}});
+    taps.push_back(
+        {.expected = e, .measured = {(truth[4] * x - truth[1] * y) / det, (-truth[3] * x + truth[0] * y) / det}});
   }
   auto r = calibrate(taps);
   ASSERT_TRUE(r) << r.error();
@@ -50,8 +51,11 @@ TEST(DisplayMapping, FourTapCalibrationRecoversTheCorrection) {
 
 TEST(DisplayMapping, ConfigRoundTripIsExactAndAtomic) {
   const auto path = (std::filesystem::path(tapeline::test::kOutputDir) / "pen_mapping.json").string();
-  DisplayMapping m{.target = {0, 0, 2560, 1440}, .tablet_width_mm = 596.7, .tablet_height_mm = 335.6,
-                   .keep_aspect = true, .calibration = {1.0 / 3.0, 0, 0.1, 0, 1, -0.7}};
+  DisplayMapping m{.target = {0, 0, 2560, 1440},
+                   .tablet_width_mm = 596.7,
+                   .tablet_height_mm = 335.6,
+                   .keep_aspect = true,
+                   .calibration = {1.0 / 3.0, 0, 0.1, 0, 1, -0.7}};
   ASSERT_TRUE(write_mapping(m, path));
   auto back = read_mapping(path);
   ASSERT_TRUE(back) << back.error();

@@ -61,13 +61,41 @@ TEST(HidDescriptor, PenLayoutsOfNamedDevices) {
     Expect x, y, pressure;
   };
   const Case cases[] = {
-      {"wacom/wacom-cintiq-pro-16__0003-056a-0350-000b__whd.rdesc.bin", 16, {8, 24, 0, 69920}, {32, 24, 0, 39680}, {56, 16, 0, 8191}},
-      {"wacom/wacom-cintiq-pro-16__0003-056a-0350-000b__whd.rdesc.bin", 6, {8, 24, 0, 34560}, {32, 24, 0, 19440}, {56, 16, 0, 2047}},
-      {"wacom/wacom-cintiq-pro-27__0003-056a-03c0-0001__whd.rdesc.bin", 30, {16, 24, 0, 120032}, {40, 24, 0, 67868}, {64, 16, 0, 8191}},
-      {"wacom/wacom-intuos-pro-m-pth-660-firmware-1-45__0003-056a-0357__hidtools.rdesc.bin", 16, {8, 24, 0, 44800}, {32, 24, 0, 29600}, {56, 16, 0, 8191}},
-      {"wacom/wacom-one-13__0003-056a-03cb-0001__whd.rdesc.bin", 30, {16, 24, 0, 29376}, {40, 24, 0, 16524}, {64, 16, 0, 4095}},
-      {"huion/huion-kamvas-13__0003-256c-006d-0006__whd.rdesc.bin", 8, {8, 24, 0, 58752}, {32, 24, 0, 33048}, {56, 16, 0, 8191}},
-      {"huion/huion-kamvas-pro-19__0003-256c-006b__hidtools.rdesc.bin", 10, {8, 16, 0, 32767}, {24, 16, 0, 32767}, {40, 16, 0, 16383}},
+      {"wacom/wacom-cintiq-pro-16__0003-056a-0350-000b__whd.rdesc.bin",
+       16,
+       {8, 24, 0, 69920},
+       {32, 24, 0, 39680},
+       {56, 16, 0, 8191}},
+      {"wacom/wacom-cintiq-pro-16__0003-056a-0350-000b__whd.rdesc.bin",
+       6,
+       {8, 24, 0, 34560},
+       {32, 24, 0, 19440},
+       {56, 16, 0, 2047}},
+      {"wacom/wacom-cintiq-pro-27__0003-056a-03c0-0001__whd.rdesc.bin",
+       30,
+       {16, 24, 0, 120032},
+       {40, 24, 0, 67868},
+       {64, 16, 0, 8191}},
+      {"wacom/wacom-intuos-pro-m-pth-660-firmware-1-45__0003-056a-0357__hidtools.rdesc.bin",
+       16,
+       {8, 24, 0, 44800},
+       {32, 24, 0, 29600},
+       {56, 16, 0, 8191}},
+      {"wacom/wacom-one-13__0003-056a-03cb-0001__whd.rdesc.bin",
+       30,
+       {16, 24, 0, 29376},
+       {40, 24, 0, 16524},
+       {64, 16, 0, 4095}},
+      {"huion/huion-kamvas-13__0003-256c-006d-0006__whd.rdesc.bin",
+       8,
+       {8, 24, 0, 58752},
+       {32, 24, 0, 33048},
+       {56, 16, 0, 8191}},
+      {"huion/huion-kamvas-pro-19__0003-256c-006b__hidtools.rdesc.bin",
+       10,
+       {8, 16, 0, 32767},
+       {24, 16, 0, 32767},
+       {40, 16, 0, 16383}},
   };
   for (const auto& c : cases) {
     auto d = parse_hid_descriptor(read_bin(hid_dir() / "descriptors" / c.file));
@@ -83,7 +111,8 @@ TEST(HidDescriptor, PenLayoutsOfNamedDevices) {
     EXPECT_TRUE(p->in_range.has_value()) << where;
   }
   // Vendor page 0xFF0D: the Cintiq Pro 16's report 16 is declared on the Wacom page and maps onto X/Y/tilt.
-  auto d = parse_hid_descriptor(read_bin(hid_dir() / "descriptors/wacom/wacom-cintiq-pro-16__0003-056a-0350-000b__whd.rdesc.bin"));
+  auto d = parse_hid_descriptor(
+      read_bin(hid_dir() / "descriptors/wacom/wacom-cintiq-pro-16__0003-056a-0350-000b__whd.rdesc.bin"));
   const auto cintiq_layouts = pen_layouts(*d);  // keep the layouts alive: p points into them
   const PenLayout* p = layout_for(cintiq_layouts, 16);
   ASSERT_NE(p, nullptr);
@@ -105,8 +134,12 @@ TEST(HidDescriptor, AgreesWithTheManifestSummaryEverywhere) {
       if (!u.contains("X") || !u.contains("Y") || !(u.contains("Tip Pressure") || u.contains("Tip Switch"))) continue;
       const PenLayout* p = layout_for(layouts, uint8_t(std::stoi(rid)));
       ASSERT_NE(p, nullptr) << e["file"] << " report " << rid;
-      for (const auto& [name, slot] : std::map<std::string, const std::optional<HidField>*>{
-               {"X", &p->x}, {"Y", &p->y}, {"Tip Pressure", &p->pressure}, {"Tip Switch", &p->tip}, {"In Range", &p->in_range}}) {
+      for (const auto& [name, slot] :
+           std::map<std::string, const std::optional<HidField>*>{{"X", &p->x},
+                                                                 {"Y", &p->y},
+                                                                 {"Tip Pressure", &p->pressure},
+                                                                 {"Tip Switch", &p->tip},
+                                                                 {"In Range", &p->in_range}}) {
         if (!u.contains(name)) continue;
         const auto& want = u[name];
         expect_field(*slot, {want["bit_offset"], want["bits"], want["logical"][0], want["logical"][1]},
@@ -135,8 +168,7 @@ TEST(HidDescriptor, PhysicalSizeMatchesLibwacom) {
       if (mt.rfind("usb|", 0) != 0 || mt.size() < 13) continue;
       try {
         sizes[mt.substr(4, 4) + ":" + mt.substr(9, 4)] = {std::stod(col[4]), std::stod(col[5])};
-      } catch (...) {
-      }
+      } catch (...) {}
     }
   }
   const std::pair<const char*, uint8_t> cases[] = {
@@ -167,9 +199,15 @@ TEST(HidRecording, RealRecordingsReplayAsPlausibleStrokes) {
     uint64_t last_t = 0;
     for (const auto& ev : rec->events) {
       const PenLayout* p = ev.bytes.empty() ? nullptr : layout_for(layouts, d->uses_report_ids ? ev.bytes[0] : 0);
-      if (!p) { ++refused; continue; }
+      if (!p) {
+        ++refused;
+        continue;
+      }
       auto s = decode_pen_report(*p, ev.bytes, ev.time_us);
-      if (!s) { ++refused; continue; }
+      if (!s) {
+        ++refused;
+        continue;
+      }
       ++ok;
       EXPECT_GE(s->timestamp_us, last_t);
       last_t = s->timestamp_us;
@@ -218,9 +256,9 @@ TEST(HidRecording, RoundTripAndBadInput) {
   EXPECT_EQ(back->events[0].time_us, 1000001u);
   EXPECT_EQ(back->events[0].bytes, r.events[0].bytes);
   EXPECT_EQ(back->vendor_id, 0x056a);
-  EXPECT_FALSE(parse_hid_recording("E: 0.000001 2 01 02\n").has_value());  // no descriptor
-  EXPECT_FALSE(parse_hid_recording("R: 3 01 02\n").has_value());            // short
-  EXPECT_FALSE(parse_hid_recording("R: 1 01\nE: 1.0 1 01\n").has_value());  // bad time
+  EXPECT_FALSE(parse_hid_recording("E: 0.000001 2 01 02\n").has_value());       // no descriptor
+  EXPECT_FALSE(parse_hid_recording("R: 3 01 02\n").has_value());                // short
+  EXPECT_FALSE(parse_hid_recording("R: 1 01\nE: 1.0 1 01\n").has_value());      // bad time
   EXPECT_FALSE(parse_hid_recording("R: 1 01\nE: .000001 1 01\n").has_value());  // no seconds (found by the fuzzer)
   EXPECT_FALSE(parse_hid_recording("R: 1 01\nE: 2.000000 1 01\nE: 1.000000 1 01\n").has_value());  // backwards
 }
@@ -230,7 +268,7 @@ TEST(HidDescriptor, MalformedDescriptorsAreRefusedWithTheByte) {
     auto d = parse_hid_descriptor(b);
     return d ? std::string() : d.error();
   };
-  EXPECT_NE(err({0x05}).find("past the end"), std::string::npos);                     // truncated item
+  EXPECT_NE(err({0x05}).find("past the end"), std::string::npos);  // truncated item
   EXPECT_NE(err({0xc0}).find("End Collection without"), std::string::npos);
   EXPECT_NE(err({0xb4}).find("Pop without Push"), std::string::npos);
   EXPECT_NE(err({0x85, 0x00}).find("report ID 0"), std::string::npos);

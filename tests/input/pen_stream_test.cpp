@@ -1,8 +1,8 @@
 // Tests for pen_events.hpp, pen_stream.hpp, replay.hpp and wacom_protocol4.hpp: the one path every pen
 // source takes, on the real recordings of ../shared/data/hid and on protocol IV packets built per the
 // documented layout.
-#include "tapeline/input/pen_events.hpp"
 #include "tapeline/input/pen_stream.hpp"
+#include "tapeline/input/pen_events.hpp"
 #include "tapeline/input/replay.hpp"
 #include "tapeline/input/wacom_protocol4.hpp"
 
@@ -56,7 +56,8 @@ TEST(PenStream, RealRecordingsGiveWellFormedStrokes) {
   for (const auto& e : fs::directory_iterator(recordings())) {
     auto rec = read_hid_recording(e.path().string());
     ASSERT_TRUE(rec) << rec.error();
-    auto stream = PenStream::from_descriptor(rec->descriptor, 7, {.vendor_id = rec->vendor_id, .product_id = rec->product_id});
+    auto stream =
+        PenStream::from_descriptor(rec->descriptor, 7, {.vendor_id = rec->vendor_id, .product_id = rec->product_id});
     const std::string name = e.path().filename().string();
     if (name.rfind("huion", 0) == 0) {
       // Vendor-mode reports with a descriptor that describes no pen: refused with the reason, not misread.
@@ -80,8 +81,15 @@ TEST(PenStream, RealRecordingsGiveWellFormedStrokes) {
       EXPECT_GE(ev.sample.timestamp_us, t) << name;
       t = ev.sample.timestamp_us;
       switch (ev.kind) {
-        case PenEventKind::proximity_in: EXPECT_FALSE(in) << name; in = true; break;
-        case PenEventKind::proximity_out: EXPECT_TRUE(in) << name; EXPECT_FALSE(ev.sample.tip); in = false; break;
+        case PenEventKind::proximity_in:
+          EXPECT_FALSE(in) << name;
+          in = true;
+          break;
+        case PenEventKind::proximity_out:
+          EXPECT_TRUE(in) << name;
+          EXPECT_FALSE(ev.sample.tip);
+          in = false;
+          break;
         case PenEventKind::sample:
           EXPECT_TRUE(in) << name;
           EXPECT_TRUE(ev.sample.in_range) << name;
@@ -151,7 +159,8 @@ TEST(ReplaySource, RealTimeNeverRunsAhead) {
     (*replay)->poll(out);
     std::this_thread::sleep_for(std::chrono::milliseconds(2));
   }
-  const auto elapsed_us = std::chrono::duration_cast<std::chrono::microseconds>(std::chrono::steady_clock::now() - start).count();
+  const auto elapsed_us =
+      std::chrono::duration_cast<std::chrono::microseconds>(std::chrono::steady_clock::now() - start).count();
   // A lower bound only (sleep_until never wakes early): the replay kept the recorded pace, scaled.
   EXPECT_GE(uint64_t(elapsed_us), span_us / 4);
 }

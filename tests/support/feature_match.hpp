@@ -2,7 +2,7 @@
 // tolerance: both sides are densified, every sample is matched to the nearest sample of the other side.
 #pragma once
 
-#include "tapeline/geometry/feature_curves.hpp"
+#include "tapeline/geometry/features/feature_curves.hpp"
 
 #include <glm/glm.hpp>
 
@@ -15,9 +15,9 @@
 namespace tapeline::test {
 
 struct MatchFigures {
-  double precision = 0.0;        // extracted length within tolerance of the truth / extracted length
-  double recall = 0.0;           // truth length within tolerance of the extraction / truth length
-  double mean_distance_mm = 0.0; // mean distance of matched extracted samples to the truth
+  double precision = 0.0;         // extracted length within tolerance of the truth / extracted length
+  double recall = 0.0;            // truth length within tolerance of the extraction / truth length
+  double mean_distance_mm = 0.0;  // mean distance of matched extracted samples to the truth
   double extracted_mm = 0.0, truth_mm = 0.0;
 };
 
@@ -25,8 +25,9 @@ struct MatchFigures {
 // stands for the same length whatever the polyline's own spacing (a mesh-edge chain at 4M faces has points
 // 0.35 mm apart, a resampled curve 1 mm). `next`, where given, gets each sample's successor on its curve
 // (-1 at an open curve's end): the samples with their links are the polyline again, for distances to it.
-inline std::vector<glm::dvec3> densify(const std::vector<std::vector<glm::dvec3>>& curves, const std::vector<bool>& closed,
-                                       double step, std::vector<long long>* next_sample = nullptr) {
+inline std::vector<glm::dvec3> densify(const std::vector<std::vector<glm::dvec3>>& curves,
+                                       const std::vector<bool>& closed, double step,
+                                       std::vector<long long>* next_sample = nullptr) {
   std::vector<glm::dvec3> out;
   for (std::size_t c = 0; c < curves.size(); ++c) {
     const auto& p = curves[c];
@@ -42,9 +43,11 @@ inline std::vector<glm::dvec3> densify(const std::vector<std::vector<glm::dvec3>
       at += l;
     }
     // An open curve ends at its last point (at most a step after the last sample).
-    if (!(closed[c] && n > 2) && n > 1 && out.size() > first && glm::length(out.back() - p.back()) > 0.0) out.push_back(p.back());
+    if (!(closed[c] && n > 2) && n > 1 && out.size() > first && glm::length(out.back() - p.back()) > 0.0)
+      out.push_back(p.back());
     if (next_sample) {
-      for (std::size_t i = first; i < out.size(); ++i) next_sample->push_back(i + 1 < out.size() ? static_cast<long long>(i + 1) : -1);
+      for (std::size_t i = first; i < out.size(); ++i)
+        next_sample->push_back(i + 1 < out.size() ? static_cast<long long>(i + 1) : -1);
       if (out.size() > first) next_sample->back() = closed[c] && n > 2 ? static_cast<long long>(first) : -1;
     }
   }
@@ -88,7 +91,10 @@ class PointHash {
   [[nodiscard]] glm::ivec3 cell_of(const glm::dvec3& p) const {
     return {int(std::floor(p.x / m_cell)), int(std::floor(p.y / m_cell)), int(std::floor(p.z / m_cell))};
   }
-  static long long key(glm::ivec3 c) { return (static_cast<long long>(c.x) * 73856093LL) ^ (static_cast<long long>(c.y) * 19349663LL) ^ (static_cast<long long>(c.z) * 83492791LL); }
+  static long long key(glm::ivec3 c) {
+    return (static_cast<long long>(c.x) * 73856093LL) ^ (static_cast<long long>(c.y) * 19349663LL) ^
+           (static_cast<long long>(c.z) * 83492791LL);
+  }
   const std::vector<glm::dvec3>& m_pts;
   const std::vector<long long>& m_next;
   double m_cell;

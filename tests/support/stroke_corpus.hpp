@@ -5,7 +5,7 @@
 // to point up, as on the imaging plane.
 #pragma once
 
-#include "tapeline/geometry/beautify.hpp"
+#include "tapeline/geometry/sketch/beautify.hpp"
 
 #include <nlohmann/json.hpp>
 
@@ -22,11 +22,11 @@
 namespace tapeline::test {
 
 struct CorpusStroke {
-  std::string source;  // "$1" or "QuickDraw"
-  std::string cls;     // class / category
-  std::string subject; // s02.. for $1, country for Quick, Draw!
-  std::string speed;   // slow / medium / fast for $1, "-" otherwise
-  std::string path;    // file (and line) it came from
+  std::string source;   // "$1" or "QuickDraw"
+  std::string cls;      // class / category
+  std::string subject;  // s02.. for $1, country for Quick, Draw!
+  std::string speed;    // slow / medium / fast for $1, "-" otherwise
+  std::string path;     // file (and line) it came from
   geometry::Stroke stroke;
 };
 
@@ -74,7 +74,8 @@ inline std::vector<CorpusStroke> load_dollar1(const std::filesystem::path& root,
 }
 
 // Single-stroke drawings of the given Quick, Draw! categories.
-inline std::vector<CorpusStroke> load_quickdraw(const std::filesystem::path& root, const std::vector<std::string>& words) {
+inline std::vector<CorpusStroke> load_quickdraw(const std::filesystem::path& root,
+                                                const std::vector<std::string>& words) {
   std::vector<CorpusStroke> out;
   for (const auto& w : words) {
     std::ifstream in(root / "quickdraw_raw_subset" / (w + ".ndjson"));
@@ -86,11 +87,15 @@ inline std::vector<CorpusStroke> load_quickdraw(const std::filesystem::path& roo
       const auto& drawing = j["drawing"];
       if (drawing.size() != 1) continue;
       const auto& s = drawing[0];
-      CorpusStroke cs{.source = "QuickDraw", .cls = w, .subject = j["countrycode"].get<std::string>(), .speed = "-",
-                      .path = w + ".ndjson:" + std::to_string(n), .stroke = {}};
+      CorpusStroke cs{.source = "QuickDraw",
+                      .cls = w,
+                      .subject = j["countrycode"].get<std::string>(),
+                      .speed = "-",
+                      .path = w + ".ndjson:" + std::to_string(n),
+                      .stroke = {}};
       for (std::size_t i = 0; i < s[0].size(); ++i)
-        cs.stroke.samples.push_back({.t_ms = s[2][i].get<double>(),
-                                     .position = {s[0][i].get<double>(), -s[1][i].get<double>()}});
+        cs.stroke.samples.push_back(
+            {.t_ms = s[2][i].get<double>(), .position = {s[0][i].get<double>(), -s[1][i].get<double>()}});
       out.push_back(std::move(cs));
     }
   }
@@ -182,8 +187,8 @@ struct ClassStats {
 };
 
 // Beautifies every stroke; statistics per "source/class/speed" and per "source/class".
-inline std::map<std::string, ClassStats> evaluate(const std::vector<CorpusStroke>& corpus,
-                                                  double radius_tolerance, std::vector<std::string>* failures = nullptr,
+inline std::map<std::string, ClassStats> evaluate(const std::vector<CorpusStroke>& corpus, double radius_tolerance,
+                                                  std::vector<std::string>* failures = nullptr,
                                                   const geometry::BeautifyOptions& options = {}) {
   std::map<std::string, ClassStats> stats;
   for (const auto& cs : corpus) {
@@ -199,10 +204,14 @@ inline std::map<std::string, ClassStats> evaluate(const std::vector<CorpusStroke
       const auto& top = c.front();
       const std::string& k = cs.cls;
       bool top1 = false;
-      if (k == "circle") top1 = is_round(top);
-      else if (k == "line") top1 = top.kind == geometry::CandidateKind::line;
-      else if (k == "squiggle" || k == "hurricane") top1 = top.kind == geometry::CandidateKind::freeform;
-      else top1 = intended(k, top);
+      if (k == "circle")
+        top1 = is_round(top);
+      else if (k == "line")
+        top1 = top.kind == geometry::CandidateKind::line;
+      else if (k == "squiggle" || k == "hurricane")
+        top1 = top.kind == geometry::CandidateKind::freeform;
+      else
+        top1 = intended(k, top);
       st.top1 += top1 ? 1 : 0;
       bool in3 = false;
       for (std::size_t i = 0; i < std::min<std::size_t>(3, c.size()); ++i) in3 = in3 || intended(k, c[i]);

@@ -8,9 +8,9 @@
 // Does not support: textures, transparency sorting of meshes, on-screen swapchains (see window.hpp).
 #pragma once
 
+#include <vulkan/vulkan_core.h>
 #include <glm/glm.hpp>
 #include <tl/expected.hpp>
-#include <vulkan/vulkan_core.h>
 
 #include <cstdint>
 #include <functional>
@@ -29,10 +29,10 @@ struct Image {
 };
 
 struct Camera {
-  glm::mat4 view{1.0f};             // world -> eye
-  glm::mat4 proj{1.0f};             // eye -> Vulkan clip space (y down, depth 0..1)
-  glm::vec3 to_viewer{0, 0, -1};    // unit world direction from the scene towards the eye (lighting)
-  glm::vec3 up{0, 1, 0};            // unit world up of the image (lighting)
+  glm::mat4 view{1.0f};           // world -> eye
+  glm::mat4 proj{1.0f};           // eye -> Vulkan clip space (y down, depth 0..1)
+  glm::vec3 to_viewer{0, 0, -1};  // unit world direction from the scene towards the eye (lighting)
+  glm::vec3 up{0, 1, 0};          // unit world up of the image (lighting)
 };
 
 struct Bounds {
@@ -42,12 +42,12 @@ struct Bounds {
 
 // Orthographic view along `forward` (the paper's imaging plane / driver's view), framing `bounds`
 // with a margin; `aspect` = width / height of the image.
-Camera imaging_plane_camera(const Bounds& bounds, glm::vec3 right, glm::vec3 up, glm::vec3 forward,
-                            float aspect, float margin = 0.04f);
+Camera imaging_plane_camera(const Bounds& bounds, glm::vec3 right, glm::vec3 up, glm::vec3 forward, float aspect,
+                            float margin = 0.04f);
 // Perspective orbit view around the centre of `bounds`. Azimuth turns about `up` starting from
 // looking along `forward`; elevation raises the eye towards `up`. Degrees.
-Camera orbit_camera(const Bounds& bounds, float azimuth_deg, float elevation_deg, glm::vec3 up,
-                    glm::vec3 forward, float aspect, float fov_y_deg = 30.0f);
+Camera orbit_camera(const Bounds& bounds, float azimuth_deg, float elevation_deg, glm::vec3 up, glm::vec3 forward,
+                    float aspect, float fov_y_deg = 30.0f);
 
 using MeshId = uint32_t;
 
@@ -59,10 +59,10 @@ struct MeshDraw {
 };
 
 struct CurveDraw {
-  std::vector<glm::vec3> points;        // mm, world space
+  std::vector<glm::vec3> points;            // mm, world space
   glm::vec4 color{0.1f, 0.3f, 0.9f, 1.0f};  // sRGB + alpha
-  float width_px = 2.0f;                // screen-space width in pixels
-  bool closed = false;                  // join last point to first
+  float width_px = 2.0f;                    // screen-space width in pixels
+  bool closed = false;                      // join last point to first
 };
 
 struct Frame {
@@ -80,17 +80,17 @@ struct WindowTarget {
 };
 
 struct RendererOptions {
-  bool validation = false;     // load VK_LAYER_KHRONOS_validation and count its messages
-  std::string device_filter;   // substring of the device name to require ("llvmpipe"); empty = prefer a GPU
-  uint32_t msaa_samples = 4;   // requested; clamped to what the device supports (1 = off)
+  bool validation = false;             // load VK_LAYER_KHRONOS_validation and count its messages
+  std::string device_filter;           // substring of the device name to require ("llvmpipe"); empty = prefer a GPU
+  uint32_t msaa_samples = 4;           // requested; clamped to what the device supports (1 = off)
   std::optional<WindowTarget> window;  // also present to a window surface (swapchain)
 };
 
 struct DeviceInfo {
-  std::string name;               // e.g. "llvmpipe (LLVM 15.0.6, 256 bits)"
-  bool is_cpu = false;            // VK_PHYSICAL_DEVICE_TYPE_CPU
+  std::string name;     // e.g. "llvmpipe (LLVM 15.0.6, 256 bits)"
+  bool is_cpu = false;  // VK_PHYSICAL_DEVICE_TYPE_CPU
   uint32_t api_version = 0;
-  uint32_t msaa_samples = 1;      // in use
+  uint32_t msaa_samples = 1;  // in use
   bool validation_enabled = false;
   bool wireframe_supported = false;  // fillModeNonSolid
 };

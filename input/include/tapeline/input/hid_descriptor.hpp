@@ -23,26 +23,26 @@ inline constexpr size_t kMaxHidCollectionDepth = 64;
 enum class ReportKind : uint8_t { input, output, feature };
 
 struct HidField {
-  uint8_t report_id = 0;            // 0 when the descriptor uses no report IDs
+  uint8_t report_id = 0;  // 0 when the descriptor uses no report IDs
   ReportKind kind = ReportKind::input;
-  uint32_t usage = 0;               // page << 16 | id, after vendor-page mapping (0 for padding)
-  uint32_t raw_usage = 0;           // as declared
-  uint32_t usage_max = 0;           // arrays: last usage of the range (usage is the first)
-  uint32_t bit_offset = 0;          // from the first bit after the report ID byte
+  uint32_t usage = 0;       // page << 16 | id, after vendor-page mapping (0 for padding)
+  uint32_t raw_usage = 0;   // as declared
+  uint32_t usage_max = 0;   // arrays: last usage of the range (usage is the first)
+  uint32_t bit_offset = 0;  // from the first bit after the report ID byte
   uint32_t bit_size = 0;
   int32_t logical_min = 0, logical_max = 0;
   int32_t physical_min = 0, physical_max = 0;  // equal to logical when the descriptor gives none
-  uint32_t unit = 0;                // HID unit code (0x11: SI length, cm; 0x13: English length, inch; 0x14: degrees)
+  uint32_t unit = 0;  // HID unit code (0x11: SI length, cm; 0x13: English length, inch; 0x14: degrees)
   int8_t unit_exponent = 0;
   bool constant = false, variable = false, relative = false;
-  uint32_t application = 0;         // usage of the enclosing application collection
-  uint32_t physical_collection = 0; // usage of the innermost physical/logical collection, if any
+  uint32_t application = 0;          // usage of the enclosing application collection
+  uint32_t physical_collection = 0;  // usage of the innermost physical/logical collection, if any
 };
 
 struct HidReport {
   uint8_t id = 0;
   ReportKind kind = ReportKind::input;
-  uint32_t bit_length = 0;          // payload bits, without the report ID byte
+  uint32_t bit_length = 0;  // payload bits, without the report ID byte
   std::vector<HidField> fields;
 };
 
@@ -81,11 +81,11 @@ struct PenLayout {
 std::vector<PenLayout> pen_layouts(const HidDescriptor& descriptor);
 
 struct PenSample {
-  uint64_t timestamp_us = 0;   // monotonic
+  uint64_t timestamp_us = 0;  // monotonic
   int64_t x_raw = 0, y_raw = 0;
-  double x = 0.0, y = 0.0;     // normalised 0..1 over the logical range
+  double x = 0.0, y = 0.0;  // normalised 0..1 over the logical range
   int64_t pressure_raw = 0;
-  double pressure = 0.0;       // 0..1
+  double pressure = 0.0;  // 0..1
   std::optional<double> tilt_x_deg, tilt_y_deg;
   bool in_range = false, tip = false, barrel1 = false, barrel2 = false, eraser = false, invert = false;
   std::optional<uint64_t> serial, tool_type;

@@ -22,7 +22,8 @@ struct HidRecording {
 };
 
 // Errors name the file and line.
-tl::expected<HidRecording, std::string> parse_hid_recording(const std::string& text, const std::string& name = "<recording>");
+tl::expected<HidRecording, std::string> parse_hid_recording(const std::string& text,
+                                                            const std::string& name = "<recording>");
 tl::expected<HidRecording, std::string> read_hid_recording(const std::string& path);
 std::string format_hid_recording(const HidRecording& recording);
 

@@ -17,17 +17,17 @@
 namespace tapeline::input {
 
 enum class PenEventKind {
-  sample,          // a decoded report while the pen is in range
-  proximity_in,    // the pen came into range (a stroke may start)
-  proximity_out,   // the pen left range, or its device went away: any open stroke ends here
+  sample,         // a decoded report while the pen is in range
+  proximity_in,   // the pen came into range (a stroke may start)
+  proximity_out,  // the pen left range, or its device went away: any open stroke ends here
   device_added,
   device_removed,
 };
 
 struct PenEvent {
   PenEventKind kind = PenEventKind::sample;
-  uint32_t device = 0;   // small id of the source device (stable while it is connected)
-  PenSample sample;      // for samples and proximity events: the last known state
+  uint32_t device = 0;  // small id of the source device (stable while it is connected)
+  PenSample sample;     // for samples and proximity events: the last known state
 };
 
 class PenEventQueue {

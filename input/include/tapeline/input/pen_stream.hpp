@@ -4,8 +4,9 @@
 // Supports: HID pens described by their report descriptor (any vendor; the Wacom vendor page mapped),
 // Wacom protocol IV/V fixed packets (devices without a usable descriptor, see wacom_protocol4.hpp), the
 // UC-Logic/Huion-class quirk of reports with no in-range bit (in range = any report arrived within
-// `proximity_timeout_us`), UC-Logic tablets with in-range inverted (in_range_inverted_quirk), unplug (end_of_device ends an open stroke with proximity_out).
-// Does not support: touch and pad (express key) reports — they are ignored, not misread as pen data.
+// `proximity_timeout_us`), UC-Logic tablets with in-range inverted (in_range_inverted_quirk), unplug (end_of_device
+// ends an open stroke with proximity_out). Does not support: touch and pad (express key) reports — they are ignored,
+// not misread as pen data.
 #pragma once
 
 #include "tapeline/input/hid_descriptor.hpp"
@@ -48,7 +49,7 @@ class PenStream {
   [[nodiscard]] uint64_t ignored() const { return m_ignored; }
   [[nodiscard]] const std::vector<PenLayout>& layouts() const { return m_layouts; }
   [[nodiscard]] bool in_range_inverted() const { return m_invert_in_range; }
-  [[nodiscard]] double width_mm() const;   // drawing area, 0 when unknown
+  [[nodiscard]] double width_mm() const;  // drawing area, 0 when unknown
   [[nodiscard]] double height_mm() const;
 
  private:

@@ -4,8 +4,8 @@
 #pragma once
 
 #include "tapeline/input/hid_recording.hpp"
-#include "tapeline/input/pen_stream.hpp"
 #include "tapeline/input/pen_source.hpp"
+#include "tapeline/input/pen_stream.hpp"
 
 #include <tl/expected.hpp>
 

@@ -30,15 +30,15 @@ namespace tapeline::input {
 struct UsbPenInfo {
   uint16_t vendor_id = 0, product_id = 0;
   uint8_t bus = 0, address = 0;
-  std::string name;              // product string when readable, else "vid:pid"
-  int interface_number = -1;     // the pen's HID interface
-  uint8_t endpoint = 0;          // its interrupt IN endpoint
+  std::string name;           // product string when readable, else "vid:pid"
+  int interface_number = -1;  // the pen's HID interface
+  uint8_t endpoint = 0;       // its interrupt IN endpoint
   uint16_t max_packet = 0;
-  std::string mode;              // "hid", "wacom custom mode (DataMode 2)", "protocol IV/V fixed packets"
+  std::string mode;  // "hid", "wacom custom mode (DataMode 2)", "protocol IV/V fixed packets"
   double width_mm = 0.0, height_mm = 0.0;
-  std::string problem;           // why it cannot be used (permissions, no pen interface); empty when usable
+  std::string problem;  // why it cannot be used (permissions, no pen interface); empty when usable
   std::vector<uint8_t> descriptor;
-  int data_mode_report = -1;     // feature report id carrying DataMode, -1 if none
+  int data_mode_report = -1;  // feature report id carrying DataMode, -1 if none
 };
 
 // The udev rule that gives the logged-in user access to a vendor's tablets, with where to put it.

@@ -1,0 +1,394 @@
+// Cross-section re-location of the scan path's border points (see cross_section.hpp).
+#include "cross_section.hpp"
+
+#include "feature_common.hpp"
+#include "parallel_blocks.hpp"
+#include "section_fit.hpp"
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <cstdint>
+
+namespace tapeline::geometry::feature_steps {
+
+using detail::parallel_blocks;
+using detail::worker_count;
+
+namespace {
+
+// The cross-section is redone across the feature's axis when the border's direction is off it by more than
+// this (a degree or two changes little; zig-zag borders are off by 10-30°).
+constexpr double kSectionTiltDeg = 2.0;
+// Ramps narrower than this many sharp widths (or median edges, whichever is more) are checked for a crease
+// by the position fit (a crease smears over about one face).
+constexpr double kCreaseCheckFactor = 3.0;
+// A narrow ramp is a fillet only when the arc fits its section significantly better than a sharp corner: F
+// statistic above this (F(1, n) at 99%: 6.6). Noise lets a crease's fit choose a radius of a millimetre or
+// two at 2 mm edges.
+constexpr double kArcSignificance = 6.6;
+// An arc no longer than this many of the local faces' longest edges cannot be told from a crease bevelled
+// by the faces that straddle it.
+constexpr double kBevelEdges = 2.0;
+// A fillet found across a flat from a far boundary is a new one when it starts at least this far from it,
+// mm (nearer, it is the far boundary found again).
+constexpr double kPlateauMinMm = 1.0;
+// Border points handed to a thread at a time.
+constexpr std::size_t kRefineBlock = 64;
+
+}  // namespace
+
+// One per thread: the fits' working storage.
+struct CrossSectionScratch {
+  std::vector<double> bw, bt, btt;            // per profile bin: area, area · sin θ, area · sin² θ
+  std::array<std::vector<double>, 6> prefix;  // their prefix sums (and of area · s, area · s², area · s · sin θ)
+  std::vector<glm::dvec3> section;            // (s, h, area) of the faces in the cross-section window
+  std::vector<uint32_t> section_faces, nearby, section_vertices;
+  std::vector<glm::dvec3> vsection;  // (s, h, 1) of the section faces' vertices (on the surface)
+  double local_face_mm = 0.0;        // the longest edge of the faces around the gathered point, mm
+};
+using Scratch = CrossSectionScratch;
+
+CrossSection::CrossSection(const PanelMesh& mesh, const FaceTables& faces, const ScanTables& scan,
+                           const ClosestPointIndex& closest, const FeatureOptions& o)
+    : m_mesh(mesh), m_faces(faces), m_scan(scan), m_closest(closest), m_o(o) {
+  const double rho = scan.rho;
+  const std::size_t nf = faces.normal.size();
+  const auto& alive = faces.alive;
+  const auto& fc = scan.centroid;
+  m_w = o.profile_half_width_mm > 0 ? o.profile_half_width_mm : std::max(4.0 * rho, 6.0);
+  m_along = std::max(rho, 1.0);
+  m_bin = o.profile_bin_mm;
+  m_nbins = std::max(4, int(std::ceil(2.0 * m_w / m_bin)));
+  glm::dvec3 lo(kInf), hi(-kInf);
+  for (std::size_t i = 0; i < nf; ++i)
+    if (alive[i]) {
+      lo = glm::min(lo, fc[i]);
+      hi = glm::max(hi, fc[i]);
+    }
+  m_centroid_grid.build(nf, lo, hi, m_w,
+                        [&](std::size_t i, glm::dvec3& a, glm::dvec3& b) { a = b = alive[i] ? fc[i] : lo; });
+}
+
+// Faces within a ball of radius W·√2 of p (any slab orientation of the two passes fits in it), and the
+// longest edge of the faces around p.
+void CrossSection::gather_nearby(Scratch& sc, const glm::dvec3& p) const {
+  const double W = m_w;
+  const auto& centroid_grid = m_centroid_grid;
+  const auto& alive = m_faces.alive;
+  const auto& fc = m_scan.centroid;
+  const auto& fl = m_scan.longest_edge;
+  auto& nearby = sc.nearby;
+  auto& local_face_mm = sc.local_face_mm;
+  // Faces within a ball of radius W·√2 (any slab orientation of the two passes fits in it).
+  nearby.clear();
+  local_face_mm = 0.0;
+  const glm::ivec3 a = centroid_grid.at(p - glm::dvec3(W)), b = centroid_grid.at(p + glm::dvec3(W));
+  for (int z = a.z; z <= b.z; ++z)
+    for (int y = a.y; y <= b.y; ++y)
+      for (int x = a.x; x <= b.x; ++x) {
+        const std::size_t k = centroid_grid.id(x, y, z);
+        for (auto i = centroid_grid.start[k]; i < centroid_grid.start[k + 1]; ++i) {
+          const uint32_t f = centroid_grid.items[i];
+          if (!alive[f]) continue;
+          const double d2 = glm::dot(fc[f] - p, fc[f] - p);
+          if (d2 <= 2.0 * W * W) nearby.push_back(f);
+          if (d2 <= fl[f] * fl[f]) local_face_mm = std::max(local_face_mm, fl[f]);
+        }
+      }
+}
+
+// The section's faces (centroid (s, h), area) in the window across the border at p, and the binned profile
+// of sin θ with its prefix sums (bin centre s_j), for the flat–ramp–flat least squares.
+void CrossSection::bin_profile(Scratch& sc, const glm::dvec3& p, const glm::dvec3& u, const glm::dvec3& n,
+                               const glm::dvec3& t, double flat_mm) const {
+  const double W = m_w, along = m_along, bin = m_bin;
+  const int nbins = m_nbins;
+  const auto& fn = m_faces.normal;
+  const auto& fa = m_faces.area;
+  const auto& fc = m_scan.centroid;
+  auto& bw = sc.bw;
+  auto& bt = sc.bt;
+  auto& btt = sc.btt;
+  auto& section = sc.section;
+  auto& section_faces = sc.section_faces;
+  const auto& nearby = sc.nearby;
+  for (const uint32_t f : nearby) {
+    const glm::dvec3 d = fc[f] - p;
+    const double s = glm::dot(d, u);
+    if (std::abs(glm::dot(d, t)) > along || std::abs(s) >= W || s < -flat_mm || std::abs(glm::dot(d, n)) > W) continue;
+    const double nu = glm::dot(fn[f], u), nn = glm::dot(fn[f], n);
+    // sin θ, not θ: across a circular fillet from a flat side, sin θ grows linearly with the
+    // distance s along the flat side's tangent (s = r sin θ), so flat–ramp–flat is exact there.
+    const double theta = nu / std::max(std::hypot(nu, nn), 1e-12);
+    const auto bi = std::size_t(std::clamp(int((s + W) / bin), 0, nbins - 1));
+    section.push_back({s, glm::dot(d, n), fa[f]});
+    section_faces.push_back(f);
+    bw[bi] += fa[f];
+    bt[bi] += fa[f] * theta;
+    btt[bi] += fa[f] * theta * theta;
+  }
+  // Prefix sums over bins (bin centre s_j), for the flat–ramp–flat least squares.
+  auto& [P0, P1, P2, T0, T1, TT] = sc.prefix;  // element 0 stays 0
+  for (int j = 0; j < nbins; ++j) {
+    const double s = -W + (j + 0.5) * bin;
+    const auto J = std::size_t(j);
+    P0[J + 1] = P0[J] + bw[J];
+    P1[J + 1] = P1[J] + bw[J] * s;
+    P2[J + 1] = P2[J] + bw[J] * s * s;
+    T0[J + 1] = T0[J] + bt[J];
+    T1[J + 1] = T1[J] + bt[J] * s;
+    TT[J + 1] = TT[J] + btt[J];
+  }
+}
+
+// Flat–ramp–flat least squares over the bins: breakpoints b1 <= b2, levels a (ours) and b.
+CrossSection::RampFit CrossSection::fit_ramp(const Scratch& sc, double flat_mm) const {
+  const double W = m_w, bin = m_bin, rho = m_scan.rho;
+  const int nbins = m_nbins;
+  const double local_face_mm = sc.local_face_mm;
+  const auto& [P0, P1, P2, T0, T1, TT] = sc.prefix;
+  int b1 = -1, b2 = -1;
+  double best_a = 0, best_b = 0;
+  {
+    double best = kInf;
+    // Our side's breakpoint lies near the border: within [-rho, 2 rho] of it, or two of the faces there
+    // (the faces straddling a fillet's start make the curved class begin up to two faces early).
+    const double reach_in = std::max(2.0 * rho, 2.0 * local_face_mm);
+    const int k1lo = std::max(1, int((W - std::min(rho, flat_mm)) / bin) + 1),
+              k1hi = std::min(nbins - 1, int((W + reach_in) / bin));
+    for (int k1 = k1lo; k1 <= k1hi; ++k1) {
+      const double e1 = -W + k1 * bin;
+      for (int k2 = k1; k2 < nbins; ++k2) {
+        const double e2 = -W + k2 * bin, len = e2 - e1;
+        const auto K1 = std::size_t(k1), K2 = std::size_t(k2);
+        const double wl = P0[K1], tl = T0[K1];
+        const double wr = P0.back() - P0[K2], tr = T0.back() - T0[K2];
+        double A00 = wl, A01 = 0, A11 = wr, r0 = tl, r1 = tr;
+        if (k2 > k1) {
+          // Mid bins: lambda = (s - e1) / len.
+          const double s0 = P0[K2] - P0[K1], s1 = P1[K2] - P1[K1], s2 = P2[K2] - P2[K1];
+          const double m0 = T0[K2] - T0[K1], m1 = T1[K2] - T1[K1];
+          const double l1 = (s1 - e1 * s0) / len, l2 = (s2 - 2 * e1 * s1 + e1 * e1 * s0) / (len * len);
+          const double lt = (m1 - e1 * m0) / len;
+          A00 += s0 - 2 * l1 + l2;
+          A01 += l1 - l2;
+          A11 += l2;
+          r0 += m0 - lt;
+          r1 += lt;
+        }
+        const double det = A00 * A11 - A01 * A01;
+        if (!(det > 1e-18)) continue;
+        const double av = (A11 * r0 - A01 * r1) / det, bv = (A00 * r1 - A01 * r0) / det;
+        const double sse = TT.back() - 2 * (av * r0 + bv * r1) + av * av * A00 + 2 * av * bv * A01 + bv * bv * A11;
+        if (sse < best) {
+          best = sse;
+          b1 = k1;
+          b2 = k2;
+          best_a = av;
+          best_b = bv;
+        }
+      }
+    }
+  }
+  return {.b1 = b1, .b2 = b2, .a = best_a, .b = best_b};
+}
+
+// The section's vertices (in the same window): they lie on the surface, where the face centroids of a
+// curved part lie inside its chords (by millimetres on a steep wall's long faces).
+const std::vector<glm::dvec3>& CrossSection::vertex_section(Scratch& sc, const glm::dvec3& p, const glm::dvec3& u,
+                                                            const glm::dvec3& n, const glm::dvec3& t,
+                                                            double flat_mm) const {
+  const double W = m_w, along = m_along;
+  const auto& mesh = m_mesh;
+  const auto& fv = m_faces.vertices;
+  const auto& section_faces = sc.section_faces;
+  auto& vs = sc.vsection;
+  auto& ids = sc.section_vertices;
+  vs.clear();
+  ids.clear();
+  for (const uint32_t f : section_faces)
+    for (const uint32_t v : fv[f]) ids.push_back(v);
+  std::sort(ids.begin(), ids.end());
+  ids.erase(std::unique(ids.begin(), ids.end()), ids.end());
+  for (const uint32_t v : ids) {
+    const glm::dvec3 d = g(mesh.point(PanelMesh::VertexHandle(int(v)))) - p;
+    const double sv = glm::dot(d, u);
+    if (std::abs(glm::dot(d, t)) > along || std::abs(sv) >= W || sv < -flat_mm || std::abs(glm::dot(d, n)) > W)
+      continue;
+    vs.push_back({sv, glm::dot(d, n), 1.0});
+  }
+  return vs;
+}
+
+Refined CrossSection::refine_once(Scratch& sc, const glm::dvec3& p, const glm::dvec3& u, const glm::dvec3& n,
+                                  glm::dvec3* far_normal, bool gather, double flat_mm) const {
+  const double W = m_w, bin = m_bin, rho = m_scan.rho, median_edge = m_scan.median_edge;
+  const auto nb = static_cast<std::size_t>(m_nbins);
+  const auto& o = m_o;
+  const auto& closest = m_closest;
+  const auto& fn = m_faces.normal;
+  const auto& fa = m_faces.area;
+  Refined r;
+  sc.bw.resize(nb);
+  sc.bt.resize(nb);
+  sc.btt.resize(nb);
+  for (auto& v : sc.prefix) v.resize(nb + 1, 0.0);
+  if (glm::length(u) < 0.5) return r;
+  const glm::dvec3 t = glm::normalize(glm::cross(u, n));
+  std::fill(sc.bw.begin(), sc.bw.end(), 0.0);
+  std::fill(sc.bt.begin(), sc.bt.end(), 0.0);
+  std::fill(sc.btt.begin(), sc.btt.end(), 0.0);
+  sc.section.clear();
+  sc.section_faces.clear();
+  if (gather) gather_nearby(sc, p);
+  bin_profile(sc, p, u, n, t, flat_mm);
+  if (sc.prefix[0].back() <= 0) return r;
+  const RampFit fit = fit_ramp(sc, flat_mm);
+  const int b1 = fit.b1, b2 = fit.b2;
+  const double best_a = fit.a, best_b = fit.b;
+  if (b1 < 0 || std::abs(best_b - best_a) < kMinTurnRad) return r;
+  const double e1 = -W + b1 * bin, e2 = -W + b2 * bin;
+  const auto& section = sc.section;
+  const auto& section_faces = sc.section_faces;
+  r.sharp = e2 - e1 < o.sharp_width_mm;
+  r.radius = r.sharp ? 0.0 : (e2 - e1) / std::abs(best_b - best_a);
+  // A ramp as wide as a design surface's gentle bend (a cone wall in a rounded corner) is no fillet.
+  if (r.radius > o.max_fillet_radius_mm) return r;
+  r.ok = true;
+  const bool ramp = !r.sharp;  // the normals saw a fillet's ramp (the crease check below may differ)
+  glm::dvec2 at(r.sharp ? 0.5 * (e1 + e2) : e1, 0.0);  // (s, h) of the point, mm
+  // A narrow ramp may be a crease smeared over the faces that straddle it: the lines of the two sides,
+  // fitted in positions, meet at it (to a fraction of the noise, where the ramp's middle is off by up
+  // to a face).
+  if (e2 - e1 < kCreaseCheckFactor * std::max(o.sharp_width_mm, median_edge)) {
+    const SectionFit sf = fit_section(section, e1, e2, 2.0 * rho);
+    // A crease: the arc is narrower than a sharp line, or fits no better than the corner, or spans no
+    // more than the faces there (a crease bevelled by the faces straddling it looks like that arc).
+    const double arc = sf.radius * sf.turn;
+    if (sf.ok && (arc < o.sharp_width_mm || sf.corner_gain < kArcSignificance || arc < kBevelEdges * median_edge)) {
+      r.sharp = true;
+      r.radius = 0.0;
+      at = sf.corner;
+    }
+  }
+  // A fillet: its tangent points from the line–arc–line fit of the section's vertices, started from the
+  // ramp (the normals place the ramp's ends to about a face: 0.3-0.5 mm off on a steep wall's long
+  // faces), kept when the start stays between a normal radius before the ramp and its end.
+  SectionFit vf;
+  if (!r.sharp) {
+    vf = fit_section(vertex_section(sc, p, u, n, t, flat_mm), e1, e2, 2.0 * rho);
+    if (vf.ok && vf.t1.x >= e1 - rho && vf.t1.x <= e2)
+      at = vf.t1;
+    else
+      vf.ok = false;
+  }
+  r.point = closest.closest(p + at.x * u + at.y * n).point;
+  if (ramp) {
+    // The ramp's far end is the fillet's other boundary; placed roughly here (at the section's height
+    // there), re-fitted from its own side by `refine` below.
+    double hw = 0.0, hs = 0.0;
+    for (const auto& q : section)
+      if (std::abs(q.x - e2) <= 2.0 * bin) {
+        hw += q.z;
+        hs += q.z * q.y;
+      }
+    if (hw > 0 && W - e2 >= 1.0) {
+      r.far_ok = true;
+      r.far_flat_mm = W - e2;
+      const glm::dvec2 far_at = vf.ok && vf.t2.x > vf.t1.x && vf.t2.x < W ? vf.t2 : glm::dvec2(e2, hs / hw);
+      r.far_point = closest.closest(p + far_at.x * u + far_at.y * n).point;
+    }
+  }
+  if (far_normal) {
+    glm::dvec3 m(0.0);
+    for (std::size_t i = 0; i < section.size(); ++i)
+      if (section[i].x > e2 && section[i].x < e2 + 2.0 * rho) m += fa[section_faces[i]] * fn[section_faces[i]];
+    *far_normal = glm::length(m) > 0 ? glm::normalize(m) : glm::dvec3(0.0);
+  }
+  return r;
+}
+
+// The section is taken across the feature: the first fit's far side gives the feature's axis (the flat
+// side's normal × the far side's), which the border's own direction (zig-zagging mesh edges) only
+// approximates; the fit is redone across that axis when they differ by more than kSectionTiltDeg.
+Refined CrossSection::refine_across(Scratch& sc, const glm::dvec3& p, const glm::dvec3& u, const glm::dvec3& n,
+                                    glm::dvec3& far, double flat_mm) const {
+  const Refined first = refine_once(sc, p, u, n, &far, true, flat_mm);
+  if (!first.ok) return first;
+  const glm::dvec3 axis = glm::cross(n, far);
+  if (glm::length(axis) < std::sin(kMinTurnRad)) return first;
+  glm::dvec3 u2 = glm::normalize(glm::cross(glm::normalize(axis), n));
+  if (glm::dot(u2, u) < 0) u2 = -u2;
+  if (glm::dot(u2, u) > std::cos(kSectionTiltDeg * kPi / 180.0)) return first;
+  glm::dvec3 far2(0.0);
+  const Refined second = refine_once(sc, p, u2, n, &far2, false, flat_mm);
+  if (second.ok) far = far2;
+  return second.ok ? second : first;
+}
+
+Refined CrossSection::refine(Scratch& sc, const glm::dvec3& p, const glm::dvec3& u, const glm::dvec3& n) const {
+  const double W = m_w;
+  const auto& o = m_o;
+  glm::dvec3 far(0.0);
+  Refined r = refine_across(sc, p, u, n, far, W);
+  if (r.ok && r.far_ok) {
+    // The fillet's other boundary, re-fitted from its own flat side (as if a border ran there).
+    r.far_ok = false;
+    if (glm::length(far) > 0.5) {
+      glm::dvec3 back = p - r.far_point;
+      back -= glm::dot(back, far) * far;
+      if (glm::length(back) > 1e-9) {
+        glm::dvec3 far_far(0.0);
+        // Only as much of its flat side as the first fit saw flat (a narrow flat may end in another fillet).
+        const Refined f = refine_across(sc, r.far_point, glm::normalize(back), far, far_far, r.far_flat_mm);
+        if (f.ok && !f.sharp && glm::length(f.point - r.far_point) <= o.far_agreement_mm) {
+          r.far_ok = true;
+          r.far_point = f.point;
+          // A narrow flat beyond (a plateau between two fillets) ends in the next fillet, whose start no
+          // border marks where the curved class covers the whole plateau: look on across it.
+          glm::dvec3 far_cross(0.0);
+          const Refined x =
+              o.cross_plateaus ? refine_across(sc, r.far_point, -glm::normalize(back), far, far_cross, 0.0) : Refined{};
+          if (x.ok && !x.sharp && glm::dot(x.point - r.far_point, -glm::normalize(back)) >= kPlateauMinMm) {
+            r.cross_ok = true;
+            r.cross_point = x.point;
+          }
+        }
+      }
+    }
+  }
+  return r;
+}
+
+RefinedChains CrossSection::refine_chains(const std::vector<Chain>& chains) const {
+  const auto& o = m_o;
+  RefinedChains out;
+  auto& resampled = out.resampled;
+  auto& first_point = out.first_point;
+  auto& refined = out.refined;
+  // Every border point's fits, independent of each other: in parallel (the result does not depend on the
+  // number of threads).
+  resampled.reserve(chains.size());
+  first_point.assign(1, 0);
+  for (const auto& raw : chains) {
+    resampled.push_back(resample_chain(raw, o.point_spacing_mm));
+    first_point.push_back(first_point.back() + (o.refine ? resampled.back().points.size() : 0));
+  }
+  refined.resize(first_point.back());
+  std::vector<Scratch> scratch(worker_count(refined.size(), o.threads, kRefineBlock));
+  parallel_blocks(refined.size(), o.threads, kRefineBlock, [&](std::size_t worker, std::size_t begin, std::size_t end) {
+    Scratch& sc = scratch[worker];
+    std::size_t k =
+        std::size_t(std::upper_bound(first_point.begin(), first_point.end(), begin) - first_point.begin()) - 1;
+    for (std::size_t i = begin; i < end; ++i) {
+      while (i >= first_point[k + 1]) ++k;
+      const Chain& c = resampled[k];
+      const std::size_t j = i - first_point[k];
+      refined[i] = refine(sc, c.points[j], c.into_curved[j], c.normal[j]);
+    }
+  });
+  return out;
+}
+
+}  // namespace tapeline::geometry::feature_steps

@@ -1,0 +1,29 @@
+// The extraction's last step, shared by both paths: optional smoothing (re-projected onto the mesh),
+// duplicates merged (outlines first, then longest first; stretches within merge_distance_mm of accepted
+// curves go, the pieces left reaching to the covered point beside them), fragments shorter than
+// min_length_mm dropped, ids assigned in that order.
+// Supports: open and closed curves, curves covered in several stretches. Does not support: merging curves
+// of different types into one (the first accepted wins the stretch).
+#pragma once
+
+#include "tapeline/geometry/features/feature_curves.hpp"
+
+#include <glm/glm.hpp>
+
+#include <vector>
+
+namespace tapeline::geometry::feature_steps {
+
+// A curve before clean-up: mm on (or near) the mesh.
+struct RawCurve {
+  std::vector<glm::dvec3> points;
+  bool closed = false;
+  FeatureCurveType type = FeatureCurveType::fillet_boundary;
+  double radius = 0.0;
+};
+
+// Appends the surviving curves to set.curves. closest: smooth and re-project (null: keep the points).
+void finish_curves(std::vector<RawCurve>& curves, const FeatureOptions& o, FeatureCurveSet& set,
+                   const ClosestPointIndex* closest);
+
+}  // namespace tapeline::geometry::feature_steps

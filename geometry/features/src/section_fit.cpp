@@ -1,0 +1,181 @@
+// The line – arc – line cross-section fit (see section_fit.hpp): side lines, their corner, the arc's radius.
+#include "section_fit.hpp"
+
+#include "feature_common.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+namespace tapeline::geometry::feature_steps {
+
+namespace {
+
+// A side's total-least-squares line: centroid c, direction d.
+struct SideLine {
+  glm::dvec2 c{0.0}, d{1.0, 0.0};
+  bool ok = false;
+};
+
+template <typename Take>
+SideLine fit_side_line(const std::vector<glm::dvec3>& pts, double reach, Take&& take) {
+  SideLine l;
+  double w = 0, sx = 0, sy = 0;
+  int n = 0;
+  double lo = kInf, hi = -kInf;
+  for (const auto& q : pts)
+    if (take(q)) {
+      w += q.z;
+      sx += q.z * q.x;
+      sy += q.z * q.y;
+      ++n;
+    }
+  if (n < 4 || !(w > 0)) return l;
+  l.c = {sx / w, sy / w};
+  double cxx = 0, cxy = 0, cyy = 0;
+  for (const auto& q : pts)
+    if (take(q)) {
+      const double dx = q.x - l.c.x, dy = q.y - l.c.y;
+      cxx += q.z * dx * dx;
+      cxy += q.z * dx * dy;
+      cyy += q.z * dy * dy;
+    }
+  const double ang = 0.5 * std::atan2(2.0 * cxy, cxx - cyy);
+  l.d = {std::cos(ang), std::sin(ang)};
+  for (const auto& q : pts)
+    if (take(q)) {
+      const double a = glm::dot(glm::dvec2(q.x, q.y) - l.c, l.d);
+      lo = std::min(lo, a);
+      hi = std::max(hi, a);
+    }
+  l.ok = hi - lo >= 0.25 * reach;
+  return l;
+}
+
+// Where the two side lines meet, with the directions towards (d1) and away from (d2) the corner and the
+// first side's normal towards the second (n1).
+struct Corner {
+  bool ok = false;
+  glm::dvec2 x{0.0}, d1{0.0}, d2{0.0}, n1{0.0};
+  double turn = 0.0;      // rad
+  double tan_half = 0.0;  // tan(turn / 2)
+};
+
+Corner corner_of(const SideLine& L1, const SideLine& L2) {
+  Corner k;
+  const double den = L1.d.x * L2.d.y - L1.d.y * L2.d.x;
+  if (std::abs(den) < std::sin(kMinTurnRad)) return k;
+  const glm::dvec2 w = L2.c - L1.c;
+  const double a1 = (w.x * L2.d.y - w.y * L2.d.x) / den;
+  const glm::dvec2 X = L1.c + a1 * L1.d;
+  glm::dvec2 d1 = L1.d;
+  if (glm::dot(X - L1.c, d1) < 0) d1 = -d1;  // towards the corner
+  glm::dvec2 d2 = L2.d;
+  if (glm::dot(L2.c - X, d2) < 0) d2 = -d2;  // away from it
+  const double turn = std::acos(std::clamp(glm::dot(d1, d2), -1.0, 1.0));
+  if (turn < kMinTurnRad || turn > kPi - kMinTurnRad) return k;
+  glm::dvec2 n1(-d1.y, d1.x);
+  if (glm::dot(n1, d2) < 0) n1 = -n1;
+  return {.ok = true, .x = X, .d1 = d1, .d2 = d2, .n1 = n1, .turn = turn, .tan_half = std::tan(0.5 * turn)};
+}
+
+// Summed squared distances of the points to the line – arc (radius r) – line through the corner, over the
+// window of radius r_window (the same points for every r compared); weight and count sum what it saw.
+double arc_cost(const std::vector<glm::dvec3>& pts, const Corner& k, double reach, double r, double r_window,
+                double* weight, int* count) {
+  const glm::dvec2 X = k.x, d1 = k.d1, d2 = k.d2, n1 = k.n1;
+  const double dt = r * k.tan_half, dw = r_window * k.tan_half;
+  const glm::dvec2 A = X - dt * d1, B = X + dt * d2, C = A + r * n1;
+  const glm::dvec2 Aw = X - dw * d1, Bw = X + dw * d2;
+  double sum = 0.0;
+  for (const auto& q : pts) {
+    const glm::dvec2 P(q.x, q.y);
+    if (q.x < Aw.x - reach || glm::dot(P - Bw, d2) > reach) continue;
+    if (weight) *weight += q.z;
+    if (count) ++*count;
+    double dist;
+    if (glm::dot(P - A, d1) <= 0)
+      dist = glm::dot(P - A, n1);
+    else if (glm::dot(P - B, d2) >= 0)
+      dist = glm::cross(glm::dvec3(d2, 0.0), glm::dvec3(P - B, 0.0)).z;
+    else
+      dist = glm::length(P - C) - r;
+    sum += q.z * dist * dist;
+  }
+  return sum;
+}
+
+// The radius in [0, r_max] of least cost: a coarse scan, then a golden-section search around its best.
+template <typename Cost>
+double best_radius(double r_max, Cost&& cost) {
+  constexpr int kScan = 24;
+  double best_r = 0.0, best_c = kInf;
+  for (int k = 0; k <= kScan; ++k) {
+    const double r = r_max * double(k) / kScan;
+    const double c = cost(r);
+    if (c < best_c) {
+      best_c = c;
+      best_r = r;
+    }
+  }
+  double lo = std::max(0.0, best_r - r_max / kScan), hi = best_r + r_max / kScan;
+  constexpr double kGolden = 0.6180339887498949;
+  double x1 = hi - kGolden * (hi - lo), x2 = lo + kGolden * (hi - lo), c1 = cost(x1), c2 = cost(x2);
+  for (int it = 0; it < 20; ++it) {
+    if (c1 < c2) {
+      hi = x2;
+      x2 = x1;
+      c2 = c1;
+      x1 = hi - kGolden * (hi - lo);
+      c1 = cost(x1);
+    } else {
+      lo = x1;
+      x1 = x2;
+      c1 = c2;
+      x2 = lo + kGolden * (hi - lo);
+      c2 = cost(x2);
+    }
+  }
+  return 0.5 * (lo + hi);
+}
+
+}  // namespace
+
+SectionFit fit_section(const std::vector<glm::dvec3>& pts, double e1, double e2, double reach) {
+  SectionFit out;
+  glm::dvec2 T1(e1, 0.0), T2(e2, 0.0);
+  glm::dvec2 d2_prev(0.0);
+  bool have_t2_dir = false;
+  for (int iter = 0; iter < 3; ++iter) {
+    const glm::dvec2 t1 = T1, t2 = T2, d2p = d2_prev;
+    const bool use_dir = have_t2_dir;
+    const SideLine L1 =
+        fit_side_line(pts, reach, [&](const glm::dvec3& q) { return q.x <= t1.x && q.x >= t1.x - reach; });
+    const SideLine L2 = fit_side_line(pts, reach, [&](const glm::dvec3& q) {
+      if (!use_dir) return q.x >= t2.x && q.x <= t2.x + reach;
+      const double a = glm::dot(glm::dvec2(q.x, q.y) - t2, d2p);
+      return a >= 0 && a <= reach;
+    });
+    if (!L1.ok || !L2.ok) return out;
+    const Corner k = corner_of(L1, L2);
+    if (!k.ok) return out;
+    const double r_max = std::max(2.0 * (e2 - e1) / std::max(k.turn, kMinTurnRad), 1.0);
+    const double r = best_radius(r_max, [&](double rr) { return arc_cost(pts, k, reach, rr, rr, nullptr, nullptr); });
+    const double dt = r * k.tan_half;
+    T1 = k.x - dt * k.d1;
+    T2 = k.x + dt * k.d2;
+    d2_prev = k.d2;
+    have_t2_dir = true;
+    // The arc's one parameter against the corner, on the same points: F = (SSE_0 - SSE_r) / (SSE_r / (n - 5))
+    // (two lines and r: five parameters), with area weights normalised to a mean of one.
+    double wsum = 0.0;
+    int n = 0;
+    const double sse_r = arc_cost(pts, k, reach, r, r, &wsum, &n);
+    const double sse_0 = arc_cost(pts, k, reach, 0.0, r, nullptr, nullptr);
+    double gain = kInf;
+    if (n > 6 && wsum > 0 && sse_r > 0) gain = (sse_0 - sse_r) / (sse_r / double(n - 5));
+    out = {.ok = true, .t1 = T1, .t2 = T2, .corner = k.x, .radius = r, .turn = k.turn, .corner_gain = gain};
+  }
+  return out;
+}
+
+}  // namespace tapeline::geometry::feature_steps

@@ -1,0 +1,92 @@
+// Mesh import/export: OBJ, PLY (ASCII/binary), STL (ASCII/binary), OFF through OpenMesh's readers and
+// writers, with a validation report and opt-in safe repairs.
+//
+// Supports: triangle and polygon faces (polygons are fan-triangulated and reported), non-manifold input
+// (faces that cannot join the halfedge structure are kept on duplicated vertices and reported), exact
+// and near duplicate vertices, degenerate/duplicate faces, NaN/Inf coordinates (a load error unless
+// repair is asked for), inconsistent orientation. Headers that declare more elements than the file can
+// hold are rejected before any allocation.
+// Does not support: colours, texture coordinates, OpenMesh's .om format, files over `max_file_bytes`.
+#pragma once
+
+#include "tapeline/geometry/mesh/mesh.hpp"
+
+#include <tl/expected.hpp>
+
+#include <cstddef>
+#include <string>
+#include <vector>
+
+namespace tapeline::geometry {
+
+struct MeshReport {
+  std::string path;
+  std::string format;                // "obj", "ply", "stl", "off"
+  size_t file_vertices = 0;          // as read from the file
+  size_t file_faces = 0;             // polygons as read from the file
+  size_t polygons_triangulated = 0;  // faces with more than 3 corners, fan-triangulated
+  size_t vertices = 0;               // in the loaded mesh
+  size_t faces = 0;                  // triangles in the loaded mesh
+  size_t components = 0;             // edge-connected face components
+  size_t boundary_loops = 0;
+  size_t non_manifold_edges = 0;            // edges used by more than two faces (input)
+  size_t non_manifold_vertices = 0;         // vertices whose faces form more than one fan (input)
+  size_t faces_on_duplicated_vertices = 0;  // faces that had to be attached on copies of their vertices
+  size_t degenerate_faces = 0;              // repeated corner or zero area (input)
+  size_t duplicate_faces = 0;               // same three vertices as an earlier face (input)
+  size_t duplicate_vertices = 0;            // bit-identical position to an earlier vertex (input)
+  size_t nonfinite_vertices = 0;            // NaN or Inf coordinates (input)
+  size_t inconsistent_edges = 0;            // manifold edges whose two faces disagree on orientation (input)
+  size_t missing_vertex_faces = 0;          // faces naming a vertex index the file does not have (dropped)
+  size_t unreferenced_vertices = 0;         // vertices no face uses (input)
+  double area_mm2 = 0.0;                    // of the loaded mesh
+  BoundingBox bounds;
+  std::vector<std::string> warnings;  // one line each, a person can act on it
+  std::vector<std::string> repairs;   // what --repair changed, one line each
+
+  [[nodiscard]] std::string to_text() const;
+  [[nodiscard]] std::string to_json() const;
+};
+
+struct LoadOptions {
+  bool repair = false;                      // weld, drop degenerate/duplicate/non-finite faces, orient consistently
+  double weld_tolerance_mm = 1e-6;          // mm; vertices closer than this are welded by repair
+  size_t max_file_bytes = size_t(4) << 30;  // bytes; larger files are refused (no unbounded allocation)
+};
+
+struct LoadedMesh {
+  PanelMesh mesh;
+  MeshReport report;
+};
+
+// Loads `path` (format from the extension) into `out`, which must be empty. Errors name the file and the
+// reason in one line; on error `out` is left empty. OpenMesh meshes cannot be moved (only copied), so this is
+// the form to use for large meshes.
+tl::expected<MeshReport, std::string> load_mesh_into(const std::string& path, PanelMesh& out,
+                                                     const LoadOptions& options = {});
+// Convenience: the same, returning mesh and report by value (one copy of the mesh).
+tl::expected<LoadedMesh, std::string> load_mesh(const std::string& path, const LoadOptions& options = {});
+
+struct SaveOptions {
+  bool binary = true;  // PLY and STL: binary (default) or ASCII; ignored for OBJ and OFF
+};
+
+// Saves atomically (a temporary file beside `path`, then rename): a failed save leaves `path` untouched.
+tl::expected<void, std::string> save_mesh(const PanelMesh& mesh, const std::string& path,
+                                          const SaveOptions& options = {});
+
+// Writes `text` to `path` atomically (a temporary file beside it, then rename): on failure `path` is as before.
+tl::expected<void, std::string> write_text_atomic(const std::string& path, const std::string& text);
+
+// Polygon soup → mesh, with the same analysis load_mesh does; exposed for generators and tests.
+struct TriangleSoup {
+  std::vector<glm::dvec3> points;  // mm
+  std::vector<std::array<uint32_t, 3>> triangles;
+};
+tl::expected<MeshReport, std::string> build_mesh_into(TriangleSoup soup, PanelMesh& out,
+                                                      const LoadOptions& options = {},
+                                                      const std::string& name = "<memory>");
+tl::expected<LoadedMesh, std::string> build_mesh(TriangleSoup soup, const LoadOptions& options = {},
+                                                 const std::string& name = "<memory>");
+
+}  // namespace tapeline::geometry

@@ -1,0 +1,118 @@
+// Polygonal mesh scissoring (Song & Shimada 2009, §4): embed a closed loop drawn on the imaging plane into
+// the visible layer of the panel, cut out the faces inside it as a sub-panel, move it out.
+//
+// Supports: any loop that is a simple polygon on the imaging plane and lies on one connected, front-facing
+// visible layer: crossings of mesh edges (edge splits), corners inside faces (face splits), loops through
+// existing vertices and along existing edges, tangential touches, many loop points inside one triangle.
+// Crossings within `snap_fraction` of an existing vertex, and corners that close to an edge or vertex,
+// snap to it (never further than a quarter of the loop's own point spacing; original vertices never move);
+// seam vertices are otherwise exactly on the loop. Seam edges are recovered by flips, re-triangulated faces
+// are made constrained-Delaunay and refined (Steiner points inside original faces, on their planes, or at
+// midpoints of seam/original edges), so the surface is unchanged. Separation is halfedge surgery along the
+// seam: cost follows the seam and the enclosed faces, not the mesh.
+// Refuses, leaving the mesh exactly as it was: self-intersecting loops, loops leaving the panel or crossing
+// a hole or the outline, loops crossing a fold or passing behind another part of the panel.
+// Does not support: clipping a loop at the panel boundary (refused instead), loops over back-facing faces,
+// loops touching the outline or a hole.
+#pragma once
+
+#include "tapeline/geometry/core/imaging_plane.hpp"
+#include "tapeline/geometry/mesh/mesh.hpp"
+
+#include <tl/expected.hpp>
+
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+namespace tapeline::geometry {
+
+struct Loop {
+  ImagingPlane plane;              // the view the loop was drawn in
+  std::vector<glm::dvec2> points;  // mm on the plane, closed polygon (last point not repeated), any orientation
+};
+
+// Reads the loop file: { "units": "mm", "plane": { origin, right, up, forward }, "points": [[u, v], ...] }.
+tl::expected<Loop, std::string> read_loop_json(const std::string& path);
+tl::expected<Loop, std::string> parse_loop_json(const std::string& text, const std::string& name = "<loop>");
+
+// Acceleration structure for "first surface hit along the view direction": a uniform grid over the faces'
+// projections onto the imaging plane. Built once per mesh and view; scissor() and move_region() keep it
+// up to date for the faces they create or move.
+class VisibilityIndex {
+ public:
+  VisibilityIndex(const PanelMesh& mesh, const ImagingPlane& plane);
+  ~VisibilityIndex();
+  VisibilityIndex(VisibilityIndex&&) noexcept;
+  VisibilityIndex& operator=(VisibilityIndex&&) noexcept;
+
+  struct Hit {
+    PanelMesh::FaceHandle face;  // the first face hit
+    double depth = 0.0;          // mm along forward from the plane
+  };
+  // First non-deleted face hit by the view ray through (u, v), if any.
+  [[nodiscard]] std::optional<Hit> first_hit(const PanelMesh& mesh, glm::dvec2 uv) const;
+  void insert(const PanelMesh& mesh, PanelMesh::FaceHandle f);
+  [[nodiscard]] const ImagingPlane& plane() const;
+  [[nodiscard]] double build_ms() const;
+
+  struct Impl;
+
+ private:
+  std::unique_ptr<Impl> m_impl;
+};
+
+struct ScissorOptions {
+  double snap_fraction = 0.05;  // snap to a vertex/edge closer than this × the local edge length (≈ 2° worst
+                                // new angle on regular meshes), capped at 1/4 of the loop's point spacing
+  double occlusion_tolerance_mm = 0.05;    // the walked surface may be this far behind the first hit (mm)
+  bool make_delaunay = true;               // flip re-triangulated faces to constrained Delaunay
+  double refine_min_angle_deg = 10.0;      // refine (Steiner points) triangles with a smaller angle, degrees; 0 = off
+  size_t max_steiner_per_seam_vertex = 8;  // refinement budget, relative to the seam length
+};
+
+struct ScissorResult {
+  int subpanel_region = 0;  // region id given to the cut-out faces
+  size_t faces_before = 0, vertices_before = 0;
+  size_t panel_faces = 0, subpanel_faces = 0;  // non-deleted, after the cut
+  size_t panel_vertices = 0, subpanel_vertices = 0;
+  double area_before = 0.0, area_panel = 0.0, area_subpanel = 0.0;  // mm²
+  glm::dvec3 average_normal{0.0};                                   // area-weighted, unit, of the sub-panel
+  double smallest_new_angle_deg = 180.0;                            // over every face created or changed
+  double largest_snap_mm = 0.0;  // how far the embedded loop strays from the drawn one
+  size_t snapped_points = 0;     // loop points / crossings moved onto an existing vertex or edge
+  size_t loop_vertices = 0;      // vertices of the embedded seam
+  size_t new_vertices = 0;       // on the seam (loop crossings and corners)
+  size_t steiner_points = 0;     // quality points: inside original faces, or seam midpoints
+  size_t subpanel_boundary_loops = 0;
+  double cut_ms = 0.0;                        // time in scissor(), milliseconds
+  std::vector<PanelMesh::VertexHandle> seam;  // the panel-side seam vertices, in loop order
+};
+
+struct ScissorError {
+  std::string message;  // one line a person can act on
+  int loop_point = -1;  // first offending loop point (or segment start), -1 if none
+};
+
+// Embeds `loop` into the visible layer of `mesh` and separates the faces inside it into a new region on
+// their own copies of the seam vertices (same positions, bit for bit). On error the mesh is unchanged.
+tl::expected<ScissorResult, ScissorError> scissor(PanelMesh& mesh, VisibilityIndex& index, const Loop& loop,
+                                                  const ScissorOptions& options = {});
+
+// Adds `offset` (mm) to every vertex used only by faces of `region`; returns how many moved. Applying
+// -offset afterwards restores the positions exactly when the offsets are exactly representable sums;
+// use move_region_back() for a bit-exact return.
+struct RegionMove {
+  int region = 0;
+  std::vector<std::pair<PanelMesh::VertexHandle, OpenMesh::Vec3d>> original;  // to undo bit-exactly
+};
+RegionMove move_region(PanelMesh& mesh, VisibilityIndex* index, int region, const glm::dvec3& offset);
+void move_region_back(PanelMesh& mesh, VisibilityIndex* index, const RegionMove& move);
+
+// Area-weighted average unit normal of the faces of `region`.
+glm::dvec3 region_normal(const PanelMesh& mesh, int region);
+// Faces of one region (or all other regions) as a separate mesh, vertices copied.
+PanelMesh extract_region(const PanelMesh& mesh, int region, bool invert = false);
+
+}  // namespace tapeline::geometry

@@ -1,0 +1,40 @@
+// The loop file: { "units": "mm", "plane": { origin, right, up, forward }, "points": [[u, v], ...] }.
+// Supports: any JSON number form, extra keys (ignored). Does not support: units other than mm, 3-D points.
+#include "tapeline/geometry/scissor/scissor.hpp"
+
+#include <nlohmann/json.hpp>
+
+#include <fstream>
+#include <stdexcept>
+
+namespace tapeline::geometry {
+
+tl::expected<Loop, std::string> parse_loop_json(const std::string& text, const std::string& name) try {
+  auto j = nlohmann::json::parse(text);
+  if (j.contains("units") && j["units"] != "mm") return tl::unexpected(name + ": units must be \"mm\"");
+  Loop loop;
+  const auto& p = j.at("plane");
+  auto vec3 = [&](const char* key) {
+    const auto& a = p.at(key);
+    if (!a.is_array() || a.size() != 3) throw std::runtime_error(std::string("plane.") + key + " must be [x, y, z]");
+    return glm::dvec3(a[0].get<double>(), a[1].get<double>(), a[2].get<double>());
+  };
+  loop.plane = {vec3("origin"), vec3("right"), vec3("up"), vec3("forward")};
+  if (auto ok = check_plane(loop.plane); !ok) return tl::unexpected(name + ": " + ok.error());
+  for (const auto& q : j.at("points")) {
+    if (!q.is_array() || q.size() != 2) return tl::unexpected(name + ": every point must be [u, v]");
+    loop.points.emplace_back(q[0].get<double>(), q[1].get<double>());
+  }
+  return loop;
+} catch (const std::exception& e) {
+  return tl::unexpected(name + ": " + e.what());
+}
+
+tl::expected<Loop, std::string> read_loop_json(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) return tl::unexpected(path + ": cannot open loop file");
+  std::string text((std::istreambuf_iterator<char>(in)), {});
+  return parse_loop_json(text, path);
+}
+
+}  // namespace tapeline::geometry

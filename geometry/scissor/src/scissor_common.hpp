@@ -1,0 +1,72 @@
+// What the scissor's steps share: handle aliases, plane orientation, the planned seam location, face and
+// angle helpers. Internal to geometry/scissor.
+#pragma once
+
+#include "tapeline/geometry/scissor/scissor.hpp"
+
+#include <glm/glm.hpp>
+
+#include <array>
+#include <cstddef>
+#include <numbers>
+#include <string>
+#include <vector>
+
+namespace tapeline::geometry::scissor_steps {
+
+using FH = PanelMesh::FaceHandle;
+using VH = PanelMesh::VertexHandle;
+using EH = PanelMesh::EdgeHandle;
+using HH = PanelMesh::HalfedgeHandle;
+
+// Orientation tests on the plane count values below this fraction of the squared local length as zero.
+constexpr double kCollinearRelative = 1e-12;
+// Barycentric slack when deciding that a point is inside a triangle.
+constexpr double kInsideSlack = 1e-12;
+// Snapping never moves the loop by more than this fraction of its own local point spacing, so a densely
+// drawn loop keeps its shape on coarse triangles (refinement takes care of the angles there).
+constexpr double kLoopSpacingSnapFraction = 0.25;
+// Upper bound on walk steps per loop segment, relative to the mesh size (guards against a cycling walk).
+constexpr size_t kWalkStepsPerFace = 4;
+constexpr double kPi = std::numbers::pi;
+
+inline double orient(glm::dvec2 a, glm::dvec2 b, glm::dvec2 c) {
+  return (b.x - a.x) * (c.y - a.y) - (b.y - a.y) * (c.x - a.x);
+}
+
+inline glm::dvec3 pos(const PanelMesh& m, VH v) { return to_glm(m.point(v)); }
+
+inline std::array<VH, 3> face_vertices(const PanelMesh& m, FH f) {
+  std::array<VH, 3> out;
+  int k = 0;
+  for (auto v : m.fv_range(f)) out[size_t(k++)] = v;
+  return out;
+}
+
+// "(u, v)" with six significant digits, for messages.
+std::string fmt_uv(glm::dvec2 p);
+
+struct Location {
+  enum Kind { kVertex, kEdge, kFace } kind = kFace;
+  VH v;       // kVertex
+  HH h;       // kEdge: the original halfedge, lambda measured from its from-vertex
+  VH ea, eb;  // kEdge: that halfedge's from and to vertices (the original edge's ends)
+  double lambda = 0.0;
+  FH f;                // kFace: the original face
+  glm::dvec2 uv{0.0};  // on the plane
+  glm::dvec3 p{0.0};   // on the surface
+  int loop_point = 0;  // loop segment this location belongs to (for messages)
+};
+
+bool same_location(const PanelMesh& m, const Location& a, const Location& b);
+
+// Segments ab and cd cross or touch.
+bool segments_cross(glm::dvec2 a, glm::dvec2 b, glm::dvec2 c, glm::dvec2 d);
+
+// The halfedge of face f that does not touch vertex v (O(1); find_halfedge is O(valence)).
+HH opposite_halfedge_in(const PanelMesh& m, FH f, VH v);
+
+// Smallest corner angle of face f, degrees.
+double min_angle_deg(const PanelMesh& m, FH f);
+
+}  // namespace tapeline::geometry::scissor_steps

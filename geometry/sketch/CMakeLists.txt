@@ -1,0 +1,14 @@
+# tapeline::geometry_sketch — strokes: preparation, primitive fits, beautification, strokes / candidates JSON.
+add_library(tapeline_geometry_sketch
+  src/stroke.cpp
+  src/primitive_fit.cpp
+  src/beautify.cpp
+  src/segmentation.cpp
+  src/composite.cpp
+  src/score_candidate.cpp
+  src/stroke_io.cpp)
+add_library(tapeline::geometry_sketch ALIAS tapeline_geometry_sketch)
+target_include_directories(tapeline_geometry_sketch PUBLIC include)
+target_link_libraries(tapeline_geometry_sketch
+  PUBLIC tapeline::geometry_core
+  PRIVATE Eigen3::Eigen nlohmann_json::nlohmann_json tapeline::warnings)
