@@ -2,7 +2,10 @@
 add_library(tapeline_geometry_mesh
   src/mesh.cpp
   src/mesh_io.cpp
-  src/panel_generator.cpp)
+  src/mesh_file_checks.cpp
+  src/mesh_repair.cpp
+  src/panel_generator.cpp
+  src/level_set_cut.cpp)
 add_library(tapeline::geometry_mesh ALIAS tapeline_geometry_mesh)
 target_include_directories(tapeline_geometry_mesh PUBLIC include)
 target_link_libraries(tapeline_geometry_mesh

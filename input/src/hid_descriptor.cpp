@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <cmath>
 #include <map>
+#include <optional>
 
 namespace tapeline::input {
 namespace {
@@ -54,18 +55,162 @@ const HidReport* HidDescriptor::find(uint8_t id, ReportKind kind) const {
   return nullptr;
 }
 
-tl::expected<HidDescriptor, std::string> parse_hid_descriptor(std::span<const uint8_t> bytes) {
-  HidDescriptor out;
-  Globals g;
-  std::vector<Globals> stack;
-  Locals l;
+namespace {
+
+// The parser's state between items: the global table (with its Push stack), the locals of the next main
+// item, the open collections, the reports built so far.
+class DescriptorParser {
+ public:
+  // Each item kind; an error is the reason (the caller names the item's byte).
+  std::optional<std::string> main_item(int tag, uint32_t raw) {
+    if (tag == 0x8 || tag == 0x9 || tag == 0xB) {
+      const ReportKind kind = tag == 0x8 ? ReportKind::input : tag == 0x9 ? ReportKind::output : ReportKind::feature;
+      if (m_g.report_size > 256) return "report size " + std::to_string(m_g.report_size) + " bits is m_out of range";
+      const uint64_t count = m_g.report_count;
+      if (m_total_fields + count > kMaxHidFields) return "more than " + std::to_string(kMaxHidFields) + " fields";
+      add_fields(kind, raw, count);
+      m_total_fields += count;
+      m_l.clear();
+    } else if (tag == 0xA) {  // collection
+      if (m_collections.size() >= kMaxHidCollectionDepth) return std::string("m_collections nested too deep");
+      const uint32_t u = !m_l.usages.empty() ? m_l.usages.front() : 0;
+      m_collections.push_back({uint8_t(raw), map_vendor_usage(u)});
+      m_l.clear();
+    } else if (tag == 0xC) {  // end collection
+      if (m_collections.empty()) return std::string("End Collection without a Collection");
+      m_collections.pop_back();
+      m_l.clear();
+    } else {
+      return "unknown main item tag " + hex(uint32_t(tag));
+    }
+    return std::nullopt;
+  }
+
+  std::optional<std::string> global_item(int tag, uint32_t raw, int size) {
+    switch (tag) {
+      case 0x0: m_g.usage_page = raw; break;
+      case 0x1: m_g.logical_min = signed_value(raw, size); break;
+      case 0x2:
+        m_g.logical_max = signed_value(raw, size);
+        m_g.logical_max_unsigned_hint = size > 0 && size < 4;
+        break;
+      case 0x3: m_g.physical_min = signed_value(raw, size); break;
+      case 0x4: m_g.physical_max = signed_value(raw, size); break;
+      case 0x5: m_g.unit_exponent = int8_t((raw & 0xF) >= 8 ? int(raw & 0xF) - 16 : int(raw & 0xF)); break;
+      case 0x6: m_g.unit = raw; break;
+      case 0x7: m_g.report_size = raw; break;
+      case 0x8:
+        if (raw == 0 || raw > 255) return "report ID " + std::to_string(raw) + " is m_out of range";
+        m_g.report_id = uint8_t(raw);
+        m_out.uses_report_ids = true;
+        break;
+      case 0x9: m_g.report_count = raw; break;
+      case 0xA:
+        if (m_stack.size() >= 64) return "Push nested too deep";
+        m_stack.push_back(m_g);
+        break;
+      case 0xB:
+        if (m_stack.empty()) return "Pop without Push";
+        m_g = m_stack.back();
+        m_stack.pop_back();
+        break;
+      default: return "unknown global item tag " + hex(uint32_t(tag));
+    }
+    return std::nullopt;
+  }
+
+  void local_item(int tag, uint32_t raw, int size) {
+    const uint32_t full = size == 4 ? raw : (m_g.usage_page << 16) | raw;  // 4 bytes: extended usage
+    switch (tag) {
+      case 0x0:
+        if (m_l.usages.size() < 4096) m_l.usages.push_back(full);
+        break;
+      case 0x1:
+        m_l.usage_min = full;
+        m_l.have_min = true;
+        break;
+      case 0x2:
+        m_l.usage_max = full;
+        m_l.have_max = true;
+        break;
+      default: break;  // designators, strings, delimiters: not needed for layouts
+    }
+  }
+
+  [[nodiscard]] bool inside_collection() const { return !m_collections.empty(); }
+  HidDescriptor take() { return std::move(m_out); }
+
+ private:
+  // One field per report count of an Input, Output or Feature item, appended to its report.
+  void add_fields(ReportKind kind, uint32_t raw, uint64_t count) {
+    const auto key = std::pair<uint8_t, int>{m_g.report_id, int(kind)};
+    auto it = m_report_index.find(key);
+    if (it == m_report_index.end()) {
+      it = m_report_index.emplace(key, m_out.reports.size()).first;
+      m_out.reports.push_back(HidReport{m_g.report_id, kind, 0, {}});
+    }
+    HidReport& rep = m_out.reports[it->second];
+    const bool constant = raw & 1, variable = raw & 2, relative = raw & 4;
+    uint32_t application = 0, physical = 0;
+    for (const auto& c : m_collections) {
+      if (c.type == 1 && application == 0) application = c.usage;
+      if (c.type == 0 || c.type == 2) physical = c.usage;
+    }
+    // Logical max declared with the sign bit set while min >= 0: read as unsigned (a common quirk).
+    int32_t lmax = m_g.logical_max;
+    if (m_g.logical_max_unsigned_hint && m_g.logical_min >= 0 && lmax < 0) lmax = int32_t(uint32_t(lmax) & 0x7FFFFFFF);
+    const bool phys_given = m_g.physical_min != 0 || m_g.physical_max != 0;
+    for (uint64_t k = 0; k < count; ++k) {
+      HidField f;
+      f.report_id = m_g.report_id;
+      f.kind = kind;
+      f.bit_offset = rep.bit_length;
+      f.bit_size = m_g.report_size;
+      f.logical_min = m_g.logical_min;
+      f.logical_max = lmax;
+      f.physical_min = phys_given ? m_g.physical_min : m_g.logical_min;
+      f.physical_max = phys_given ? m_g.physical_max : lmax;
+      f.unit = m_g.unit;
+      f.unit_exponent = m_g.unit_exponent;
+      f.constant = constant;
+      f.variable = variable;
+      f.relative = relative;
+      f.application = application;
+      f.physical_collection = physical;
+      if (!constant) {
+        if (variable) {
+          if (!m_l.usages.empty())
+            f.raw_usage = m_l.usages[std::min<size_t>(k, m_l.usages.size() - 1)];
+          else if (m_l.have_min)
+            f.raw_usage = m_l.usage_min + uint32_t(std::min<uint64_t>(k, uint64_t(m_l.usage_max - m_l.usage_min)));
+        } else {
+          f.raw_usage = !m_l.usages.empty() ? m_l.usages.front() : m_l.usage_min;
+          f.usage_max = m_l.have_max ? map_vendor_usage(m_l.usage_max) : map_vendor_usage(f.raw_usage);
+        }
+        f.usage = map_vendor_usage(f.raw_usage);
+      }
+      rep.bit_length += m_g.report_size;
+      rep.fields.push_back(f);
+    }
+  }
+
   struct Collection {
     uint8_t type;
     uint32_t usage;
   };
-  std::vector<Collection> collections;
-  std::map<std::pair<uint8_t, int>, size_t> report_index;  // (id, kind) -> reports[]
-  size_t total_fields = 0;
+  Globals m_g;
+  std::vector<Globals> m_stack;
+  Locals m_l;
+  std::vector<Collection> m_collections;
+  std::map<std::pair<uint8_t, int>, size_t> m_report_index;  // (id, kind) -> reports[]
+  size_t m_total_fields = 0;
+  HidDescriptor m_out;
+};
+
+}  // namespace
+
+tl::expected<HidDescriptor, std::string> parse_hid_descriptor(std::span<const uint8_t> bytes) {
+  DescriptorParser parser;
   size_t i = 0;
   auto fail = [&](const std::string& why) {
     return tl::unexpected("HID descriptor byte " + std::to_string(i) + ": " + why);
@@ -86,150 +231,22 @@ tl::expected<HidDescriptor, std::string> parse_hid_descriptor(std::span<const ui
     for (int k = 0; k < size; ++k) raw |= uint32_t(bytes[i + 1 + size_t(k)]) << (8 * k);
     const size_t item_at = i;
     i += 1 + size_t(size);
-    if (type == 0) {  // main
-      if (tag == 0x8 || tag == 0x9 || tag == 0xB) {
-        const ReportKind kind = tag == 0x8 ? ReportKind::input : tag == 0x9 ? ReportKind::output : ReportKind::feature;
-        if (g.report_size > 256) {
-          i = item_at;
-          return fail("report size " + std::to_string(g.report_size) + " bits is out of range");
-        }
-        const uint64_t count = g.report_count;
-        if (total_fields + count > kMaxHidFields) {
-          i = item_at;
-          return fail("more than " + std::to_string(kMaxHidFields) + " fields");
-        }
-        const auto key = std::pair<uint8_t, int>{g.report_id, int(kind)};
-        auto it = report_index.find(key);
-        if (it == report_index.end()) {
-          it = report_index.emplace(key, out.reports.size()).first;
-          out.reports.push_back(HidReport{g.report_id, kind, 0, {}});
-        }
-        HidReport& rep = out.reports[it->second];
-        const bool constant = raw & 1, variable = raw & 2, relative = raw & 4;
-        uint32_t application = 0, physical = 0;
-        for (const auto& c : collections) {
-          if (c.type == 1 && application == 0) application = c.usage;
-          if (c.type == 0 || c.type == 2) physical = c.usage;
-        }
-        // Logical max declared with the sign bit set while min >= 0: read as unsigned (a common quirk).
-        int32_t lmax = g.logical_max;
-        if (g.logical_max_unsigned_hint && g.logical_min >= 0 && lmax < 0) lmax = int32_t(uint32_t(lmax) & 0x7FFFFFFF);
-        const bool phys_given = g.physical_min != 0 || g.physical_max != 0;
-        for (uint64_t k = 0; k < count; ++k) {
-          HidField f;
-          f.report_id = g.report_id;
-          f.kind = kind;
-          f.bit_offset = rep.bit_length;
-          f.bit_size = g.report_size;
-          f.logical_min = g.logical_min;
-          f.logical_max = lmax;
-          f.physical_min = phys_given ? g.physical_min : g.logical_min;
-          f.physical_max = phys_given ? g.physical_max : lmax;
-          f.unit = g.unit;
-          f.unit_exponent = g.unit_exponent;
-          f.constant = constant;
-          f.variable = variable;
-          f.relative = relative;
-          f.application = application;
-          f.physical_collection = physical;
-          if (!constant) {
-            if (variable) {
-              if (!l.usages.empty())
-                f.raw_usage = l.usages[std::min<size_t>(k, l.usages.size() - 1)];
-              else if (l.have_min)
-                f.raw_usage = l.usage_min + uint32_t(std::min<uint64_t>(k, uint64_t(l.usage_max - l.usage_min)));
-            } else {
-              f.raw_usage = !l.usages.empty() ? l.usages.front() : l.usage_min;
-              f.usage_max = l.have_max ? map_vendor_usage(l.usage_max) : map_vendor_usage(f.raw_usage);
-            }
-            f.usage = map_vendor_usage(f.raw_usage);
-          }
-          rep.bit_length += g.report_size;
-          rep.fields.push_back(f);
-        }
-        total_fields += count;
-        l.clear();
-      } else if (tag == 0xA) {  // collection
-        if (collections.size() >= kMaxHidCollectionDepth) {
-          i = item_at;
-          return fail("collections nested too deep");
-        }
-        const uint32_t u = !l.usages.empty() ? l.usages.front() : 0;
-        collections.push_back({uint8_t(raw), map_vendor_usage(u)});
-        l.clear();
-      } else if (tag == 0xC) {  // end collection
-        if (collections.empty()) {
-          i = item_at;
-          return fail("End Collection without a Collection");
-        }
-        collections.pop_back();
-        l.clear();
-      } else {
-        i = item_at;
-        return fail("unknown main item tag " + hex(uint32_t(tag)));
-      }
-    } else if (type == 1) {  // global
-      switch (tag) {
-        case 0x0: g.usage_page = raw; break;
-        case 0x1: g.logical_min = signed_value(raw, size); break;
-        case 0x2:
-          g.logical_max = signed_value(raw, size);
-          g.logical_max_unsigned_hint = size > 0 && size < 4;
-          break;
-        case 0x3: g.physical_min = signed_value(raw, size); break;
-        case 0x4: g.physical_max = signed_value(raw, size); break;
-        case 0x5: g.unit_exponent = int8_t((raw & 0xF) >= 8 ? int(raw & 0xF) - 16 : int(raw & 0xF)); break;
-        case 0x6: g.unit = raw; break;
-        case 0x7: g.report_size = raw; break;
-        case 0x8:
-          if (raw == 0 || raw > 255) {
-            i = item_at;
-            return fail("report ID " + std::to_string(raw) + " is out of range");
-          }
-          g.report_id = uint8_t(raw);
-          out.uses_report_ids = true;
-          break;
-        case 0x9: g.report_count = raw; break;
-        case 0xA:
-          if (stack.size() >= 64) {
-            i = item_at;
-            return fail("Push nested too deep");
-          }
-          stack.push_back(g);
-          break;
-        case 0xB:
-          if (stack.empty()) {
-            i = item_at;
-            return fail("Pop without Push");
-          }
-          g = stack.back();
-          stack.pop_back();
-          break;
-        default: i = item_at; return fail("unknown global item tag " + hex(uint32_t(tag)));
-      }
-    } else if (type == 2) {                                                // local
-      const uint32_t full = size == 4 ? raw : (g.usage_page << 16) | raw;  // 4 bytes: extended usage
-      switch (tag) {
-        case 0x0:
-          if (l.usages.size() < 4096) l.usages.push_back(full);
-          break;
-        case 0x1:
-          l.usage_min = full;
-          l.have_min = true;
-          break;
-        case 0x2:
-          l.usage_max = full;
-          l.have_max = true;
-          break;
-        default: break;  // designators, strings, delimiters: not needed for layouts
-      }
-    } else {
+    std::optional<std::string> error;
+    if (type == 0)
+      error = parser.main_item(tag, raw);
+    else if (type == 1)
+      error = parser.global_item(tag, raw, size);
+    else if (type == 2)
+      parser.local_item(tag, raw, size);
+    else
+      error = "reserved item type";
+    if (error) {
       i = item_at;
-      return fail("reserved item type");
+      return fail(*error);
     }
   }
-  if (!collections.empty()) return tl::unexpected(std::string("HID descriptor ends inside a collection"));
-  return out;
+  if (parser.inside_collection()) return tl::unexpected(std::string("HID descriptor ends inside a collection"));
+  return parser.take();
 }
 
 static double length_mm(const HidField& f) {

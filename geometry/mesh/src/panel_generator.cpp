@@ -7,6 +7,8 @@
 // and crossed triangles are re-triangulated. Every vertex lies exactly on the analytic surface.
 #include "tapeline/geometry/mesh/panel_generator.hpp"
 
+#include "level_set_cut.hpp"
+
 #include "tapeline/geometry/mesh/mesh_io.hpp"
 
 #include <nlohmann/json.hpp>
@@ -26,22 +28,19 @@
 namespace tapeline::geometry {
 namespace {
 
+using mesh_steps::cut_level_set;
+using mesh_steps::Domain;
+
 constexpr double kPi = std::numbers::pi;
 double rad(double deg) { return deg * kPi / 180.0; }
 // Spacing of ground-truth polyline samples (mm): fine enough that the polyline is the curve for any
 // tolerance the tests use (0.01 mm on the mesh, 0.5 mm matching).
 constexpr double kTruthSpacing = 0.5;
-// Root finding of a level set along an edge stops when the bracket is this fraction of the edge.
-constexpr double kRootRelativeTolerance = 1e-14;
 // Grid spacing is capped at this fraction of the tightest plan-view radius of any isoline, so a curved
 // isoline cannot cross one grid edge twice (marching would miss both crossings).
 constexpr double kMaxGridToCurveRadius = 0.5;
-// |phi| below this (mm) counts as on the level set (a grid row lying on a ray, say).
-constexpr double kOnLevelSet = 1e-9;
 // Radial rays reach this far (mm) beyond a corner band's inner and outer isolines.
 constexpr double kRayBandMargin = 1.0;
-// A snapped vertex must keep every incident triangle at least this fraction of its previous area.
-constexpr double kSnapMinAreaRatio = 0.25;
 
 // ----- step profile ----------------------------------------------------------------------------------------
 struct Profile {
@@ -117,222 +116,6 @@ std::vector<Iso> step_isolines(const PanelStep& s, double tol) {
   }
   out.push_back({p.w, true, p.r1 > 0 ? "inner_end" : "inner_edge", p.r1});
   return out;
-}
-
-// ----- 2D domain mesh with level-set cuts ---------------------------------------------------------------------
-struct Domain {
-  std::vector<glm::dvec2> p;
-  std::vector<std::array<uint32_t, 3>> t;  // counter-clockwise in (x, y)
-  std::vector<uint8_t> locked;
-};
-
-double signed_area(const glm::dvec2& a, const glm::dvec2& b, const glm::dvec2& c) {
-  return 0.5 * ((b.x - a.x) * (c.y - a.y) - (b.y - a.y) * (c.x - a.x));
-}
-
-// Embeds the zero set of phi. Only triangles whose centroid satisfies `region` are cut (null = all); edges
-// split for them are split in their neighbours too, so the mesh stays conformal. With `candidates`, only
-// those triangles are examined (they must include every region triangle and its neighbours); triangles
-// the cut creates are appended to it.
-void cut_level_set(Domain& D, const std::function<double(glm::dvec2)>& phi, double snap_fraction, double h_max,
-                   const std::function<bool(glm::dvec2)>& region = nullptr,
-                   std::vector<uint32_t>* candidates = nullptr) {
-  std::vector<uint32_t> all;
-  if (!candidates) {
-    all.resize(D.t.size());
-    for (uint32_t k = 0; k < D.t.size(); ++k) all[k] = k;
-    candidates = &all;
-  }
-  // phi at vertices, computed on first use: densely for a whole-mesh cut, sparsely for a local one.
-  const bool dense = candidates == &all;
-  std::vector<double> f_dense(dense ? D.p.size() : 0, std::numeric_limits<double>::quiet_NaN());
-  std::unordered_map<uint32_t, double> f_sparse;
-  auto value = [&](uint32_t v) -> double& {
-    double* slot;
-    if (dense) {
-      if (v >= f_dense.size()) f_dense.resize(size_t(v) + 1, std::numeric_limits<double>::quiet_NaN());
-      slot = &f_dense[v];
-    } else {
-      slot = &f_sparse.try_emplace(v, std::numeric_limits<double>::quiet_NaN()).first->second;
-    }
-    if (std::isnan(*slot)) {
-      const double x = phi(D.p[v]);
-      *slot = std::abs(x) < kOnLevelSet ? 0.0 : x;  // on it: rounding must not invent crossings along it
-    }
-    return *slot;
-  };
-  auto in_region = [&](uint32_t k) {
-    const auto& t = D.t[k];
-    return !region || region((D.p[t[0]] + D.p[t[1]] + D.p[t[2]]) / 3.0);
-  };
-
-  // Snap: unlocked vertices of region triangles close to the level set move onto it, if their triangles
-  // stay well shaped.
-  std::vector<uint32_t> order;
-  for (uint32_t k : *candidates) {
-    if (!in_region(k)) continue;
-    for (auto v : D.t[k])
-      if (!D.locked[v] && std::abs(value(v)) < snap_fraction * h_max) order.push_back(v);
-  }
-  std::sort(order.begin(), order.end());  // deterministic
-  order.erase(std::unique(order.begin(), order.end()), order.end());
-  std::unordered_map<uint32_t, std::vector<uint32_t>> star;  // triangles around each snap candidate
-  for (uint32_t v : order) star[v];
-  if (!order.empty())
-    for (uint32_t k : *candidates)
-      for (auto v : D.t[k]) {
-        auto it = star.find(v);
-        if (it != star.end()) it->second.push_back(k);
-      }
-  for (uint32_t v : order) {
-    const auto& tris = star[v];
-    double min_edge = 1e300;
-    for (auto k : tris)
-      for (auto w : D.t[k])
-        if (w != v) min_edge = std::min(min_edge, glm::length(D.p[w] - D.p[v]));
-    if (std::abs(value(v)) >= snap_fraction * min_edge) continue;
-    glm::dvec2 q = D.p[v];
-    for (int it = 0; it < 8; ++it) {
-      const double e = 1e-6, fq = phi(q);
-      if (std::abs(fq) < 1e-13) break;
-      const glm::dvec2 g((phi(q + glm::dvec2(e, 0)) - phi(q - glm::dvec2(e, 0))) / (2 * e),
-                         (phi(q + glm::dvec2(0, e)) - phi(q - glm::dvec2(0, e))) / (2 * e));
-      const double g2 = glm::dot(g, g);
-      if (g2 < 1e-20) break;
-      q -= fq * g / g2;
-    }
-    if (std::abs(phi(q)) > kOnLevelSet) continue;
-    bool ok = true;
-    for (auto k : tris) {
-      auto tri = D.t[k];
-      const double before = signed_area(D.p[tri[0]], D.p[tri[1]], D.p[tri[2]]);
-      glm::dvec2 c[3] = {D.p[tri[0]], D.p[tri[1]], D.p[tri[2]]};
-      for (int j = 0; j < 3; ++j)
-        if (tri[size_t(j)] == v) c[j] = q;
-      if (signed_area(c[0], c[1], c[2]) < kSnapMinAreaRatio * before) {
-        ok = false;
-        break;
-      }
-    }
-    if (!ok) continue;
-    D.p[v] = q;
-    value(v) = 0.0;
-    D.locked[v] = 1;
-  }
-
-  auto sign = [&](uint32_t v) {
-    const double x = value(v);
-    return x > 0 ? 1 : (x < 0 ? -1 : 0);
-  };
-  std::unordered_map<uint64_t, uint32_t> split;
-  auto crossing = [&](uint32_t a, uint32_t b) -> uint32_t {
-    const uint64_t key = (uint64_t(std::min(a, b)) << 32) | std::max(a, b);
-    auto it = split.find(key);
-    if (it != split.end()) return it->second;
-    // Bisection on the segment, oriented from the negative end (deterministic whichever face asks).
-    const uint32_t lo_v = value(a) < 0 ? a : b, hi_v = value(a) < 0 ? b : a;
-    glm::dvec2 lo = D.p[lo_v], hi = D.p[hi_v];
-    const double len = glm::length(hi - lo);
-    for (int it2 = 0; it2 < 200 && glm::length(hi - lo) > kRootRelativeTolerance * len; ++it2) {
-      const glm::dvec2 m = 0.5 * (lo + hi);
-      if (phi(m) < 0)
-        lo = m;
-      else
-        hi = m;
-    }
-    const uint32_t id = uint32_t(D.p.size());
-    D.p.push_back(0.5 * (lo + hi));
-    D.locked.push_back(1);
-    value(id) = 0.0;
-    split.emplace(key, id);
-    return id;
-  };
-  auto emit_convex = [&](const std::vector<uint32_t>& poly, std::vector<std::array<uint32_t, 3>>& out) {
-    if (poly.size() == 3)
-      out.push_back({poly[0], poly[1], poly[2]});
-    else if (poly.size() == 4) {
-      const double d02 = glm::length(D.p[poly[0]] - D.p[poly[2]]), d13 = glm::length(D.p[poly[1]] - D.p[poly[3]]);
-      if (d02 <= d13) {
-        out.push_back({poly[0], poly[1], poly[2]});
-        out.push_back({poly[0], poly[2], poly[3]});
-      } else {
-        out.push_back({poly[1], poly[2], poly[3]});
-        out.push_back({poly[1], poly[3], poly[0]});
-      }
-    }
-  };
-  const size_t nc = candidates->size();
-  std::vector<std::array<uint32_t, 3>> pieces;
-  std::vector<uint8_t> done(nc, 0);
-  for (size_t ci = 0; ci < nc; ++ci) {
-    const uint32_t k = (*candidates)[ci];
-    const auto tri = D.t[k];
-    if (!in_region(k)) continue;
-    const int s0 = sign(tri[0]), s1 = sign(tri[1]), s2 = sign(tri[2]);
-    const bool pos = s0 > 0 || s1 > 0 || s2 > 0, neg = s0 < 0 || s1 < 0 || s2 < 0;
-    if (!(pos && neg)) continue;
-    // Boundary walk with crossings inserted, then split into the two sides at the zero points.
-    std::vector<uint32_t> ring;
-    std::vector<int> ring_sign;
-    for (int j = 0; j < 3; ++j) {
-      const uint32_t a = tri[size_t(j)], b = tri[size_t((j + 1) % 3)];
-      ring.push_back(a);
-      ring_sign.push_back(sign(a));
-      if (sign(a) * sign(b) < 0) {
-        ring.push_back(crossing(a, b));
-        ring_sign.push_back(0);
-      }
-    }
-    std::vector<size_t> zeros;
-    for (size_t j = 0; j < ring.size(); ++j)
-      if (ring_sign[j] == 0) zeros.push_back(j);
-    assert(zeros.size() == 2);
-    if (zeros.size() != 2) continue;
-    pieces.clear();
-    for (int side = 0; side < 2; ++side) {
-      std::vector<uint32_t> poly;
-      size_t j = zeros[size_t(side)];
-      const size_t stop = zeros[size_t(1 - side)];
-      poly.push_back(ring[j]);
-      do {
-        j = (j + 1) % ring.size();
-        poly.push_back(ring[j]);
-      } while (j != stop);
-      emit_convex(poly, pieces);
-    }
-    D.t[k] = pieces[0];
-    done[ci] = 1;
-    for (size_t j = 1; j < pieces.size(); ++j) {
-      candidates->push_back(uint32_t(D.t.size()));
-      D.t.push_back(pieces[j]);
-    }
-  }
-  if (!region || split.empty()) return;
-  // Conformity: a triangle outside the region with a split edge is split at that point (repeatedly).
-  auto split_of = [&](uint32_t a, uint32_t b) -> int64_t {
-    auto it = split.find((uint64_t(std::min(a, b)) << 32) | std::max(a, b));
-    return it == split.end() ? -1 : int64_t(it->second);
-  };
-  std::vector<uint32_t> stack;
-  for (size_t ci = 0; ci < nc; ++ci)
-    if (!done[ci]) stack.push_back((*candidates)[ci]);
-  while (!stack.empty()) {
-    const uint32_t k = stack.back();
-    stack.pop_back();
-    const auto tri = D.t[k];
-    for (int j = 0; j < 3; ++j) {
-      const uint32_t a = tri[size_t(j)], b = tri[size_t((j + 1) % 3)], c = tri[size_t((j + 2) % 3)];
-      const int64_t x = split_of(a, b);
-      if (x < 0) continue;
-      D.t[k] = {a, uint32_t(x), c};
-      const uint32_t nk = uint32_t(D.t.size());
-      D.t.push_back({uint32_t(x), b, c});
-      candidates->push_back(nk);
-      stack.push_back(k);
-      stack.push_back(nk);
-      break;
-    }
-  }
 }
 
 struct Rng {
@@ -526,137 +309,117 @@ tl::expected<GeneratedPanel, std::string> generate_panel(const PanelDesign& desi
 }
 
 namespace {
-tl::expected<GeneratedPanel, std::string> generate_once(const PanelDesign& design, const GenerateOptions& opt) {
-  if (auto ok = check_design(design); !ok) return tl::unexpected(ok.error());
-  if (opt.target_faces < 200 || opt.target_faces > 50'000'000)
-    return tl::unexpected("target faces " + std::to_string(opt.target_faces) + " is outside 200..50,000,000");
-  if (!(opt.scan_noise_mm >= 0 && opt.scan_noise_mm < 5))
-    return tl::unexpected(std::string("scan noise must be in [0, 5) mm"));
-
-  const double W = design.width, H = design.height, x0 = -0.5 * W;
-  // Grid spacing: start from the plain grid estimate and correct for the extra faces the cuts add.
-  double h = std::sqrt(2.0 * W * H * 1.2 / double(opt.target_faces));
-  double h_cap = 1e300;
-  if (opt.triangulation == Triangulation::cad)
-    for (const auto& s : design.steps)
-      h_cap = std::min(h_cap, kMaxGridToCurveRadius * (s.corner_radius - profile(s).w));
-  h = std::min(h, h_cap);
-  GeneratedPanel out;
-  out.design = design;
+// The jittered (scan) or regular (CAD-like) grid over the design's rows at spacing h, two triangles a cell.
+Domain grid_domain(const PanelDesign& design, const GenerateOptions& opt, double h, Rows& rows, size_t& nx) {
+  const double W = design.width, x0 = -0.5 * W;
   Domain D;
-  Rows rows;
-  size_t nx = 0;
-  double used_h = h;
-  for (int pass = 0; pass < 8; ++pass) {
-    used_h = h;
-    rows = make_rows(design, h, opt.outline_chord_tolerance_mm);
-    nx = std::max<size_t>(2, size_t(std::lround(W / h)));
-    const size_t ny = rows.y.size();
-    D = Domain{};
-    Rng rng(opt.seed);
-    D.p.reserve(nx * ny * 11 / 10);
-    for (size_t j = 0; j < ny; ++j)
-      for (size_t i = 0; i <= nx; ++i) {
-        glm::dvec2 q(x0 + W * double(i) / double(nx), rows.y[j]);
-        const bool boundary = i == 0 || i == nx || j == 0 || j + 1 == ny;
-        if (opt.triangulation == Triangulation::scan && !boundary) {
-          const double gy = std::min(rows.y[j] - rows.y[j - 1], rows.y[j + 1] - rows.y[j]);
-          q.x += (rng.uniform() - 0.5) * 0.6 * (W / double(nx));
-          q.y += (rng.uniform() - 0.5) * 0.6 * gy;
-        }
-        D.p.push_back(q);
-        D.locked.push_back(boundary || (opt.triangulation == Triangulation::cad && rows.feature[j]) ? 1 : 0);
+  rows = make_rows(design, h, opt.outline_chord_tolerance_mm);
+  nx = std::max<size_t>(2, size_t(std::lround(W / h)));
+  const size_t ny = rows.y.size();
+  Rng rng(opt.seed);
+  D.p.reserve(nx * ny * 11 / 10);
+  for (size_t j = 0; j < ny; ++j)
+    for (size_t i = 0; i <= nx; ++i) {
+      glm::dvec2 q(x0 + W * double(i) / double(nx), rows.y[j]);
+      const bool boundary = i == 0 || i == nx || j == 0 || j + 1 == ny;
+      if (opt.triangulation == Triangulation::scan && !boundary) {
+        const double gy = std::min(rows.y[j] - rows.y[j - 1], rows.y[j + 1] - rows.y[j]);
+        q.x += (rng.uniform() - 0.5) * 0.6 * (W / double(nx));
+        q.y += (rng.uniform() - 0.5) * 0.6 * gy;
       }
-    auto id = [&](size_t i, size_t j) { return uint32_t(j * (nx + 1) + i); };
-    for (size_t j = 0; j + 1 < ny; ++j)
-      for (size_t i = 0; i < nx; ++i) {
-        const uint32_t a = id(i, j), b = id(i + 1, j), c = id(i + 1, j + 1), e = id(i, j + 1);
-        const bool diag = opt.triangulation == Triangulation::scan ? (rng.uniform() < 0.5) : ((i + j) % 2 == 0);
-        if (diag) {
-          D.t.push_back({a, b, c});
-          D.t.push_back({a, c, e});
-        } else {
-          D.t.push_back({a, b, e});
-          D.t.push_back({b, c, e});
-        }
-      }
-    if (opt.triangulation == Triangulation::cad) {
-      // Radial rays through each rounded corner's band first, so the isolines cut afterwards get vertices
-      // (exactly on the curve) at most ray-spacing apart there.
-      for (const auto& s : design.steps) {
-        const Profile pr = profile(s);
-        const double rho_out = s.corner_radius, rho_in = s.corner_radius - pr.w;
-        const double dtheta = std::sqrt(8.0 * opt.feature_chord_tolerance_mm / rho_out);
-        const int n = std::max(2, int(std::ceil((kPi / 2) / dtheta)));
-        const glm::dvec2 inner = s.half_size - s.corner_radius;
-        for (int c = 0; c < 4; ++c) {
-          const glm::dvec2 centre =
-              s.center + glm::dvec2(c == 0 || c == 1 ? inner.x : -inner.x, c == 1 || c == 2 ? inner.y : -inner.y);
-          const double a0 = -kPi / 2 + c * kPi / 2;
-          const double lo = std::max(rho_in - kRayBandMargin, 0.0), hi = rho_out + kRayBandMargin;
-          // Every triangle a ray of this corner can touch (or neighbour): the corner's band, widened by 2h.
-          std::vector<uint32_t> corner_tris;
-          for (uint32_t k = 0; k < D.t.size(); ++k) {
-            const auto& t = D.t[k];
-            const glm::dvec2 r = (D.p[t[0]] + D.p[t[1]] + D.p[t[2]]) / 3.0 - centre;
-            const double len = glm::length(r);
-            if (len > lo - 2 * h && len < hi + 2 * h) corner_tris.push_back(k);
-          }
-          for (int k = 0; k <= n; ++k) {  // k = 0 and n: the junctions with the straight sides
-            const double a = a0 + (kPi / 2) * k / n;
-            const glm::dvec2 dir(std::cos(a), std::sin(a)), nrm(-dir.y, dir.x);
-            auto phi = [centre, nrm](glm::dvec2 q) { return glm::dot(q - centre, nrm); };
-            // Triangles near this ray inside the band: no triangle is larger than ~h, so any that the ray
-            // crosses has its centroid within that angular window.
-            const double window = 1.5 * h / std::max(lo, 1.0) + dtheta;
-            auto region = [centre, dir, a, lo, hi, window](glm::dvec2 q) {
-              const glm::dvec2 r = q - centre;
-              const double len = glm::length(r);
-              if (len < lo || len > hi || glm::dot(r, dir) <= 0) return false;
-              double ang = std::atan2(r.y, r.x) - a;
-              while (ang < -kPi) ang += 2 * kPi;
-              while (ang > kPi) ang -= 2 * kPi;
-              return std::abs(ang) < window;
-            };
-            cut_level_set(D, phi, opt.snap_fraction, h, region, &corner_tris);
-          }
-        }
-      }
-      for (const auto& s : design.steps)
-        for (const auto& iso : step_isolines(s, opt.fillet_chord_tolerance_mm)) {
-          const PanelStep* sp = &s;
-          const double t = iso.t;
-          cut_level_set(
-              D, [sp, t](glm::dvec2 q) { return sdf_rounded_rect(q, *sp) + t; }, opt.snap_fraction, h);
-        }
+      D.p.push_back(q);
+      D.locked.push_back(boundary || (opt.triangulation == Triangulation::cad && rows.feature[j]) ? 1 : 0);
     }
-    const double ratio = double(D.t.size()) / double(opt.target_faces);
-    if (std::abs(ratio - 1.0) < 0.02 || pass == 7) break;
-    h = std::min(h * std::pow(ratio, 0.6), h_cap);  // damped: fixed rows and refinement are not quadratic in 1/h
-    if (h == h_cap && used_h == h_cap) break;       // the design needs at least this many faces
-  }
-  h = used_h;
-  if (double(D.t.size()) > 1.05 * double(opt.target_faces))
-    return tl::unexpected("a feature-aligned CAD-like tessellation of this design at these tolerances needs at least " +
-                          std::to_string(D.t.size()) + " faces (asked for " + std::to_string(opt.target_faces) +
-                          "); ask for more faces, relax the chord tolerances, or use the scan triangulation");
-  out.grid_columns = nx;
-  out.grid_rows = rows.y.size();
-  out.grid_spacing_mm = h;
+  auto id = [&](size_t i, size_t j) { return uint32_t(j * (nx + 1) + i); };
+  for (size_t j = 0; j + 1 < ny; ++j)
+    for (size_t i = 0; i < nx; ++i) {
+      const uint32_t a = id(i, j), b = id(i + 1, j), c = id(i + 1, j + 1), e = id(i, j + 1);
+      const bool diag = opt.triangulation == Triangulation::scan ? (rng.uniform() < 0.5) : ((i + j) % 2 == 0);
+      if (diag) {
+        D.t.push_back({a, b, c});
+        D.t.push_back({a, c, e});
+      } else {
+        D.t.push_back({a, b, e});
+        D.t.push_back({b, c, e});
+      }
+    }
+  return D;
+}
 
-  Rng rng(opt.seed ^ 0x9e3779b97f4a7c15ull);
-  // Scan: small holes, punched as unions of vertex stars so their rims stay manifold.
-  std::vector<uint8_t> drop(D.t.size(), 0);
-  if (opt.triangulation == Triangulation::scan) {
-    for (int k = 0; k < opt.scan_holes; ++k) {
-      const glm::dvec2 c(x0 + 60 + rng.uniform() * (W - 120), 30 + rng.uniform() * (H - 60));
-      const double r = h * (1.0 + rng.uniform());
-      std::vector<uint8_t> in(D.p.size(), 0);
-      for (size_t v = 0; v < D.p.size(); ++v) in[v] = glm::length(D.p[v] - c) < r;
-      for (size_t f = 0; f < D.t.size(); ++f)
-        if (in[D.t[f][0]] || in[D.t[f][1]] || in[D.t[f][2]]) drop[f] = 1;
+// CAD-like: radial rays through each rounded corner's band first, so the isolines cut afterwards get
+// vertices (exactly on the curve) at most ray-spacing apart there.
+void embed_corner_rays(Domain& D, const PanelDesign& design, const GenerateOptions& opt, double h) {
+  for (const auto& s : design.steps) {
+    const Profile pr = profile(s);
+    const double rho_out = s.corner_radius, rho_in = s.corner_radius - pr.w;
+    const double dtheta = std::sqrt(8.0 * opt.feature_chord_tolerance_mm / rho_out);
+    const int n = std::max(2, int(std::ceil((kPi / 2) / dtheta)));
+    const glm::dvec2 inner = s.half_size - s.corner_radius;
+    for (int c = 0; c < 4; ++c) {
+      const glm::dvec2 centre =
+          s.center + glm::dvec2(c == 0 || c == 1 ? inner.x : -inner.x, c == 1 || c == 2 ? inner.y : -inner.y);
+      const double a0 = -kPi / 2 + c * kPi / 2;
+      const double lo = std::max(rho_in - kRayBandMargin, 0.0), hi = rho_out + kRayBandMargin;
+      // Every triangle a ray of this corner can touch (or neighbour): the corner's band, widened by 2h.
+      std::vector<uint32_t> corner_tris;
+      for (uint32_t k = 0; k < D.t.size(); ++k) {
+        const auto& t = D.t[k];
+        const glm::dvec2 r = (D.p[t[0]] + D.p[t[1]] + D.p[t[2]]) / 3.0 - centre;
+        const double len = glm::length(r);
+        if (len > lo - 2 * h && len < hi + 2 * h) corner_tris.push_back(k);
+      }
+      for (int k = 0; k <= n; ++k) {  // k = 0 and n: the junctions with the straight sides
+        const double a = a0 + (kPi / 2) * k / n;
+        const glm::dvec2 dir(std::cos(a), std::sin(a)), nrm(-dir.y, dir.x);
+        auto phi = [centre, nrm](glm::dvec2 q) { return glm::dot(q - centre, nrm); };
+        // Triangles near this ray inside the band: no triangle is larger than ~h, so any that the ray
+        // crosses has its centroid within that angular window.
+        const double window = 1.5 * h / std::max(lo, 1.0) + dtheta;
+        auto region = [centre, dir, a, lo, hi, window](glm::dvec2 q) {
+          const glm::dvec2 r = q - centre;
+          const double len = glm::length(r);
+          if (len < lo || len > hi || glm::dot(r, dir) <= 0) return false;
+          double ang = std::atan2(r.y, r.x) - a;
+          while (ang < -kPi) ang += 2 * kPi;
+          while (ang > kPi) ang -= 2 * kPi;
+          return std::abs(ang) < window;
+        };
+        cut_level_set(D, phi, opt.snap_fraction, h, region, &corner_tris);
+      }
     }
   }
+}
+
+// CAD-like: every step's isolines (fillet boundaries, creases) cut into the domain.
+void embed_isolines(Domain& D, const PanelDesign& design, const GenerateOptions& opt, double h) {
+  for (const auto& s : design.steps)
+    for (const auto& iso : step_isolines(s, opt.fillet_chord_tolerance_mm)) {
+      const PanelStep* sp = &s;
+      const double t = iso.t;
+      cut_level_set(
+          D, [sp, t](glm::dvec2 q) { return sdf_rounded_rect(q, *sp) + t; }, opt.snap_fraction, h);
+    }
+}
+
+// Scan: small holes, punched as unions of vertex stars so their rims stay manifold; returns the faces to drop.
+std::vector<uint8_t> punch_holes(const Domain& D, const PanelDesign& design, const GenerateOptions& opt, double h,
+                                 Rng& rng) {
+  const double W = design.width, H = design.height, x0 = -0.5 * W;
+  std::vector<uint8_t> drop(D.t.size(), 0);
+  for (int k = 0; k < opt.scan_holes; ++k) {
+    const glm::dvec2 c(x0 + 60 + rng.uniform() * (W - 120), 30 + rng.uniform() * (H - 60));
+    const double r = h * (1.0 + rng.uniform());
+    std::vector<uint8_t> in(D.p.size(), 0);
+    for (size_t v = 0; v < D.p.size(); ++v) in[v] = glm::length(D.p[v] - c) < r;
+    for (size_t f = 0; f < D.t.size(); ++f)
+      if (in[D.t[f][0]] || in[D.t[f][1]] || in[D.t[f][2]]) drop[f] = 1;
+  }
+  return drop;
+}
+
+// The domain lifted onto the design's surface (scan: with noise along the normal), dropped faces left out.
+TriangleSoup lift_soup(const Domain& D, const std::vector<uint8_t>& drop, const PanelDesign& design,
+                       const GenerateOptions& opt, Rng& rng) {
   TriangleSoup soup;
   soup.points.resize(D.p.size());
   for (size_t v = 0; v < D.p.size(); ++v) {
@@ -675,12 +438,12 @@ tl::expected<GeneratedPanel, std::string> generate_once(const PanelDesign& desig
     const auto& t = D.t[f];
     soup.triangles.push_back(t);  // counter-clockwise in (x, y): the normal faces +z, the driver
   }
-  auto built = build_mesh_into(std::move(soup), out.mesh, {}, "generated panel");
-  if (!built) return tl::unexpected(built.error());
-  out.mesh.axes = Axes{.forward = {0, 0, -1}, .up = {0, 1, 0}};
+  return soup;
+}
 
-  // Ground truth.
-  int next_id = 0;
+// Ground truth: the base's crease and fillet lines, each step's feature isolines, the outline.
+void truth_curves(const PanelDesign& design, const GenerateOptions& opt, GeneratedPanel& out, int& next_id) {
+  const double W = design.width, H = design.height, x0 = -0.5 * W;
   auto lift = [&](glm::dvec2 q) { return panel_point(design, q.x, q.y); };
   auto hline = [&](double y, FeatureType type, const std::string& source, double radius) {
     TruthCurve c{next_id++, type, false, source, radius, {}};
@@ -712,51 +475,109 @@ tl::expected<GeneratedPanel, std::string> generate_once(const PanelDesign& desig
     }
     out.curves.push_back(std::move(c));
   }
-  // Scan: each hole's rim as cut (the mesh's boundary loops other than the outline), noise-free. The mesh
-  // holds the referenced soup vertices in order (build_mesh_into drops the hole's inner ones).
-  if (opt.triangulation == Triangulation::scan && opt.scan_holes > 0) {
-    std::vector<size_t> domain_of;  // mesh vertex -> domain point
-    {
-      std::vector<uint8_t> used(D.p.size(), 0);
-      for (size_t f = 0; f < D.t.size(); ++f)
-        if (!drop[f])
-          for (auto v : D.t[f]) used[v] = 1;
-      for (size_t v = 0; v < D.p.size(); ++v)
-        if (used[v]) domain_of.push_back(v);
-    }
-    std::vector<uint8_t> seen(out.mesh.n_halfedges(), 0);
-    std::vector<std::vector<glm::dvec3>> loops;
-    for (auto h0 : out.mesh.halfedges()) {
-      if (!out.mesh.is_boundary(h0) || seen[size_t(h0.idx())]) continue;
-      std::vector<glm::dvec3> loop;
-      bool mapped = true;
-      auto he = h0;
-      do {
-        seen[size_t(he.idx())] = 1;
-        const auto v = size_t(out.mesh.from_vertex_handle(he).idx());
-        mapped = mapped && v < domain_of.size();
-        if (mapped) loop.push_back(lift(D.p[domain_of[v]]));
-        he = out.mesh.next_halfedge_handle(he);
-      } while (he != h0 && loop.size() <= out.mesh.n_halfedges());
-      if (mapped) loops.push_back(std::move(loop));
-    }
-    // The outline is the longest loop.
-    auto length = [](const std::vector<glm::dvec3>& l) {
-      double s = 0.0;
-      for (size_t i = 0; i < l.size(); ++i) s += glm::length(l[(i + 1) % l.size()] - l[i]);
-      return s;
-    };
-    size_t outline = 0;
-    double longest = 0.0;
-    for (size_t i = 0; i < loops.size(); ++i)
-      if (const double l = length(loops[i]); l > longest) {
-        longest = l;
-        outline = i;
-      }
-    for (size_t i = 0; i < loops.size(); ++i)
-      if (i != outline)
-        out.curves.push_back({next_id++, FeatureType::outline, true, "hole_rim", 0.0, std::move(loops[i])});
+}
+
+// Scan: each hole's rim as cut (the mesh's boundary loops other than the outline), noise-free. The mesh holds
+// the referenced soup vertices in order (build_mesh_into drops the hole's inner ones).
+void hole_rims(const Domain& D, const std::vector<uint8_t>& drop, const PanelDesign& design, GeneratedPanel& out,
+               int& next_id) {
+  auto lift = [&](glm::dvec2 q) { return panel_point(design, q.x, q.y); };
+  std::vector<size_t> domain_of;  // mesh vertex -> domain point
+  {
+    std::vector<uint8_t> used(D.p.size(), 0);
+    for (size_t f = 0; f < D.t.size(); ++f)
+      if (!drop[f])
+        for (auto v : D.t[f]) used[v] = 1;
+    for (size_t v = 0; v < D.p.size(); ++v)
+      if (used[v]) domain_of.push_back(v);
   }
+  std::vector<uint8_t> seen(out.mesh.n_halfedges(), 0);
+  std::vector<std::vector<glm::dvec3>> loops;
+  for (auto h0 : out.mesh.halfedges()) {
+    if (!out.mesh.is_boundary(h0) || seen[size_t(h0.idx())]) continue;
+    std::vector<glm::dvec3> loop;
+    bool mapped = true;
+    auto he = h0;
+    do {
+      seen[size_t(he.idx())] = 1;
+      const auto v = size_t(out.mesh.from_vertex_handle(he).idx());
+      mapped = mapped && v < domain_of.size();
+      if (mapped) loop.push_back(lift(D.p[domain_of[v]]));
+      he = out.mesh.next_halfedge_handle(he);
+    } while (he != h0 && loop.size() <= out.mesh.n_halfedges());
+    if (mapped) loops.push_back(std::move(loop));
+  }
+  // The outline is the longest loop.
+  auto length = [](const std::vector<glm::dvec3>& l) {
+    double s = 0.0;
+    for (size_t i = 0; i < l.size(); ++i) s += glm::length(l[(i + 1) % l.size()] - l[i]);
+    return s;
+  };
+  size_t outline = 0;
+  double longest = 0.0;
+  for (size_t i = 0; i < loops.size(); ++i)
+    if (const double l = length(loops[i]); l > longest) {
+      longest = l;
+      outline = i;
+    }
+  for (size_t i = 0; i < loops.size(); ++i)
+    if (i != outline)
+      out.curves.push_back({next_id++, FeatureType::outline, true, "hole_rim", 0.0, std::move(loops[i])});
+}
+
+tl::expected<GeneratedPanel, std::string> generate_once(const PanelDesign& design, const GenerateOptions& opt) {
+  if (auto ok = check_design(design); !ok) return tl::unexpected(ok.error());
+  if (opt.target_faces < 200 || opt.target_faces > 50'000'000)
+    return tl::unexpected("target faces " + std::to_string(opt.target_faces) + " is outside 200..50,000,000");
+  if (!(opt.scan_noise_mm >= 0 && opt.scan_noise_mm < 5))
+    return tl::unexpected(std::string("scan noise must be in [0, 5) mm"));
+
+  const double W = design.width, H = design.height;
+  // Grid spacing: start from the plain grid estimate and correct for the extra faces the cuts add.
+  double h = std::sqrt(2.0 * W * H * 1.2 / double(opt.target_faces));
+  double h_cap = 1e300;
+  if (opt.triangulation == Triangulation::cad)
+    for (const auto& s : design.steps)
+      h_cap = std::min(h_cap, kMaxGridToCurveRadius * (s.corner_radius - profile(s).w));
+  h = std::min(h, h_cap);
+  GeneratedPanel out;
+  out.design = design;
+  Domain D;
+  Rows rows;
+  size_t nx = 0;
+  double used_h = h;
+  for (int pass = 0; pass < 8; ++pass) {
+    used_h = h;
+    D = grid_domain(design, opt, h, rows, nx);
+    if (opt.triangulation == Triangulation::cad) {
+      embed_corner_rays(D, design, opt, h);
+      embed_isolines(D, design, opt, h);
+    }
+    const double ratio = double(D.t.size()) / double(opt.target_faces);
+    if (std::abs(ratio - 1.0) < 0.02 || pass == 7) break;
+    h = std::min(h * std::pow(ratio, 0.6), h_cap);  // damped: fixed rows and refinement are not quadratic in 1/h
+    if (h == h_cap && used_h == h_cap) break;       // the design needs at least this many faces
+  }
+  h = used_h;
+  if (double(D.t.size()) > 1.05 * double(opt.target_faces))
+    return tl::unexpected("a feature-aligned CAD-like tessellation of this design at these tolerances needs at least " +
+                          std::to_string(D.t.size()) + " faces (asked for " + std::to_string(opt.target_faces) +
+                          "); ask for more faces, relax the chord tolerances, or use the scan triangulation");
+  out.grid_columns = nx;
+  out.grid_rows = rows.y.size();
+  out.grid_spacing_mm = h;
+
+  Rng rng(opt.seed ^ 0x9e3779b97f4a7c15ull);
+  const std::vector<uint8_t> drop = opt.triangulation == Triangulation::scan ? punch_holes(D, design, opt, h, rng)
+                                                                             : std::vector<uint8_t>(D.t.size(), 0);
+  TriangleSoup soup = lift_soup(D, drop, design, opt, rng);
+  auto built = build_mesh_into(std::move(soup), out.mesh, {}, "generated panel");
+  if (!built) return tl::unexpected(built.error());
+  out.mesh.axes = Axes{.forward = {0, 0, -1}, .up = {0, 1, 0}};
+
+  int next_id = 0;
+  truth_curves(design, opt, out, next_id);
+  if (opt.triangulation == Triangulation::scan && opt.scan_holes > 0) hole_rims(D, drop, design, out, next_id);
   out.used = opt;
   return out;
 }

@@ -35,7 +35,6 @@ constexpr double kClosedMinLengthRatio = 1.6;
 constexpr double kScoreDistanceCap = 0.25;
 constexpr std::size_t kUncoveredProbes = 96;
 
-
 inline double deg(double rad) { return rad * 180.0 / kPi; }
 inline glm::dvec2 perp(glm::dvec2 v) { return {-v.y, v.x}; }
 inline double cross(glm::dvec2 a, glm::dvec2 b) { return a.x * b.y - a.y * b.x; }
