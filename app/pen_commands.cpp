@@ -59,20 +59,14 @@ int pen_describe(const std::string& path) {
     r["width_mm"] = p.width_mm();
     r["height_mm"] = p.height_mm();
     auto& fields = r["fields"];
+    // The pen fields by name, packed as a table
+    // clang-format off
     const std::pair<const char*, const std::optional<input::HidField>*> named[] = {
-        {"x", &p.x},
-        {"y", &p.y},
-        {"tip_pressure", &p.pressure},
-        {"x_tilt", &p.tilt_x},
-        {"y_tilt", &p.tilt_y},
-        {"tip_switch", &p.tip},
-        {"barrel_switch", &p.barrel1},
-        {"secondary_barrel_switch", &p.barrel2},
-        {"eraser", &p.eraser},
-        {"invert", &p.invert},
-        {"in_range", &p.in_range},
-        {"serial", &p.serial},
+        {"x", &p.x}, {"y", &p.y}, {"tip_pressure", &p.pressure}, {"x_tilt", &p.tilt_x}, {"y_tilt", &p.tilt_y},
+        {"tip_switch", &p.tip}, {"barrel_switch", &p.barrel1}, {"secondary_barrel_switch", &p.barrel2},
+        {"eraser", &p.eraser}, {"invert", &p.invert}, {"in_range", &p.in_range}, {"serial", &p.serial},
         {"tool_type", &p.tool_type}};
+    // clang-format on
     for (const auto& [name, f] : named)
       if (*f) fields[name] = field_json(**f);
     pens.push_back(r);

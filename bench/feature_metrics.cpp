@@ -1,6 +1,7 @@
 // Feature-extraction figures on generated panels against the generator's ground truth, with options
 // overridden: feature_metrics [cad|scan] [faces=N] [noise=MM] [seed=N] [name=value ...]
 #include "feature_match.hpp"
+#include "knobs.hpp"
 #include "tapeline/geometry/features/feature_curves.hpp"
 #include "tapeline/geometry/mesh/panel_generator.hpp"
 
@@ -15,53 +16,29 @@ int main(int argc, char** argv) {
   using namespace tapeline::geometry;
   GenerateOptions g{.target_faces = 60000, .seed = 3, .triangulation = Triangulation::scan, .scan_noise_mm = 0.05};
   FeatureOptions o;
-  std::map<std::string, double*> knobs = {{"normal_radius_mm", &o.normal_radius_mm},
-                                          {"max_radius_mm", &o.max_radius_mm},
-                                          {"sharp_width_mm", &o.sharp_width_mm},
-                                          {"profile_half_width_mm", &o.profile_half_width_mm},
-                                          {"profile_bin_mm", &o.profile_bin_mm},
-                                          {"min_length_mm", &o.min_length_mm},
-                                          {"bridge_gap_mm", &o.bridge_gap_mm},
-                                          {"merge_distance_mm", &o.merge_distance_mm},
-                                          {"corner_angle_deg", &o.corner_angle_deg},
-                                          {"bend_angle_deg", &o.bend_angle_deg},
-                                          {"curvature_jump", &o.curvature_jump},
-                                          {"max_fillet_radius_mm", &o.max_fillet_radius_mm},
-                                          {"far_agreement_mm", &o.far_agreement_mm},
-                                          {"min_region_mm2", &o.min_region_mm2},
-                                          {"spike_mm", &o.spike_mm},
-                                          {"tangent_span_factor", &o.tangent_span_factor},
-                                          {"noise", &g.scan_noise_mm}};
+  // Knobs by name, packed as a table
+  // clang-format off
+  std::map<std::string, double*> knobs = {
+      {"normal_radius_mm", &o.normal_radius_mm}, {"max_radius_mm", &o.max_radius_mm},
+      {"sharp_width_mm", &o.sharp_width_mm}, {"profile_half_width_mm", &o.profile_half_width_mm},
+      {"profile_bin_mm", &o.profile_bin_mm}, {"min_length_mm", &o.min_length_mm},
+      {"bridge_gap_mm", &o.bridge_gap_mm}, {"merge_distance_mm", &o.merge_distance_mm},
+      {"corner_angle_deg", &o.corner_angle_deg}, {"bend_angle_deg", &o.bend_angle_deg},
+      {"curvature_jump", &o.curvature_jump}, {"max_fillet_radius_mm", &o.max_fillet_radius_mm},
+      {"far_agreement_mm", &o.far_agreement_mm}, {"min_region_mm2", &o.min_region_mm2}, {"spike_mm", &o.spike_mm},
+      {"tangent_span_factor", &o.tangent_span_factor}, {"noise", &g.scan_noise_mm}};
+  // clang-format on
   for (int i = 1; i < argc; ++i) {
-    const std::string a = argv[i];
-    if (a == "cad") g.triangulation = Triangulation::cad;
-    if (a == "scan") g.triangulation = Triangulation::scan;
-    const auto eq = a.find('=');
-    if (eq == std::string::npos) continue;
-    const std::string name = a.substr(0, eq);
-    if (name == "faces") {
-      g.target_faces = std::size_t(std::stoul(a.substr(eq + 1)));
-      continue;
-    }
-    if (name == "seed") {
-      g.seed = std::uint32_t(std::stoul(a.substr(eq + 1)));
-      continue;
-    }
-    if (name == "threads") {
-      o.threads = std::stoi(a.substr(eq + 1));
-      continue;
-    }
-    if (name == "cross_plateaus") {
-      o.cross_plateaus = std::stoi(a.substr(eq + 1)) != 0;
-      continue;
-    }
-    const auto it = knobs.find(name);
-    if (it == knobs.end()) {
-      std::fprintf(stderr, "unknown knob %s\n", a.c_str());
-      return 2;
-    }
-    *it->second = std::stod(a.substr(eq + 1));
+    if (std::strcmp(argv[i], "cad") == 0) g.triangulation = Triangulation::cad;
+    if (std::strcmp(argv[i], "scan") == 0) g.triangulation = Triangulation::scan;
   }
+  tapeline::bench::Knobs k;
+  k.add(knobs);
+  k.add("faces", &g.target_faces);
+  k.add("seed", &g.seed);
+  k.add("threads", &o.threads);
+  k.add("cross_plateaus", &o.cross_plateaus);
+  if (!k.apply(argc, argv)) return 2;
   auto panel = generate_panel(default_panel_design(), g);
   if (!panel) {
     std::fprintf(stderr, "%s\n", panel.error().c_str());

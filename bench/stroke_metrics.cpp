@@ -2,6 +2,7 @@
 // Usage: stroke_metrics [held-out] [name=value ...] — "held-out" reports s07–s11 and Quick, Draw! instead (what
 // the test checks); `show PATTERN` lists matching strokes' candidates; `sides` and `corners` measure the
 // tuning subjects' polygons. Options apply to every mode.
+#include "knobs.hpp"
 #include "stroke_corpus.hpp"
 
 #include <algorithm>
@@ -31,64 +32,40 @@ void print_quantiles(const char* what, std::vector<double> v, const char* unit) 
 
 // Overrides for tuning: name=value arguments set the options' knobs and counts (false: an unknown knob).
 bool apply_knobs(int argc, char** argv, tapeline::geometry::BeautifyOptions& o) {
-  std::map<std::string, double*> knobs = {{"error_weight", &o.error_weight},
-                                          {"segment_penalty", &o.segment_penalty},
-                                          {"arc_segment_penalty", &o.arc_segment_penalty},
-                                          {"circle_penalty", &o.circle_penalty},
-                                          {"ellipse_penalty", &o.ellipse_penalty},
-                                          {"freeform_penalty", &o.freeform_penalty},
-                                          {"uncovered_weight", &o.uncovered_weight},
-                                          {"alternative_penalty", &o.alternative_penalty},
-                                          {"split_gain", &o.split_gain},
-                                          {"arc_gain", &o.arc_gain},
-                                          {"hook_fraction", &o.hook_fraction},
-                                          {"hook_min_turn_deg", &o.hook_min_turn_deg},
-                                          {"closed_gap_fraction", &o.closed_gap_fraction},
-                                          {"fillet_min_fraction", &o.fillet_min_fraction},
-                                          {"closed_freeform_penalty", &o.closed_freeform_penalty},
-                                          {"composite_shallow_weight", &o.composite_shallow_weight},
-                                          {"fillet_penalty", &o.fillet_penalty},
-                                          {"max_deviation_weight", &o.max_deviation_weight},
-                                          {"corner_max_deviation_fraction", &o.corner_max_deviation_fraction},
-                                          {"freeform_control_penalty", &o.freeform_control_penalty},
-                                          {"freeform_jitter_factor", &o.freeform_jitter_factor},
-                                          {"shallow_arc_penalty", &o.shallow_arc_penalty},
-                                          {"shallow_arc_deg", &o.shallow_arc_deg},
-                                          {"simplified_polygon_penalty", &o.simplified_polygon_penalty},
-                                          {"shallow_arc_full_deg", &o.shallow_arc_full_deg},
-                                          {"flat_ellipse_penalty", &o.flat_ellipse_penalty},
-                                          {"weak_corner_penalty", &o.weak_corner_penalty},
-                                          {"weak_corner_deg", &o.weak_corner_deg},
-                                          {"duplicate_tolerance_fraction", &o.duplicate_tolerance_fraction},
-                                          {"polygon_penalty", &o.polygon_penalty},
-                                          {"loop_max_turns", &o.loop_max_turns},
-                                          {"closed_sweep_turns", &o.closed_sweep_turns},
-                                          {"relative_window", &o.relative_window},
-                                          {"smooth_join_deg", &o.smooth_join_deg}};
-  std::map<std::string, std::size_t*> counts = {{"fit_points", &o.fit_points},
-                                                {"piece_fit_points", &o.piece_fit_points},
-                                                {"freeform_fit_points", &o.freeform_fit_points},
-                                                {"ellipse_fit_points", &o.ellipse_fit_points},
-                                                {"scoring_points", &o.scoring_points},
-                                                {"segmentation_max_points", &o.segmentation_max_points},
-                                                {"max_segments", &o.max_segments}};
-  for (int i = 1; i < argc; ++i) {
-    const std::string a = argv[i];
-    const auto eq = a.find('=');
-    if (eq == std::string::npos) continue;
-    const std::string name = a.substr(0, eq);
-    if (const auto c = counts.find(name); c != counts.end()) {
-      *c->second = std::size_t(std::stoul(a.substr(eq + 1)));
-      continue;
-    }
-    const auto it = knobs.find(name);
-    if (it == knobs.end()) {
-      std::fprintf(stderr, "unknown knob %s\n", a.c_str());
-      return false;
-    }
-    *it->second = std::stod(a.substr(eq + 1));
-  }
-  return true;
+  // Knobs by name, packed as a table
+  // clang-format off
+  std::map<std::string, double*> knobs = {
+      {"error_weight", &o.error_weight}, {"segment_penalty", &o.segment_penalty},
+      {"arc_segment_penalty", &o.arc_segment_penalty}, {"circle_penalty", &o.circle_penalty},
+      {"ellipse_penalty", &o.ellipse_penalty}, {"freeform_penalty", &o.freeform_penalty},
+      {"uncovered_weight", &o.uncovered_weight}, {"alternative_penalty", &o.alternative_penalty},
+      {"split_gain", &o.split_gain}, {"arc_gain", &o.arc_gain}, {"hook_fraction", &o.hook_fraction},
+      {"hook_min_turn_deg", &o.hook_min_turn_deg}, {"closed_gap_fraction", &o.closed_gap_fraction},
+      {"fillet_min_fraction", &o.fillet_min_fraction}, {"closed_freeform_penalty", &o.closed_freeform_penalty},
+      {"composite_shallow_weight", &o.composite_shallow_weight}, {"fillet_penalty", &o.fillet_penalty},
+      {"max_deviation_weight", &o.max_deviation_weight},
+      {"corner_max_deviation_fraction", &o.corner_max_deviation_fraction},
+      {"freeform_control_penalty", &o.freeform_control_penalty},
+      {"freeform_jitter_factor", &o.freeform_jitter_factor}, {"shallow_arc_penalty", &o.shallow_arc_penalty},
+      {"shallow_arc_deg", &o.shallow_arc_deg}, {"simplified_polygon_penalty", &o.simplified_polygon_penalty},
+      {"shallow_arc_full_deg", &o.shallow_arc_full_deg}, {"flat_ellipse_penalty", &o.flat_ellipse_penalty},
+      {"weak_corner_penalty", &o.weak_corner_penalty}, {"weak_corner_deg", &o.weak_corner_deg},
+      {"duplicate_tolerance_fraction", &o.duplicate_tolerance_fraction}, {"polygon_penalty", &o.polygon_penalty},
+      {"loop_max_turns", &o.loop_max_turns}, {"closed_sweep_turns", &o.closed_sweep_turns},
+      {"relative_window", &o.relative_window}, {"smooth_join_deg", &o.smooth_join_deg}};
+  // clang-format on
+  // Knobs by name, packed as a table
+  // clang-format off
+  std::map<std::string, std::size_t*> counts = {
+      {"fit_points", &o.fit_points}, {"piece_fit_points", &o.piece_fit_points},
+      {"freeform_fit_points", &o.freeform_fit_points}, {"ellipse_fit_points", &o.ellipse_fit_points},
+      {"scoring_points", &o.scoring_points}, {"segmentation_max_points", &o.segmentation_max_points},
+      {"max_segments", &o.max_segments}};
+  // clang-format on
+  tapeline::bench::Knobs k;
+  k.add(knobs);
+  k.add(counts);
+  return k.apply(argc, argv);
 }
 
 }  // namespace

@@ -4,7 +4,8 @@
 # Cases: generate-panel (CAD-like and scan-like), features on the bundled panel, generated scans and the
 # Stanford bunny (exact, scan and auto paths; JSON and OBJ import), beautify on the test strokes and on real
 # strokes of ../shared/data/strokes ($1 subjects and Quick, Draw!, converted here px -> mm as the tests do),
-# cut of the bundled loops on the bundled panel and on a generated scan.
+# cut of the bundled loops on the bundled panel and on a generated scan; pen describe / replay of every real HID
+# descriptor and recording of ../shared/data/hid.
 # Usage: scripts/compare_outputs.sh OLD_TAPELINE NEW_TAPELINE [WORK_DIR]     (exit 1 on any difference)
 set -euo pipefail
 old=$(readlink -f "${1:?old tapeline binary}"); new=$(readlink -f "${2:?new tapeline binary}")
@@ -56,6 +57,15 @@ run_cases() {  # $1 binary, $2 output dir
   "$t" cut --mesh "$o/gen_scan/panel.ply" --loop assets/loops/stack_circle.json --out "$o/cut_scan" >/dev/null
   # A refused cut: the message (stderr) is compared too.
   "$t" cut --mesh "$o/gen_scan/panel.ply" --loop assets/loops/glovebox.json --out "$o/cut_refused" 2>"$o/cut_refused.txt" >/dev/null || true
+  # Pen input: every real HID descriptor described, every recording replayed (stdout and stderr compared).
+  mkdir -p "$o/pen"
+  local d
+  for d in ../shared/data/hid/descriptors/*/*.rdesc.bin ../shared/data/hid/recordings/*.hid; do
+    "$t" pen describe "$d" >"$o/pen/$(basename "$d").describe.txt" 2>&1 || true
+  done
+  for d in ../shared/data/hid/recordings/*.hid; do
+    "$t" pen replay --json "$d" >"$o/pen/$(basename "$d").replay.txt" 2>&1 || true
+  done
   for r in "$o"/cut_*/report.json; do
     [ -f "$r" ] || continue
     python3 -c "import json,sys; d=json.load(open(sys.argv[1])); [d.pop(k,None) for k in ('cut_ms','index_build_ms')]; d['mesh']=d.get('mesh','').replace(sys.argv[2],''); json.dump(d,open(sys.argv[1],'w'),sort_keys=True)" "$r" "$o/"

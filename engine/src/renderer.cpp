@@ -90,6 +90,12 @@ struct Renderer::Impl {
 };
 
 namespace {
+
+// A layout transition of `image` (no queue family transfer).
+vk::ImageMemoryBarrier layout_barrier(vk::AccessFlags src, vk::AccessFlags dst, vk::ImageLayout from,
+                                      vk::ImageLayout to, vk::Image image, const vk::ImageSubresourceRange& range) {
+  return {src, dst, from, to, VK_QUEUE_FAMILY_IGNORED, VK_QUEUE_FAMILY_IGNORED, image, range};
+}
 vk::raii::ShaderModule make_module(const vk::raii::Device& device, const uint32_t* code, size_t bytes) {
   return vk::raii::ShaderModule(device, vk::ShaderModuleCreateInfo{{}, bytes, code});
 }
@@ -98,34 +104,21 @@ vk::raii::ShaderModule make_module(const vk::raii::Device& device, const uint32_
 void Renderer::Impl::create_render_pass() {
   const bool msaa = samples != vk::SampleCountFlagBits::e1;
   std::vector<vk::AttachmentDescription> attachments;
-  attachments.push_back({{},
-                         kColorFormat,
-                         samples,
-                         vk::AttachmentLoadOp::eClear,
+  // VkAttachmentDescription fields in their declared order, one attachment per statement
+  // clang-format off
+  attachments.push_back({{}, kColorFormat, samples, vk::AttachmentLoadOp::eClear,
                          msaa ? vk::AttachmentStoreOp::eDontCare : vk::AttachmentStoreOp::eStore,
-                         vk::AttachmentLoadOp::eDontCare,
-                         vk::AttachmentStoreOp::eDontCare,
-                         vk::ImageLayout::eUndefined,
+                         vk::AttachmentLoadOp::eDontCare, vk::AttachmentStoreOp::eDontCare, vk::ImageLayout::eUndefined,
                          msaa ? vk::ImageLayout::eColorAttachmentOptimal : vk::ImageLayout::eTransferSrcOptimal});
-  attachments.push_back({{},
-                         kDepthFormat,
-                         samples,
-                         vk::AttachmentLoadOp::eClear,
-                         vk::AttachmentStoreOp::eDontCare,
-                         vk::AttachmentLoadOp::eDontCare,
-                         vk::AttachmentStoreOp::eDontCare,
-                         vk::ImageLayout::eUndefined,
+  attachments.push_back({{}, kDepthFormat, samples, vk::AttachmentLoadOp::eClear, vk::AttachmentStoreOp::eDontCare,
+                         vk::AttachmentLoadOp::eDontCare, vk::AttachmentStoreOp::eDontCare, vk::ImageLayout::eUndefined,
                          vk::ImageLayout::eDepthStencilAttachmentOptimal});
   if (msaa)
-    attachments.push_back({{},
-                           kColorFormat,
-                           vk::SampleCountFlagBits::e1,
-                           vk::AttachmentLoadOp::eDontCare,
-                           vk::AttachmentStoreOp::eStore,
-                           vk::AttachmentLoadOp::eDontCare,
-                           vk::AttachmentStoreOp::eDontCare,
-                           vk::ImageLayout::eUndefined,
+    attachments.push_back({{}, kColorFormat, vk::SampleCountFlagBits::e1, vk::AttachmentLoadOp::eDontCare,
+                           vk::AttachmentStoreOp::eStore, vk::AttachmentLoadOp::eDontCare,
+                           vk::AttachmentStoreOp::eDontCare, vk::ImageLayout::eUndefined,
                            vk::ImageLayout::eTransferSrcOptimal});
+  // clang-format on
   vk::AttachmentReference color_ref{0, vk::ImageLayout::eColorAttachmentOptimal};
   vk::AttachmentReference depth_ref{1, vk::ImageLayout::eDepthStencilAttachmentOptimal};
   vk::AttachmentReference resolve_ref{2, vk::ImageLayout::eColorAttachmentOptimal};
@@ -587,27 +580,17 @@ tl::expected<bool, std::string> Renderer::present(const Frame& frame, uint32_t w
   const vk::Image src = I.samples == vk::SampleCountFlagBits::e1 ? *I.target.color : *I.target.resolve;
   const vk::Image dst = I.swap_images[index];
   const vk::ImageSubresourceRange range{vk::ImageAspectFlagBits::eColor, 0, 1, 0, 1};
-  vk::ImageMemoryBarrier to_dst{{},
-                                vk::AccessFlagBits::eTransferWrite,
-                                vk::ImageLayout::eUndefined,
-                                vk::ImageLayout::eTransferDstOptimal,
-                                VK_QUEUE_FAMILY_IGNORED,
-                                VK_QUEUE_FAMILY_IGNORED,
-                                dst,
-                                range};
+  const vk::ImageMemoryBarrier to_dst =
+      layout_barrier({}, vk::AccessFlagBits::eTransferWrite, vk::ImageLayout::eUndefined,
+                     vk::ImageLayout::eTransferDstOptimal, dst, range);
   cmd.pipelineBarrier(vk::PipelineStageFlagBits::eTransfer, vk::PipelineStageFlagBits::eTransfer, {}, {}, {}, to_dst);
   const vk::ImageSubresourceLayers layers{vk::ImageAspectFlagBits::eColor, 0, 0, 1};
   const std::array<vk::Offset3D, 2> box{vk::Offset3D{0, 0, 0}, vk::Offset3D{int32_t(w), int32_t(h), 1}};
   cmd.blitImage(src, vk::ImageLayout::eTransferSrcOptimal, dst, vk::ImageLayout::eTransferDstOptimal,
                 vk::ImageBlit{layers, box, layers, box}, vk::Filter::eNearest);
-  vk::ImageMemoryBarrier to_present{vk::AccessFlagBits::eTransferWrite,
-                                    {},
-                                    vk::ImageLayout::eTransferDstOptimal,
-                                    vk::ImageLayout::ePresentSrcKHR,
-                                    VK_QUEUE_FAMILY_IGNORED,
-                                    VK_QUEUE_FAMILY_IGNORED,
-                                    dst,
-                                    range};
+  const vk::ImageMemoryBarrier to_present =
+      layout_barrier(vk::AccessFlagBits::eTransferWrite, {}, vk::ImageLayout::eTransferDstOptimal,
+                     vk::ImageLayout::ePresentSrcKHR, dst, range);
   cmd.pipelineBarrier(vk::PipelineStageFlagBits::eTransfer, vk::PipelineStageFlagBits::eBottomOfPipe, {}, {}, {},
                       to_present);
   cmd.end();

@@ -60,43 +60,18 @@ TEST(HidDescriptor, PenLayoutsOfNamedDevices) {
     uint8_t report;
     Expect x, y, pressure;
   };
+  // a table, one descriptor per row
+  // clang-format off
   const Case cases[] = {
-      {"wacom/wacom-cintiq-pro-16__0003-056a-0350-000b__whd.rdesc.bin",
-       16,
-       {8, 24, 0, 69920},
-       {32, 24, 0, 39680},
-       {56, 16, 0, 8191}},
-      {"wacom/wacom-cintiq-pro-16__0003-056a-0350-000b__whd.rdesc.bin",
-       6,
-       {8, 24, 0, 34560},
-       {32, 24, 0, 19440},
-       {56, 16, 0, 2047}},
-      {"wacom/wacom-cintiq-pro-27__0003-056a-03c0-0001__whd.rdesc.bin",
-       30,
-       {16, 24, 0, 120032},
-       {40, 24, 0, 67868},
-       {64, 16, 0, 8191}},
-      {"wacom/wacom-intuos-pro-m-pth-660-firmware-1-45__0003-056a-0357__hidtools.rdesc.bin",
-       16,
-       {8, 24, 0, 44800},
-       {32, 24, 0, 29600},
-       {56, 16, 0, 8191}},
-      {"wacom/wacom-one-13__0003-056a-03cb-0001__whd.rdesc.bin",
-       30,
-       {16, 24, 0, 29376},
-       {40, 24, 0, 16524},
-       {64, 16, 0, 4095}},
-      {"huion/huion-kamvas-13__0003-256c-006d-0006__whd.rdesc.bin",
-       8,
-       {8, 24, 0, 58752},
-       {32, 24, 0, 33048},
-       {56, 16, 0, 8191}},
-      {"huion/huion-kamvas-pro-19__0003-256c-006b__hidtools.rdesc.bin",
-       10,
-       {8, 16, 0, 32767},
-       {24, 16, 0, 32767},
-       {40, 16, 0, 16383}},
+      {"wacom/wacom-cintiq-pro-16__0003-056a-0350-000b__whd.rdesc.bin", 16, {8, 24, 0, 69920}, {32, 24, 0, 39680}, {56, 16, 0, 8191}},
+      {"wacom/wacom-cintiq-pro-16__0003-056a-0350-000b__whd.rdesc.bin", 6, {8, 24, 0, 34560}, {32, 24, 0, 19440}, {56, 16, 0, 2047}},
+      {"wacom/wacom-cintiq-pro-27__0003-056a-03c0-0001__whd.rdesc.bin", 30, {16, 24, 0, 120032}, {40, 24, 0, 67868}, {64, 16, 0, 8191}},
+      {"wacom/wacom-intuos-pro-m-pth-660-firmware-1-45__0003-056a-0357__hidtools.rdesc.bin", 16, {8, 24, 0, 44800}, {32, 24, 0, 29600}, {56, 16, 0, 8191}},
+      {"wacom/wacom-one-13__0003-056a-03cb-0001__whd.rdesc.bin", 30, {16, 24, 0, 29376}, {40, 24, 0, 16524}, {64, 16, 0, 4095}},
+      {"huion/huion-kamvas-13__0003-256c-006d-0006__whd.rdesc.bin", 8, {8, 24, 0, 58752}, {32, 24, 0, 33048}, {56, 16, 0, 8191}},
+      {"huion/huion-kamvas-pro-19__0003-256c-006b__hidtools.rdesc.bin", 10, {8, 16, 0, 32767}, {24, 16, 0, 32767}, {40, 16, 0, 16383}},
   };
+  // clang-format on
   for (const auto& c : cases) {
     auto d = parse_hid_descriptor(read_bin(hid_dir() / "descriptors" / c.file));
     ASSERT_TRUE(d.has_value()) << c.file << ": " << d.error();

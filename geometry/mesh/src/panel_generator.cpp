@@ -212,30 +212,15 @@ const char* to_string(FeatureType t) {
 PanelDesign default_panel_design() {
   PanelDesign d;
   // Cluster hood: a plateau towards the driver, the instrument cluster recessed into it.
-  d.steps.push_back({.name = "cluster_hood",
-                     .center = {-370, 220},
-                     .half_size = {200, 85},
-                     .corner_radius = 60,
-                     .rise = 45,
-                     .wall_angle_deg = 70,
-                     .outer_radius = 6,
-                     .inner_radius = 12});
-  d.steps.push_back({.name = "cluster_recess",
-                     .center = {-370, 220},
-                     .half_size = {150, 50},
-                     .corner_radius = 40,
-                     .rise = -40,
-                     .wall_angle_deg = 75,
-                     .outer_radius = 5,
-                     .inner_radius = 4});
-  d.steps.push_back({.name = "centre_stack",
-                     .center = {20, 215},
-                     .half_size = {110, 95},
-                     .corner_radius = 45,
-                     .rise = 25,
-                     .wall_angle_deg = 65,
-                     .outer_radius = 5,
-                     .inner_radius = 8});
+  // the design table, one step per statement
+  // clang-format off
+  d.steps.push_back({.name = "cluster_hood", .center = {-370, 220}, .half_size = {200, 85}, .corner_radius = 60,
+                     .rise = 45, .wall_angle_deg = 70, .outer_radius = 6, .inner_radius = 12});
+  d.steps.push_back({.name = "cluster_recess", .center = {-370, 220}, .half_size = {150, 50}, .corner_radius = 40,
+                     .rise = -40, .wall_angle_deg = 75, .outer_radius = 5, .inner_radius = 4});
+  d.steps.push_back({.name = "centre_stack", .center = {20, 215}, .half_size = {110, 95}, .corner_radius = 45,
+                     .rise = 25, .wall_angle_deg = 65, .outer_radius = 5, .inner_radius = 8});
+  // clang-format on
   return d;
 }
 
