@@ -9,6 +9,7 @@
 #include "tapeline/geometry/mesh/panel_generator.hpp"
 #include "tapeline/geometry/scissor/scissor.hpp"
 #include "tapeline/geometry/sketch/beautify.hpp"
+#include "tapeline/geometry/sketch/offset_candidates.hpp"
 #include "tapeline/input/hid_descriptor.hpp"
 #include "tapeline/input/hid_recording.hpp"
 
@@ -295,6 +296,42 @@ void BM_Beautify2000(benchmark::State& state) {
   state.SetLabel(best);
 }
 BENCHMARK(BM_Beautify2000)->Arg(0)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond);
+
+// Offset candidates of one 120 mm stroke drawn 15 mm outside the bundled panel's cluster-hood fillet boundary
+// (with a 0.6 mm drift), against the bundled panel's 15 ground-truth feature curves on the driver's plane
+// (indexed once, as the sketch state keeps them). Issue 15's target: 2 ms.
+void BM_OffsetCandidates(benchmark::State& state) {
+  const geometry::PanelDesign design = geometry::default_panel_design();
+  auto panel = geometry::generate_panel(design, {.target_faces = 60'000});
+  if (!panel) {
+    state.SkipWithError(panel.error().c_str());
+    return;
+  }
+  std::vector<geometry::PlanarCurve> curves;
+  std::size_t hood = 0;
+  for (const auto& c : panel->curves) {
+    if (c.type == geometry::FeatureType::outline) continue;
+    std::vector<glm::dvec2> uv;
+    for (const auto& p : c.points) uv.push_back({p.x, p.y});
+    if (c.source == "cluster_hood:outer_start") hood = curves.size();
+    curves.push_back(geometry::polyline_curve(uv, c.closed));
+  }
+  const geometry::OffsetTargets targets(curves);
+  const auto& t = targets.curves()[hood];
+  std::vector<glm::dvec2> stroke;
+  for (double s = 0; s <= 120.0; s += 1.0) {
+    const glm::dvec2 tan = t.tangent(200.0 + s);
+    stroke.push_back(t.point(200.0 + s) - (15.0 + 0.6 * std::sin(s / 15.0)) * glm::dvec2(-tan.y, tan.x));
+  }
+  std::size_t found = 0;
+  for (auto _ : state) {
+    auto list = geometry::offset_candidates(stroke, targets);
+    benchmark::DoNotOptimize(list);
+    found = list ? list->size() : 0;
+  }
+  state.counters["candidates"] = double(found);
+}
+BENCHMARK(BM_OffsetCandidates)->Unit(benchmark::kMillisecond);
 
 }  // namespace
 

@@ -11,7 +11,9 @@ add_executable(geometry_tests
   geometry/stroke_test.cpp
   geometry/primitive_fit_test.cpp
   geometry/beautify_test.cpp
-  geometry/feature_curves_test.cpp)
+  geometry/feature_curves_test.cpp
+  geometry/planar_curve_test.cpp
+  geometry/offset_candidates_test.cpp)
 target_include_directories(geometry_tests PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/include ${CMAKE_CURRENT_SOURCE_DIR}/support)
 target_link_libraries(geometry_tests PRIVATE tapeline::geometry nlohmann_json::nlohmann_json GTest::gtest_main tapeline::warnings)
 if(TAPELINE_SANITIZE)

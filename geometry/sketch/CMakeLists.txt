@@ -6,7 +6,10 @@ add_library(tapeline_geometry_sketch
   src/segmentation.cpp
   src/composite.cpp
   src/score_candidate.cpp
-  src/stroke_io.cpp)
+  src/stroke_io.cpp
+  src/planar_curve.cpp
+  src/offset_curve.cpp
+  src/offset_candidates.cpp)
 add_library(tapeline::geometry_sketch ALIAS tapeline_geometry_sketch)
 target_include_directories(tapeline_geometry_sketch PUBLIC include)
 target_link_libraries(tapeline_geometry_sketch

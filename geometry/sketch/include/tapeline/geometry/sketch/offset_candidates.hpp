@@ -1,0 +1,93 @@
+// Offset and overlap candidates of a stroke against target curves on the imaging plane (Song & Shimada 2009,
+// §3.2, Fig. 4-5): the proximity and similarity search, then the exact offset (planar_curve.hpp) of each target
+// the stroke runs beside, at the measured distance on the stroke's side, trimmed to the stroke's extent.
+//
+// The search, per target: every stroke sample's nearest target point (within twice the parallel tolerance);
+// d_avg, the mean of those closest-point distances (Eqn. 3.1 as printed averages every stroke-target point
+// pair; the mean closest-point distance is what it stands for); aborted above parallel_tolerance_mm (T_p);
+// the stroke must run along the target (the mean cosine between the stroke's direction and the target's
+// tangent at the feet at least min_direction_cos: a stroke crossing a feature is not its offset) and keep to
+// one side of it (side_share of its samples); below overlap_tolerance_mm (T_o) the candidate is the overlap
+// (the target itself), otherwise the offset at d_avg (or snapped to offset_step_mm). Trimming (Eqns. 3.2-3.3):
+// from the foot of the stroke's first sample on the offset, the stroke's own length along it, in the direction
+// it was drawn (against the target's direction too).
+// Supports: open and closed targets, targets of many short pieces, strokes drawn either way, several targets or
+// both sides qualifying (several candidates, best first). Does not support: strokes beside a target over only
+// part of their length (rejected: not every sample is near it), offsets measured on the surface (the paper's
+// choice: on the imaging plane, as the driver sees them).
+#pragma once
+
+#include "tapeline/geometry/sketch/planar_curve.hpp"
+
+#include <glm/glm.hpp>
+#include <tl/expected.hpp>
+
+#include <span>
+#include <string>
+#include <vector>
+
+namespace tapeline::geometry {
+
+struct OffsetCandidateOptions {
+  double parallel_tolerance_mm = 40.0;  // T_p: a stroke whose d_avg exceeds this is no offset of the curve, mm
+  double overlap_tolerance_mm = 1.0;    // T_o: below this d_avg the stroke is the curve itself (overlap), mm
+  double min_direction_cos = 0.9;       // mean |cos| of the stroke's direction against the curve's tangent at the
+                                        //   feet (0.9: within ~25 degrees on average)
+  double side_share = 0.9;              // share of the samples (beyond T_o) on the stroke's side of the curve
+  double offset_step_mm = 0.0;          // measured distances snapped to multiples of this (0: as measured), mm
+  double sample_spacing_mm = 2.0;       // the stroke is measured every this along its length, mm
+  // Score (lower is better, dimensionless): spread / hand_spread_mm + direction_weight · (1 - |mean cos|) +
+  // d_avg / T_p. The spread of a stroke's distances is the same for parallel curves, so among them the nearest
+  // wins; a stroke less parallel to a curve (more spread, lower cosine) ranks that curve lower.
+  double hand_spread_mm = 1.0;  // a hand's spread beside a guide (0.5-1 mm over a 120 mm stroke), mm
+  double direction_weight = 4.0;
+};
+
+struct OffsetCandidate {
+  std::size_t target = 0;         // index into the targets
+  bool overlap = false;           // the target itself (offset 0)
+  int side = 0;                   // +1: left of the target's direction, -1 right (0 for an overlap)
+  double offset_mm = 0.0;         // the offset's distance (0 for an overlap), mm
+  double mean_distance_mm = 0.0;  // d_avg as measured, mm
+  double spread_mm = 0.0;         // standard deviation of the samples' distances, mm
+  double direction_cos = 0.0;     // mean cosine against the target's tangent (negative: drawn against it)
+  PlanarCurve curve;              // the exact offset (or overlap), trimmed, in the stroke's direction, mm
+  // Where the stroke lies, for set_offset: its first point, its length along the curve, its direction.
+  glm::dvec2 anchor{0.0};
+  double length_mm = 0.0;
+  glm::dvec2 stroke_lo{0.0}, stroke_hi{0.0};  // the stroke's bounding box, mm
+  bool against = false;                       // drawn against the target's direction
+  double score = 0.0;                         // lower is better (OffsetCandidateOptions says how it is made)
+};
+
+// Target curves with their nearest-point indices, built once for many strokes (cell_mm: the indices' grid,
+// about half the parallel tolerance, so that a search reaching twice T_p visits 9 x 9 cells).
+class OffsetTargets {
+ public:
+  explicit OffsetTargets(std::vector<PlanarCurve> curves, double cell_mm = 20.0);
+  OffsetTargets(const OffsetTargets&) = delete;
+  OffsetTargets& operator=(const OffsetTargets&) = delete;
+  [[nodiscard]] const std::vector<PlanarCurve>& curves() const { return m_curves; }
+  [[nodiscard]] const PlanarCurveIndex& index(std::size_t i) const { return m_indices[i]; }
+
+ private:
+  std::vector<PlanarCurve> m_curves;
+  std::vector<PlanarCurveIndex> m_indices;  // m_indices[i] refers to m_curves[i]
+};
+
+// Candidates of `stroke` (mm on the plane, in drawing order, at least two distinct points) against each target,
+// best first. Errors: a stroke with fewer than two distinct points or non-finite coordinates.
+tl::expected<std::vector<OffsetCandidate>, std::string> offset_candidates(std::span<const glm::dvec2> stroke,
+                                                                          const OffsetTargets& targets,
+                                                                          const OffsetCandidateOptions& options = {});
+// The same against curves indexed for this call only.
+tl::expected<std::vector<OffsetCandidate>, std::string> offset_candidates(std::span<const glm::dvec2> stroke,
+                                                                          std::span<const PlanarCurve> targets,
+                                                                          const OffsetCandidateOptions& options = {});
+
+// The candidate re-made at an exact distance (the typed value), mm: a negative value switches the side, 0 is
+// the overlap. Errors: a non-finite distance, nothing left of the offset there (inside a tight curve).
+tl::expected<OffsetCandidate, std::string> set_offset(const OffsetCandidate& candidate, const PlanarCurve& target,
+                                                      double distance_mm);
+
+}  // namespace tapeline::geometry

@@ -1,0 +1,119 @@
+// Exact planar curves on the imaging plane: chains of line segments and circular arcs (mm), and their exact
+// offsets. The constrained candidates (offsets and overlaps of feature curves, issue 15) are made of them.
+//
+// Supports: open and closed chains; pieces of any length, a projected feature curve's ~1 mm polyline segments
+// included; offsets on either side at any distance, towards the inside of tight corners and fillets too: the
+// raw offset (each piece's parallel, round joins at convex corners) is split where it crosses itself and every
+// part closer than the distance to the curve is cut away, so the result has no loops, cusps or
+// self-intersections and every point of it lies at the distance from the curve (to rounding).
+// Does not support: elliptic or spline pieces (offset their polyline), caps at the ends of an open curve's
+// offset (the offset of an open curve is its parallel, not the boundary of its neighbourhood).
+#pragma once
+
+#include <glm/glm.hpp>
+#include <tl/expected.hpp>
+
+#include <cstdint>
+#include <optional>
+#include <span>
+#include <string>
+#include <unordered_map>
+#include <vector>
+
+namespace tapeline::geometry {
+
+// One exact piece: a line segment from a to b, or a circular arc (centre, radius, start angle, signed sweep;
+// a and b its end points). Arc length s runs from a, in mm.
+struct CurvePiece {
+  bool arc = false;
+  glm::dvec2 a{0.0}, b{0.0};  // end points, mm
+  glm::dvec2 center{0.0};     // arc centre, mm
+  double radius = 0.0;        // arc radius, mm
+  double start = 0.0;         // arc: angle of a about the centre, rad
+  double sweep = 0.0;         // arc: signed sweep, rad (+: counter-clockwise)
+
+  static CurvePiece line(glm::dvec2 a, glm::dvec2 b);
+  static CurvePiece arc_of(glm::dvec2 center, double radius, double start, double sweep);
+  [[nodiscard]] double length() const;                        // mm
+  [[nodiscard]] glm::dvec2 point(double s) const;             // s in [0, length()], mm
+  [[nodiscard]] glm::dvec2 tangent(double s) const;           // unit, along the curve's direction
+  [[nodiscard]] CurvePiece part(double s0, double s1) const;  // the piece between s0 <= s1, mm
+  [[nodiscard]] CurvePiece reversed() const;
+  struct Closest {
+    glm::dvec2 point{0.0};
+    double s = 0.0;         // mm along the piece
+    double distance = 0.0;  // mm
+  };
+  [[nodiscard]] Closest closest(glm::dvec2 p) const;
+};
+
+struct PlanarCurve {
+  std::vector<CurvePiece> pieces;  // consecutive (pieces[i].b == pieces[i + 1].a; closed: last.b == first.a)
+  bool closed = false;
+
+  [[nodiscard]] double length() const;  // mm
+  struct Closest {
+    glm::dvec2 point{0.0};
+    double s = 0.0;         // arc length from the start, mm
+    double distance = 0.0;  // mm
+    int side = 0;           // +1: p lies left of the curve's direction there, -1 right, 0 on it
+    std::size_t piece = 0;
+  };
+  // Nearest point (brute force over the pieces: O(pieces)).
+  [[nodiscard]] Closest closest(glm::dvec2 p) const;
+  [[nodiscard]] glm::dvec2 point(double s) const;    // s clamped to [0, length()] (closed: wrapped), mm
+  [[nodiscard]] glm::dvec2 tangent(double s) const;  // unit
+  // Points every `spacing_mm` at most along the curve, both ends (closed: the start once) and every piece
+  // end included.
+  [[nodiscard]] std::vector<glm::dvec2> sample(double spacing_mm) const;
+  [[nodiscard]] PlanarCurve reversed() const;
+  // The part between arc lengths s0 < s1 (closed curves: s1 may pass the end and wrap once), mm.
+  [[nodiscard]] PlanarCurve trimmed(double s0, double s1) const;
+};
+
+// A polyline's exact curve: one line piece per segment (repeated points skipped; closed: the closing segment).
+PlanarCurve polyline_curve(std::span<const glm::dvec2> points, bool closed);
+
+struct OffsetOptions {
+  double coincide_mm = 1e-6;  // end points this close are one point (chaining; crossings this near a
+                              //   piece end are that end), mm
+  // Only the offset of the pieces meeting this box (mm) is made, still trimmed against the whole curve (exact
+  // wherever it is made); an empty box (lo > hi, the default) means the whole curve.
+  glm::dvec2 window_lo{1.0}, window_hi{0.0};
+  double keep_tolerance_mm = 1e-7;  // a part of the raw offset is kept when it is no closer to the curve than
+                                    //   the distance less this, mm (rounding of the intersections; the parts
+                                    //   cut away are closer by much more)
+};
+
+// The exact offset of `curve` by `distance_mm` to its left (negative: to its right): the parallel of each
+// piece (lines stay lines, arcs concentric arcs, arcs that would shrink to nothing dropped), round joins at the
+// corners convex towards that side, trimmed where it crosses itself, parts closer than |distance| cut away.
+// Usually one curve; several where the curve is too tight for the distance to pass (a channel narrower than
+// twice the distance), in the curve's order. Empty when nothing is left (an offset inside a small circle).
+// Errors: a curve with no pieces, a non-finite distance.
+tl::expected<std::vector<PlanarCurve>, std::string> offset_curve(const PlanarCurve& curve, double distance_mm,
+                                                                 const OffsetOptions& options = {});
+
+}  // namespace tapeline::geometry
+
+namespace tapeline::geometry {
+
+// Nearest points of one curve, for many queries: a uniform grid over its pieces' boxes (arcs: their circle's).
+// Keeps a reference to the curve: it must outlive the index.
+class PlanarCurveIndex {
+ public:
+  // cell_mm: the grid's cell; 0 = four times the mean piece length.
+  explicit PlanarCurveIndex(const PlanarCurve& curve, double cell_mm = 0.0);
+  // The nearest point of the curve within radius_mm of p, if any (side as in PlanarCurve::closest).
+  [[nodiscard]] std::optional<PlanarCurve::Closest> closest(glm::dvec2 p, double radius_mm) const;
+  // The curve's unit tangent at a point closest() returned.
+  [[nodiscard]] glm::dvec2 tangent(const PlanarCurve::Closest& at) const;
+
+ private:
+  const PlanarCurve& m_curve;
+  std::vector<double> m_start;  // arc length at each piece's start, mm
+  double m_cell = 1.0;
+  std::unordered_map<int64_t, std::vector<uint32_t>> m_cells;
+};
+
+}  // namespace tapeline::geometry

@@ -1,0 +1,176 @@
+// Offset and overlap candidates (see offset_candidates.hpp). Steps per target: measure the stroke against it
+// (proximity and similarity), decide overlap or offset, build the exact offset trimmed to the stroke, score.
+#include "tapeline/geometry/sketch/offset_candidates.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+namespace tapeline::geometry {
+
+namespace {
+
+// The stroke every `spacing` mm along its length (both ends kept), with its unit direction there.
+struct StrokeSamples {
+  std::vector<glm::dvec2> points, directions;
+  double length = 0.0;          // mm
+  glm::dvec2 lo{0.0}, hi{0.0};  // bounding box, mm
+};
+
+StrokeSamples sample_stroke(std::span<const glm::dvec2> stroke, double spacing) {
+  StrokeSamples out;
+  const PlanarCurve c = polyline_curve(stroke, false);
+  out.length = c.length();
+  out.points = c.sample(spacing);
+  out.lo = out.hi = stroke.empty() ? glm::dvec2(0.0) : stroke.front();
+  for (const auto& p : stroke) {
+    out.lo = glm::min(out.lo, p);
+    out.hi = glm::max(out.hi, p);
+  }
+  const std::size_t n = out.points.size();
+  for (std::size_t i = 0; i < n; ++i) {
+    const glm::dvec2 d = out.points[std::min(i + 1, n - 1)] - out.points[i > 0 ? i - 1 : 0];
+    const double l = glm::length(d);
+    out.directions.push_back(l > 0 ? d / l : glm::dvec2(1.0, 0.0));
+  }
+  return out;
+}
+
+// How the stroke lies against one target: the feet of its samples, their distances and sides, the directions.
+struct Proximity {
+  bool near = false;           // every sample has a foot within twice T_p
+  double mean = 0.0;           // d_avg, mm
+  double spread = 0.0;         // standard deviation of the distances, mm
+  double direction_cos = 0.0;  // mean cosine of the stroke's direction against the target's tangent
+  int side = 0;                // the majority side beyond T_o (+1 left)
+  double side_share = 0.0;     // its share of those samples (1 when none is beyond T_o)
+};
+
+Proximity measure(const StrokeSamples& s, const PlanarCurveIndex& index, const OffsetCandidateOptions& o) {
+  Proximity p;
+  double sum = 0.0, sum2 = 0.0, cos_sum = 0.0;
+  int left = 0, right = 0;
+  for (std::size_t i = 0; i < s.points.size(); ++i) {
+    const auto foot = index.closest(s.points[i], 2.0 * o.parallel_tolerance_mm);
+    if (!foot) return p;
+    sum += foot->distance;
+    sum2 += foot->distance * foot->distance;
+    cos_sum += glm::dot(s.directions[i], index.tangent(*foot));
+    if (foot->distance > o.overlap_tolerance_mm) (foot->side > 0 ? left : right) += 1;
+  }
+  const double n = double(s.points.size());
+  p.near = true;
+  p.mean = sum / n;
+  p.spread = std::sqrt(std::max(0.0, sum2 / n - p.mean * p.mean));
+  p.direction_cos = cos_sum / n;
+  p.side = left >= right ? 1 : -1;
+  p.side_share = left + right > 0 ? double(std::max(left, right)) / double(left + right) : 1.0;
+  return p;
+}
+
+// How far from the stroke's box its offset reading may run: the stroke's own spread about it (three standard
+// deviations) and a typed distance's change from the measured one, plus this, mm.
+constexpr double kWindowMarginMm = 2.0;
+
+// The target's exact offset at signed distance d (0: the target), the chain nearest the anchor, oriented as
+// drawn, trimmed from the anchor's foot for `length` mm. Only the target near the stroke is offset (the offset
+// there follows the stroke: it lies within `reach` of the stroke's box).
+tl::expected<PlanarCurve, std::string> trimmed_offset(const PlanarCurve& target, double d, const OffsetCandidate& c,
+                                                      double reach) {
+  const OffsetOptions window{.window_lo = c.stroke_lo - glm::dvec2(reach + std::abs(d)),
+                             .window_hi = c.stroke_hi + glm::dvec2(reach + std::abs(d))};
+  auto chains = d == 0.0 ? tl::expected<std::vector<PlanarCurve>, std::string>(std::vector<PlanarCurve>{target})
+                         : offset_curve(target, d, window);
+  if (!chains) return tl::unexpected(chains.error());
+  if (chains->empty()) return tl::unexpected(std::string("nothing of the curve's offset is left at that distance"));
+  std::size_t best = 0;
+  double best_d = std::numeric_limits<double>::infinity();
+  for (std::size_t k = 0; k < chains->size(); ++k)
+    if (const double dk = (*chains)[k].closest(c.anchor).distance; dk < best_d) {
+      best_d = dk;
+      best = k;
+    }
+  PlanarCurve chain = c.against ? (*chains)[best].reversed() : (*chains)[best];
+  const double s0 = chain.closest(c.anchor).s;
+  PlanarCurve out = chain.trimmed(s0, s0 + c.length_mm);
+  if (out.pieces.empty()) return tl::unexpected(std::string("the trimmed offset is empty"));
+  return out;
+}
+
+double reach_of(const OffsetCandidate& c, double d) {
+  return 3.0 * c.spread_mm + std::abs(std::abs(d) - c.mean_distance_mm) + kWindowMarginMm;
+}
+
+double snapped(double mm, double step) { return step > 0 ? std::max(step, step * std::round(mm / step)) : mm; }
+
+}  // namespace
+
+OffsetTargets::OffsetTargets(std::vector<PlanarCurve> curves, double cell_mm) : m_curves(std::move(curves)) {
+  m_indices.reserve(m_curves.size());
+  for (const auto& c : m_curves) m_indices.emplace_back(c, cell_mm);
+}
+
+tl::expected<std::vector<OffsetCandidate>, std::string> offset_candidates(std::span<const glm::dvec2> stroke,
+                                                                          std::span<const PlanarCurve> targets,
+                                                                          const OffsetCandidateOptions& o) {
+  const OffsetTargets indexed(std::vector<PlanarCurve>(targets.begin(), targets.end()), 0.5 * o.parallel_tolerance_mm);
+  return offset_candidates(stroke, indexed, o);
+}
+
+tl::expected<std::vector<OffsetCandidate>, std::string> offset_candidates(std::span<const glm::dvec2> stroke,
+                                                                          const OffsetTargets& indexed,
+                                                                          const OffsetCandidateOptions& o) {
+  const auto& targets = indexed.curves();
+  for (const auto& p : stroke)
+    if (!std::isfinite(p.x) || !std::isfinite(p.y)) return tl::unexpected(std::string("a stroke point is not finite"));
+  const StrokeSamples s = sample_stroke(stroke, o.sample_spacing_mm);
+  if (!(s.length > 0) || s.points.size() < 2)
+    return tl::unexpected(std::string("the stroke needs at least two distinct points"));
+  std::vector<OffsetCandidate> out;
+  for (std::size_t t = 0; t < targets.size(); ++t) {
+    if (targets[t].pieces.empty()) continue;
+    const Proximity p = measure(s, indexed.index(t), o);
+    if (!p.near || p.mean > o.parallel_tolerance_mm || std::abs(p.direction_cos) < o.min_direction_cos) continue;
+    const bool overlap = p.mean < o.overlap_tolerance_mm;
+    if (!overlap && p.side_share < o.side_share) continue;
+    OffsetCandidate c{.target = t,
+                      .overlap = overlap,
+                      .side = overlap ? 0 : p.side,
+                      .offset_mm = overlap ? 0.0 : snapped(p.mean, o.offset_step_mm),
+                      .mean_distance_mm = p.mean,
+                      .spread_mm = p.spread,
+                      .direction_cos = p.direction_cos,
+                      .curve = {},
+                      .anchor = s.points.front(),
+                      .length_mm = s.length,
+                      .stroke_lo = s.lo,
+                      .stroke_hi = s.hi,
+                      .against = p.direction_cos < 0};
+    const double d = c.side * c.offset_mm;
+    auto curve = trimmed_offset(targets[t], d, c, reach_of(c, d));
+    if (!curve) continue;
+    c.curve = std::move(*curve);
+    c.score = p.spread / o.hand_spread_mm + o.direction_weight * (1.0 - std::abs(p.direction_cos)) +
+              p.mean / o.parallel_tolerance_mm;
+    out.push_back(std::move(c));
+  }
+  std::stable_sort(out.begin(), out.end(), [](const auto& a, const auto& b) { return a.score < b.score; });
+  return out;
+}
+
+tl::expected<OffsetCandidate, std::string> set_offset(const OffsetCandidate& candidate, const PlanarCurve& target,
+                                                      double distance_mm) {
+  if (!std::isfinite(distance_mm)) return tl::unexpected(std::string("the offset distance is not finite"));
+  OffsetCandidate c = candidate;
+  const int side = candidate.side != 0 ? candidate.side : 1;
+  const double signed_mm = side * distance_mm;
+  auto curve = trimmed_offset(target, signed_mm, c, reach_of(c, signed_mm));
+  if (!curve) return tl::unexpected(curve.error());
+  c.curve = std::move(*curve);
+  c.overlap = distance_mm == 0.0;
+  c.side = c.overlap ? 0 : (signed_mm > 0 ? 1 : -1);
+  c.offset_mm = std::abs(distance_mm);
+  return c;
+}
+
+}  // namespace tapeline::geometry

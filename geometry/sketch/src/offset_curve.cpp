@@ -1,0 +1,300 @@
+// Exact offsets of planar curves (see planar_curve.hpp). Steps: the raw offset (each piece's parallel, round
+// joins at convex corners), split where it crosses the boundary of the curve's neighbourhood (itself, or the
+// caps about piece ends), parts closer than the distance cut away, the rest chained. A uniform grid over piece boxes
+// keeps the crossing and distance searches near linear.
+#include "tapeline/geometry/sketch/planar_curve.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdint>
+#include <limits>
+#include <numbers>
+#include <optional>
+#include <unordered_map>
+
+namespace tapeline::geometry {
+
+namespace {
+
+constexpr double kPi = std::numbers::pi;
+// Tangents whose cross product is under this are one direction (a smooth join: no round join needed).
+constexpr double kSmoothCross = 1e-12;
+
+double cross2(glm::dvec2 a, glm::dvec2 b) { return a.x * b.y - a.y * b.x; }
+glm::dvec2 left_normal(glm::dvec2 t) { return {-t.y, t.x}; }
+
+// The parallel of one piece at signed distance d to its left; nothing when an arc would shrink to a point.
+bool offset_piece(const CurvePiece& p, double d, CurvePiece& out) {
+  if (!p.arc) {
+    const glm::dvec2 n = d * left_normal(p.tangent(0.0));
+    out = CurvePiece::line(p.a + n, p.b + n);
+    return true;
+  }
+  // The left normal of a counter-clockwise arc points at its centre.
+  const double r = p.radius - (p.sweep >= 0 ? d : -d);
+  if (!(r > 0)) return false;
+  out = CurvePiece::arc_of(p.center, r, p.start, p.sweep);
+  return true;
+}
+
+// The round join about the point two pieces share, on the side of signed distance d, where the corner is convex
+// towards it (the parallels leave a gap there); none where it is concave (they cross) or smooth.
+std::optional<CurvePiece> join_arc(const CurvePiece& before, const CurvePiece& after, double d) {
+  const glm::dvec2 t1 = before.tangent(before.length()), t2 = after.tangent(0.0);
+  const double turn = cross2(t1, t2);
+  if (std::abs(turn) <= kSmoothCross && glm::dot(t1, t2) > 0) return std::nullopt;  // smooth: the parallels meet
+  if (turn * d > 0) return std::nullopt;                                            // concave towards d
+  const glm::dvec2 n1 = left_normal(t1), n2 = left_normal(t2);
+  const glm::dvec2 from = (d > 0 ? 1.0 : -1.0) * n1;
+  const double sweep = std::atan2(cross2(n1, n2), glm::dot(n1, n2));
+  return CurvePiece::arc_of(before.b, std::abs(d), std::atan2(from.y, from.x), sweep);
+}
+
+// 1. Raw offset: the parallels in order, a round join about the shared point where the corner is convex
+// towards the offset side (the parallels leave a gap there); at concave corners they cross instead.
+bool in_window(const CurvePiece& p, const OffsetOptions& o, double margin) {
+  if (o.window_lo.x > o.window_hi.x || o.window_lo.y > o.window_hi.y) return true;
+  const glm::dvec2 lo = p.arc ? p.center - glm::dvec2(p.radius) : glm::min(p.a, p.b);
+  const glm::dvec2 hi = p.arc ? p.center + glm::dvec2(p.radius) : glm::max(p.a, p.b);
+  return hi.x >= o.window_lo.x - margin && lo.x <= o.window_hi.x + margin && hi.y >= o.window_lo.y - margin &&
+         lo.y <= o.window_hi.y + margin;
+}
+
+std::vector<CurvePiece> raw_offset(const PlanarCurve& c, double d, const OffsetOptions& opt) {
+  std::vector<CurvePiece> raw;
+  const std::size_t n = c.pieces.size();
+  bool have_prev = false;
+  auto join = [&](const CurvePiece& before, const CurvePiece& after) {
+    if (auto j = join_arc(before, after, d)) raw.push_back(*j);
+  };
+  for (std::size_t i = 0; i < n; ++i) {
+    CurvePiece o;
+    if (!in_window(c.pieces[i], opt, 0.0) || !offset_piece(c.pieces[i], d, o)) {
+      have_prev = false;
+      continue;
+    }
+    if (i > 0 && have_prev) join(c.pieces[i - 1], c.pieces[i]);
+    raw.push_back(o);
+    have_prev = true;
+  }
+  if (c.closed && n > 1) {
+    CurvePiece first, last;
+    if (in_window(c.pieces.front(), opt, 0.0) && in_window(c.pieces.back(), opt, 0.0) &&
+        offset_piece(c.pieces.front(), d, first) && offset_piece(c.pieces.back(), d, last))
+      join(c.pieces.back(), c.pieces.front());
+  }
+  return raw;
+}
+
+// A uniform grid over piece bounding boxes (arcs: their circle's box).
+class PieceGrid {
+ public:
+  PieceGrid(const std::vector<CurvePiece>& pieces, double cell) : m_pieces(pieces), m_cell(std::max(cell, 1e-9)) {
+    for (std::size_t i = 0; i < pieces.size(); ++i) {
+      const auto [lo, hi] = box(pieces[i]);
+      for_cells(lo, hi, [&](int64_t key) { m_cells[key].push_back(uint32_t(i)); });
+    }
+  }
+  // Calls f(index) once for each piece whose box meets [lo, hi] (in no particular order).
+  template <typename F>
+  void visit(glm::dvec2 lo, glm::dvec2 hi, F&& f) const {
+    m_stamp.resize(m_pieces.size(), 0);
+    ++m_round;
+    for_cells(lo, hi, [&](int64_t key) {
+      const auto it = m_cells.find(key);
+      if (it == m_cells.end()) return;
+      for (const uint32_t i : it->second)
+        if (m_stamp[i] != m_round) {
+          m_stamp[i] = m_round;
+          f(i);
+        }
+    });
+  }
+  static std::pair<glm::dvec2, glm::dvec2> box(const CurvePiece& p) {
+    if (p.arc) return {p.center - glm::dvec2(p.radius), p.center + glm::dvec2(p.radius)};
+    return {glm::min(p.a, p.b), glm::max(p.a, p.b)};
+  }
+
+ private:
+  template <typename F>
+  void for_cells(glm::dvec2 lo, glm::dvec2 hi, F&& f) const {
+    const auto x0 = int64_t(std::floor(lo.x / m_cell)), x1 = int64_t(std::floor(hi.x / m_cell));
+    const auto y0 = int64_t(std::floor(lo.y / m_cell)), y1 = int64_t(std::floor(hi.y / m_cell));
+    for (int64_t y = y0; y <= y1; ++y)
+      for (int64_t x = x0; x <= x1; ++x) f(x * 73856093 ^ y * 19349663);
+  }
+  const std::vector<CurvePiece>& m_pieces;
+  double m_cell;
+  std::unordered_map<int64_t, std::vector<uint32_t>> m_cells;
+  mutable std::vector<uint32_t> m_stamp;
+  mutable uint32_t m_round = 0;
+};
+
+// Arc-length parameter of point q (known to lie on the piece's line or circle) if it lies on the piece.
+bool parameter_on(const CurvePiece& p, glm::dvec2 q, double& s) {
+  if (!p.arc) {
+    const glm::dvec2 ab = p.b - p.a;
+    const double l2 = glm::dot(ab, ab);
+    if (!(l2 > 0)) return false;
+    const double t = glm::dot(q - p.a, ab) / l2;
+    if (t < 0 || t > 1) return false;
+    s = t * std::sqrt(l2);
+    return true;
+  }
+  const glm::dvec2 d = q - p.center;
+  double a = std::atan2(d.y, d.x) - p.start;
+  if (p.sweep >= 0) {
+    a = std::fmod(a, 2 * kPi);
+    if (a < 0) a += 2 * kPi;
+    if (a > p.sweep) return false;
+  } else {
+    a = std::fmod(a, 2 * kPi);
+    if (a > 0) a -= 2 * kPi;
+    if (a < p.sweep) return false;
+  }
+  s = p.radius * std::abs(a);
+  return true;
+}
+
+// Points common to the lines / circles of two pieces (0, 1 or 2).
+std::vector<glm::dvec2> carrier_crossings(const CurvePiece& p, const CurvePiece& q) {
+  std::vector<glm::dvec2> out;
+  if (!p.arc && !q.arc) {
+    const glm::dvec2 r = p.b - p.a, s = q.b - q.a;
+    const double den = cross2(r, s);
+    if (std::abs(den) <= 1e-15 * glm::length(r) * glm::length(s)) return out;  // parallel
+    out.push_back(p.a + (cross2(q.a - p.a, s) / den) * r);
+    return out;
+  }
+  if (p.arc != q.arc) {
+    const CurvePiece& l = p.arc ? q : p;
+    const CurvePiece& c = p.arc ? p : q;
+    const glm::dvec2 r = l.b - l.a, f = l.a - c.center;
+    const double A = glm::dot(r, r), B = 2 * glm::dot(f, r), C = glm::dot(f, f) - c.radius * c.radius;
+    const double disc = B * B - 4 * A * C;
+    if (!(A > 0) || disc < 0) return out;
+    const double sq = std::sqrt(disc);
+    out.push_back(l.a + ((-B - sq) / (2 * A)) * r);
+    if (sq > 0) out.push_back(l.a + ((-B + sq) / (2 * A)) * r);
+    return out;
+  }
+  const glm::dvec2 d = q.center - p.center;
+  const double dist = glm::length(d);
+  if (!(dist > 0) || dist > p.radius + q.radius || dist < std::abs(p.radius - q.radius)) return out;
+  const double a = (p.radius * p.radius - q.radius * q.radius + dist * dist) / (2 * dist);
+  const double h2 = p.radius * p.radius - a * a;
+  const glm::dvec2 m = p.center + (a / dist) * d, perp = left_normal(d / dist);
+  const double h = std::sqrt(std::max(h2, 0.0));
+  out.push_back(m + h * perp);
+  if (h > 0) out.push_back(m - h * perp);
+  return out;
+}
+
+// The boundary of the curve's |d|-neighbourhood, or a superset of it: each piece's parallels on both sides and a
+// circle of radius |d| about every piece end (the neighbourhood is the union of the pieces' stadiums, whose
+// boundaries these are). Where the raw offset leaves or enters the neighbourhood it crosses one of these
+// (another piece's parallel: a self-crossing; a circle: the cap of an open curve's end, a piece whose own
+// parallel vanished, a short piece's end), so splitting the raw offset there leaves parts wholly inside or
+// wholly on the boundary.
+std::vector<CurvePiece> neighbourhood_boundary(const PlanarCurve& c, double d, const OffsetOptions& opt) {
+  const double r = std::abs(d);
+  std::vector<CurvePiece> out;
+  for (const auto& p : c.pieces) {
+    if (!in_window(p, opt, 2.0 * r)) continue;  // (its boundary cannot reach the window's offsets)
+    CurvePiece o;
+    if (offset_piece(p, r, o)) out.push_back(o);
+    if (offset_piece(p, -r, o)) out.push_back(o);
+    out.push_back(CurvePiece::arc_of(p.a, r, 0.0, 2 * kPi));
+  }
+  if (!c.closed) out.push_back(CurvePiece::arc_of(c.pieces.back().b, r, 0.0, 2 * kPi));
+  return out;
+}
+
+// 2. Every raw piece's crossings with the neighbourhood's boundary, as arc-length parameters strictly inside
+// it.
+std::vector<std::vector<double>> crossings(const std::vector<CurvePiece>& raw, const std::vector<CurvePiece>& boundary,
+                                           double cell, double eps) {
+  std::vector<std::vector<double>> cuts(raw.size());
+  const PieceGrid grid(boundary, cell);
+  for (std::size_t i = 0; i < raw.size(); ++i) {
+    const auto [lo, hi] = PieceGrid::box(raw[i]);
+    grid.visit(lo, hi, [&](uint32_t j) {
+      for (const glm::dvec2 x : carrier_crossings(raw[i], boundary[j])) {
+        double si = 0, sj = 0;
+        if (!parameter_on(raw[i], x, si) || !parameter_on(boundary[j], x, sj)) continue;
+        if (si > eps && si < raw[i].length() - eps) cuts[i].push_back(si);
+      }
+    });
+  }
+  for (auto& c : cuts) std::sort(c.begin(), c.end());
+  return cuts;
+}
+
+// 3. The raw pieces split at their crossings, keeping the parts no closer to the curve than |d|.
+std::vector<CurvePiece> valid_parts(const std::vector<CurvePiece>& raw, const std::vector<std::vector<double>>& cuts,
+                                    const PlanarCurve& curve, double d, const OffsetOptions& o, double cell) {
+  const double dist = std::abs(d);
+  const PieceGrid original(curve.pieces, cell);
+  auto far_enough = [&](glm::dvec2 q) {
+    bool ok = true;
+    const glm::dvec2 r(dist);
+    original.visit(q - r, q + r, [&](uint32_t k) {
+      if (ok && curve.pieces[k].closest(q).distance < dist - o.keep_tolerance_mm) ok = false;
+    });
+    return ok;
+  };
+  std::vector<CurvePiece> kept;
+  for (std::size_t i = 0; i < raw.size(); ++i) {
+    std::vector<double> s{0.0};
+    s.insert(s.end(), cuts[i].begin(), cuts[i].end());
+    s.push_back(raw[i].length());
+    for (std::size_t k = 0; k + 1 < s.size(); ++k) {
+      if (s[k + 1] - s[k] <= o.coincide_mm) continue;
+      const CurvePiece part = raw[i].part(s[k], s[k + 1]);
+      if (far_enough(part.point(0.5 * part.length()))) kept.push_back(part);
+    }
+  }
+  return kept;
+}
+
+// 4. Kept parts in order, chained where one ends at the next one's start.
+std::vector<PlanarCurve> chain(std::vector<CurvePiece> kept, bool closed, double eps) {
+  std::vector<PlanarCurve> out;
+  for (auto& p : kept) {
+    if (!out.empty() && glm::length(out.back().pieces.back().b - p.a) <= eps) {
+      p.a = out.back().pieces.back().b;  // one point, bit for bit
+      out.back().pieces.push_back(p);
+    } else {
+      out.push_back({.pieces = {p}, .closed = false});
+    }
+  }
+  if (closed && !out.empty()) {
+    if (out.size() > 1 && glm::length(out.back().pieces.back().b - out.front().pieces.front().a) <= eps) {
+      // The last chain runs on into the first.
+      auto& last = out.back().pieces;
+      last.insert(last.end(), out.front().pieces.begin(), out.front().pieces.end());
+      out.front() = std::move(out.back());
+      out.pop_back();
+    } else if (out.size() == 1 && glm::length(out[0].pieces.back().b - out[0].pieces.front().a) <= eps) {
+      out[0].closed = true;
+    }
+  }
+  return out;
+}
+
+}  // namespace
+
+tl::expected<std::vector<PlanarCurve>, std::string> offset_curve(const PlanarCurve& curve, double distance_mm,
+                                                                 const OffsetOptions& options) {
+  if (curve.pieces.empty()) return tl::unexpected(std::string("the curve to offset has no pieces"));
+  if (!std::isfinite(distance_mm)) return tl::unexpected(std::string("the offset distance is not finite"));
+  if (distance_mm == 0.0) return std::vector<PlanarCurve>{curve};
+  const std::vector<CurvePiece> raw = raw_offset(curve, distance_mm, options);
+  if (raw.empty()) return std::vector<PlanarCurve>{};
+  // Cells about the distance (the distance search's radius) but no finer than the pieces' mean length.
+  const double cell = std::max(std::abs(distance_mm), curve.length() / double(curve.pieces.size()));
+  const auto cuts = crossings(raw, neighbourhood_boundary(curve, distance_mm, options), cell, options.coincide_mm);
+  return chain(valid_parts(raw, cuts, curve, distance_mm, options, cell), curve.closed, options.coincide_mm);
+}
+
+}  // namespace tapeline::geometry

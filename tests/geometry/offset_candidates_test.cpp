@@ -1,0 +1,228 @@
+// Tests of offset_candidates.hpp: synthetic strokes with a hand's slow drift and wobble drawn beside the bundled
+// panel's ground-truth feature curves at known offsets, both sides, both directions; set_offset; bad input.
+#include "tapeline/geometry/sketch/offset_candidates.hpp"
+
+#include "test_paths.hpp"
+
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <limits>
+#include <map>
+#include <numbers>
+#include <random>
+
+using namespace tapeline::geometry;
+namespace fs = std::filesystem;
+
+namespace {
+
+constexpr double kPi = std::numbers::pi;
+// The bounds: the measured distance within 0.2 mm of the stroke's own mean distance; an overlap within
+// 0.01 mm (Hausdorff) of the feature.
+constexpr double kMeasuredMm = 0.2;
+constexpr double kOverlapMm = 0.01;
+// A hand's error beside a guide (cf. the real strokes of ../shared/data/strokes: slow drift and wobble, not
+// white noise): a drift of 0.6 mm over ~90 mm and a wobble of 0.15 mm over ~9 mm, across the stroke.
+constexpr double kDriftMm = 0.6, kDriftWavelengthMm = 90.0, kWobbleMm = 0.15, kWobbleWavelengthMm = 9.0;
+// Strokes are this long, mm (a designer's stroke beside a feature on a 27-inch pen display).
+constexpr double kStrokeMm = 120.0;
+
+struct Target {
+  std::string source;
+  PlanarCurve curve;
+};
+
+std::vector<Target> bundled_targets() {
+  std::ifstream in(fs::path(tapeline::test::kSourceDir) / "assets/panel/ground_truth.json");
+  const auto j = nlohmann::json::parse(in);
+  std::vector<Target> out;
+  for (const auto& c : j["curves"]) {
+    if (c["type"] == "outline") continue;
+    std::vector<glm::dvec2> uv;
+    for (const auto& q : c["points"]) uv.push_back({q[0].get<double>(), q[1].get<double>()});
+    out.push_back({c["source"], polyline_curve(uv, c["closed"].get<bool>())});
+  }
+  return out;
+}
+
+// A hand-drawn stroke beside target t: the exact offset at `d` (signed, left +) from beside arc length s0 for
+// kStrokeMm, drifting and wobbling across it, sampled every 1 mm, drawn along or against the target. Empty where
+// the offset there is shorter than a stroke (inside a tight rounded corner).
+std::vector<glm::dvec2> hand_stroke(const PlanarCurve& t, const std::vector<PlanarCurve>& offset, double d, double s0,
+                                    bool against, std::mt19937& rng) {
+  std::uniform_real_distribution<double> phase(0.0, 2 * kPi);
+  const double p1 = phase(rng), p2 = phase(rng);
+  const auto* chains = &offset;
+  if (chains->empty()) return {};
+  const glm::dvec2 tan0 = t.tangent(s0), start = t.point(s0) + d * glm::dvec2(-tan0.y, tan0.x);
+  const PlanarCurve* best = nullptr;
+  for (const auto& c : *chains)
+    if (!best || c.closest(start).distance < best->closest(start).distance) best = &c;
+  const double from = best->closest(start).s;
+  if (!best->closed && from + kStrokeMm > best->length()) return {};
+  std::vector<glm::dvec2> out;
+  for (double s = 0.0; s <= kStrokeMm; s += 1.0) {
+    const glm::dvec2 tan = best->tangent(from + s), n(-tan.y, tan.x);
+    const double wiggle = kDriftMm * std::sin(2 * kPi * s / kDriftWavelengthMm + p1) +
+                          kWobbleMm * std::sin(2 * kPi * s / kWobbleWavelengthMm + p2);
+    out.push_back(best->point(from + s) + wiggle * n);
+  }
+  if (against) std::reverse(out.begin(), out.end());
+  return out;
+}
+
+// Mean distance of the stroke's points to t, or infinity where a point has none within kNearMm (no offset of
+// t at up to 30 mm can be nearer than its own feature then).
+constexpr double kNearMm = 45.0;
+double mean_distance(const std::vector<glm::dvec2>& stroke, const PlanarCurveIndex& index) {
+  double sum = 0.0;
+  for (const auto& p : stroke) {
+    const auto c = index.closest(p, kNearMm);
+    if (!c) return std::numeric_limits<double>::infinity();
+    sum += c->distance;
+  }
+  return sum / double(stroke.size());
+}
+
+}  // namespace
+
+// Every target, offsets 0.3-30 mm, both sides and directions: the intended reading (right curve, right side)
+// first, its distance as the stroke's, overlaps exact. Where another feature lies nearer to the stroke than the
+// intended one (a fillet's other boundary between them), the stroke is that one's offset too: those count
+// separately, and the intended one must still be among the first three.
+TEST(OffsetCandidates, StrokesBesideTheBundledPanelsFeatures) {
+  const auto targets = bundled_targets();
+  ASSERT_EQ(targets.size(), 15u);
+  std::vector<PlanarCurve> curves;
+  for (const auto& t : targets) curves.push_back(t.curve);
+  std::vector<PlanarCurveIndex> indices;
+  for (const auto& c : curves) indices.emplace_back(c, 20.0);
+  const OffsetTargets indexed(curves);
+  std::mt19937 rng(7);
+  struct Band {
+    int strokes = 0, top1 = 0, top3 = 0, nearest = 0, nearest_top1 = 0;
+    double worst_measured = 0.0, worst_overlap = 0.0;
+  };
+  std::map<double, Band> bands;
+  for (std::size_t ti = 0; ti < targets.size(); ++ti) {
+    const PlanarCurve& t = targets[ti].curve;
+    const double len = t.length();
+    for (const double d : {0.3, 0.7, 2.0, 5.0, 10.0, 15.0, 20.0, 30.0})
+      for (const int side : {1, -1}) {
+        const auto offset = offset_curve(t, side * d);
+        ASSERT_TRUE(offset);
+        for (const bool against : {false, true}) {
+          const double s0 = std::fmod(97.0 * double(ti) + 13.0 * d, std::max(1.0, len - kStrokeMm - 1.0));
+          const auto stroke = hand_stroke(t, *offset, side * d, s0, against, rng);
+          if (stroke.empty()) continue;
+          const auto list = offset_candidates(stroke, indexed);
+          ASSERT_TRUE(list) << list.error();
+          Band& b = bands[d];
+          ++b.strokes;
+          // Is the intended target the nearest to this stroke?
+          const double own = mean_distance(stroke, indices[ti]);
+          bool nearest = true;
+          for (std::size_t k = 0; k < curves.size(); ++k)
+            if (k != ti && mean_distance(stroke, indices[k]) < own) nearest = false;
+          b.nearest += nearest;
+          const bool overlap = d < 1.0;
+          auto intended = [&](const OffsetCandidate& c) {
+            return c.target == ti && (overlap ? c.overlap : (!c.overlap && c.side == side));
+          };
+          if (std::getenv("SHOW_MISSES") && nearest && !list->empty() && !intended(list->front()))
+            for (std::size_t r = 0; r < list->size() && r < 4; ++r)
+              std::printf(
+                  "  miss %s d %.1f side %d against %d: #%zu %s side %d mean %.2f spread %.2f cos %.3f score %.3f\n",
+                  targets[ti].source.c_str(), d, side, int(against), r, targets[(*list)[r].target].source.c_str(),
+                  (*list)[r].side, (*list)[r].mean_distance_mm, (*list)[r].spread_mm, (*list)[r].direction_cos,
+                  (*list)[r].score);
+          for (std::size_t r = 0; r < list->size() && r < 3; ++r)
+            if (intended((*list)[r])) {
+              b.top3 += 1;
+              if (r == 0) {
+                b.top1 += 1;
+                b.nearest_top1 += nearest;
+              }
+              const auto& c = (*list)[r];
+              b.worst_measured = std::max(b.worst_measured, std::abs(c.mean_distance_mm - own));
+              if (c.overlap)
+                for (const auto& q : c.curve.sample(0.5))
+                  b.worst_overlap = std::max(b.worst_overlap, t.closest(q).distance);
+              break;
+            }
+        }
+      }
+  }
+  for (const auto& [d, b] : bands) {
+    std::printf(
+        "offset %4.1f mm: %d strokes, intended first %d (%.1f%%), in top 3 %d (%.1f%%); nearest to its "
+        "own feature %d, of those first %d; worst |measured - mean| %.3f mm, worst overlap %.4f mm\n",
+        d, b.strokes, b.top1, 100.0 * b.top1 / b.strokes, b.top3, 100.0 * b.top3 / b.strokes, b.nearest, b.nearest_top1,
+        b.worst_measured, b.worst_overlap);
+    EXPECT_LE(b.worst_measured, kMeasuredMm) << "offset " << d;
+    EXPECT_LE(b.worst_overlap, kOverlapMm) << "offset " << d;
+    EXPECT_GE(double(b.nearest_top1), 0.95 * b.nearest) << "offset " << d;
+  }
+}
+
+TEST(OffsetCandidates, AStrokeAcrossAFeatureIsNoOffset) {
+  const PlanarCurve line = polyline_curve(std::vector<glm::dvec2>{{0, 0}, {200, 0}}, false);
+  std::vector<glm::dvec2> across;
+  for (int k = 0; k <= 60; ++k) across.push_back({100.0 + 0.2 * k, -30.0 + k});  // crossing at ~80 degrees
+  const auto list = offset_candidates(across, std::vector<PlanarCurve>{line});
+  ASSERT_TRUE(list);
+  EXPECT_TRUE(list->empty());
+  std::vector<glm::dvec2> far;
+  for (int k = 0; k <= 60; ++k) far.push_back({50.0 + k, 60.0});  // beside it, beyond T_p (40 mm)
+  const auto none = offset_candidates(far, std::vector<PlanarCurve>{line});
+  ASSERT_TRUE(none);
+  EXPECT_TRUE(none->empty());
+}
+
+TEST(OffsetCandidates, SetOffsetTypesAnExactDistanceAndSwitchesSides) {
+  const PlanarCurve line = polyline_curve(std::vector<glm::dvec2>{{0, 0}, {200, 0}}, false);
+  std::vector<glm::dvec2> stroke;
+  for (int k = 0; k <= 100; ++k) stroke.push_back({150.0 - k, 12.3 + 0.2 * std::sin(k / 10.0)});  // drawn leftwards
+  const std::vector<PlanarCurve> targets{line};
+  const auto list = offset_candidates(stroke, targets);
+  ASSERT_TRUE(list && !list->empty());
+  const OffsetCandidate& c = list->front();
+  EXPECT_EQ(c.side, 1);
+  EXPECT_TRUE(c.against);
+  EXPECT_NEAR(c.offset_mm, 12.3, kMeasuredMm);
+  EXPECT_NEAR(c.curve.length(), c.length_mm, 1e-9);
+  EXPECT_NEAR(c.curve.pieces.front().a.x, 150.0, 1e-9);  // starts at the stroke's first point's foot
+  const auto typed = set_offset(c, line, 15.0);
+  ASSERT_TRUE(typed);
+  for (const auto& q : typed->curve.sample(1.0)) EXPECT_NEAR(q.y, 15.0, 1e-9);
+  const auto flipped = set_offset(c, line, -15.0);
+  ASSERT_TRUE(flipped);
+  EXPECT_EQ(flipped->side, -1);
+  for (const auto& q : flipped->curve.sample(1.0)) EXPECT_NEAR(q.y, -15.0, 1e-9);
+  const auto zero = set_offset(c, line, 0.0);
+  ASSERT_TRUE(zero);
+  EXPECT_TRUE(zero->overlap);
+  EXPECT_FALSE(set_offset(c, line, std::nan("")));
+  // Inside a small circle nothing is left at a large distance.
+  std::vector<glm::dvec2> ring;
+  for (int k = 0; k < 360; ++k) ring.push_back(10.0 * glm::dvec2(std::cos(k * kPi / 180), std::sin(k * kPi / 180)));
+  const PlanarCurve circle = polyline_curve(ring, true);
+  OffsetCandidate inside = c;
+  inside.side = 1;
+  inside.against = false;
+  inside.anchor = {10, 0};
+  EXPECT_FALSE(set_offset(inside, circle, 12.0));
+}
+
+TEST(OffsetCandidates, RefusesBadStrokes) {
+  const std::vector<PlanarCurve> targets{polyline_curve(std::vector<glm::dvec2>{{0, 0}, {1, 0}}, false)};
+  EXPECT_FALSE(offset_candidates(std::vector<glm::dvec2>{}, targets));
+  EXPECT_FALSE(offset_candidates(std::vector<glm::dvec2>{{1, 1}, {1, 1}}, targets));
+  EXPECT_FALSE(offset_candidates(std::vector<glm::dvec2>{{0, 0}, {std::nan(""), 1}}, targets));
+}
