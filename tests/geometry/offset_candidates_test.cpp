@@ -110,7 +110,12 @@ TEST(OffsetCandidates, StrokesBesideTheBundledPanelsFeatures) {
     double worst_measured = 0.0, worst_overlap = 0.0;
   };
   std::map<double, Band> bands;
-  for (std::size_t ti = 0; ti < targets.size(); ++ti) {
+#ifdef TAPELINE_SANITIZED
+  constexpr std::size_t kTargetStride = 5;  // the same code on every fifth feature (the full sweep takes minutes)
+#else
+  constexpr std::size_t kTargetStride = 1;
+#endif
+  for (std::size_t ti = 0; ti < targets.size(); ti += kTargetStride) {
     const PlanarCurve& t = targets[ti].curve;
     const double len = t.length();
     for (const double d : {0.3, 0.7, 2.0, 5.0, 10.0, 15.0, 20.0, 30.0})
