@@ -9,31 +9,34 @@
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
-#include <map>
 #include <string>
+#include <utility>
 
 int main(int argc, char** argv) {
   using namespace tapeline::geometry;
   GenerateOptions g{.target_faces = 60000, .seed = 3, .triangulation = Triangulation::scan, .scan_noise_mm = 0.05};
   FeatureOptions o;
-  // Knobs by name, packed as a table
+  // The extraction's options by name.
   // clang-format off
-  std::map<std::string, double*> knobs = {
-      {"normal_radius_mm", &o.normal_radius_mm}, {"max_radius_mm", &o.max_radius_mm},
-      {"sharp_width_mm", &o.sharp_width_mm}, {"profile_half_width_mm", &o.profile_half_width_mm},
-      {"profile_bin_mm", &o.profile_bin_mm}, {"min_length_mm", &o.min_length_mm},
-      {"bridge_gap_mm", &o.bridge_gap_mm}, {"merge_distance_mm", &o.merge_distance_mm},
-      {"corner_angle_deg", &o.corner_angle_deg}, {"bend_angle_deg", &o.bend_angle_deg},
-      {"curvature_jump", &o.curvature_jump}, {"max_fillet_radius_mm", &o.max_fillet_radius_mm},
-      {"far_agreement_mm", &o.far_agreement_mm}, {"min_region_mm2", &o.min_region_mm2}, {"spike_mm", &o.spike_mm},
-      {"tangent_span_factor", &o.tangent_span_factor}, {"noise", &g.scan_noise_mm}};
+  static constexpr std::pair<const char*, double FeatureOptions::*> kKnobs[] = {
+      {"normal_radius_mm", &FeatureOptions::normal_radius_mm}, {"max_radius_mm", &FeatureOptions::max_radius_mm},
+      {"sharp_width_mm", &FeatureOptions::sharp_width_mm}, {"min_length_mm", &FeatureOptions::min_length_mm},
+      {"profile_half_width_mm", &FeatureOptions::profile_half_width_mm},
+      {"profile_bin_mm", &FeatureOptions::profile_bin_mm}, {"bridge_gap_mm", &FeatureOptions::bridge_gap_mm},
+      {"merge_distance_mm", &FeatureOptions::merge_distance_mm}, {"spike_mm", &FeatureOptions::spike_mm},
+      {"corner_angle_deg", &FeatureOptions::corner_angle_deg}, {"bend_angle_deg", &FeatureOptions::bend_angle_deg},
+      {"curvature_jump", &FeatureOptions::curvature_jump},
+      {"max_fillet_radius_mm", &FeatureOptions::max_fillet_radius_mm},
+      {"far_agreement_mm", &FeatureOptions::far_agreement_mm}, {"min_region_mm2", &FeatureOptions::min_region_mm2},
+      {"tangent_span_factor", &FeatureOptions::tangent_span_factor}};
   // clang-format on
   for (int i = 1; i < argc; ++i) {
     if (std::strcmp(argv[i], "cad") == 0) g.triangulation = Triangulation::cad;
     if (std::strcmp(argv[i], "scan") == 0) g.triangulation = Triangulation::scan;
   }
   tapeline::bench::Knobs k;
-  k.add(knobs);
+  for (const auto& [name, member] : kKnobs) k.add(name, &(o.*member));
+  k.add("noise", &g.scan_noise_mm);
   k.add("faces", &g.target_faces);
   k.add("seed", &g.seed);
   k.add("threads", &o.threads);

@@ -16,7 +16,6 @@
 #include <set>
 
 using namespace tapeline::geometry;
-namespace fs = std::filesystem;
 
 namespace {
 
@@ -210,7 +209,7 @@ TEST(PlanarCurve, OffsetOfAZigZagWithShortTightSegments) {
 // The bundled panel's ground-truth feature curves on the driver's plane (x right, y up): every offset from
 // 0.5 to 30 mm on both sides is exact and simple, towards the inside of the rounded corners too.
 TEST(PlanarCurve, OffsetsOfTheBundledPanelsFeatureCurves) {
-  std::ifstream in(fs::path(tapeline::test::kSourceDir) / "assets/panel/ground_truth.json");
+  std::ifstream in(std::filesystem::path(tapeline::test::kSourceDir) / "assets/panel/ground_truth.json");
   ASSERT_TRUE(in);
   const auto j = nlohmann::json::parse(in);
   int checked = 0;

@@ -132,30 +132,32 @@ PlanarCurve::Closest PlanarCurve::closest(glm::dvec2 p) const {
   return best;
 }
 
-glm::dvec2 PlanarCurve::point(double s) const {
-  assert(!pieces.empty());
-  const double l = length();
-  if (closed && l > 0) s = s - l * std::floor(s / l);
+namespace {
+
+// The piece holding arc length s (clamped to the curve; closed curves: wrapped) and s within that piece.
+std::pair<const CurvePiece*, double> locate(const PlanarCurve& c, double s) {
+  assert(!c.pieces.empty());
+  const double l = c.length();
+  if (c.closed && l > 0) s = s - l * std::floor(s / l);
   s = std::clamp(s, 0.0, l);
-  for (const auto& p : pieces) {
+  for (const auto& p : c.pieces) {
     const double pl = p.length();
-    if (s <= pl) return p.point(s);
+    if (s <= pl) return {&p, s};
     s -= pl;
   }
-  return pieces.back().b;
+  return {&c.pieces.back(), c.pieces.back().length()};
+}
+
+}  // namespace
+
+glm::dvec2 PlanarCurve::point(double s) const {
+  const auto [piece, at] = locate(*this, s);
+  return piece->point(at);
 }
 
 glm::dvec2 PlanarCurve::tangent(double s) const {
-  assert(!pieces.empty());
-  const double l = length();
-  if (closed && l > 0) s = s - l * std::floor(s / l);
-  s = std::clamp(s, 0.0, l);
-  for (const auto& p : pieces) {
-    const double pl = p.length();
-    if (s <= pl) return p.tangent(s);
-    s -= pl;
-  }
-  return pieces.back().tangent(pieces.back().length());
+  const auto [piece, at] = locate(*this, s);
+  return piece->tangent(at);
 }
 
 std::vector<glm::dvec2> PlanarCurve::sample(double spacing_mm) const {
