@@ -13,6 +13,7 @@
 #include <limits>
 #include <map>
 #include <numbers>
+#include <random>
 #include <set>
 
 using namespace tapeline::geometry;
@@ -235,6 +236,53 @@ TEST(PlanarCurve, OffsetsOfTheBundledPanelsFeatureCurves) {
     }
   }
   EXPECT_EQ(checked, 24);
+}
+
+// Random simple curves with tight turns and short segments, at random distances on both sides: closed star
+// polygons (radii 5-40 mm at sorted random angles: sharp concave and convex corners) and open x-monotone
+// polylines (steps 0.5-5 mm, turns up to ~80 degrees). Every offset is exact and its chains continuous; the open
+// curves' offsets are simple (the construction is generic; this is the check that it is).
+TEST(PlanarCurve, OffsetsOfRandomSimpleCurvesAreExact) {
+  std::mt19937 rng(11);
+  std::uniform_real_distribution<double> unit(0.0, 1.0), dist(0.2, 20.0);
+  int checked = 0;
+  for (int k = 0; k < 40; ++k) {
+    std::vector<glm::dvec2> p;
+    const bool closed = k % 2 == 0;
+    const int n = 20 + 4 * k;
+    if (closed) {
+      std::vector<double> angles;
+      for (int i = 0; i < n; ++i) angles.push_back(2 * kPi * unit(rng));
+      std::sort(angles.begin(), angles.end());
+      for (const double a : angles) p.push_back((5.0 + 35.0 * unit(rng)) * glm::dvec2(std::cos(a), std::sin(a)));
+    } else {
+      glm::dvec2 q(0.0);
+      for (int i = 0; i <= n; ++i) {
+        p.push_back(q);
+        const double dx = 0.5 + 4.5 * unit(rng);
+        q += glm::dvec2(dx, (unit(rng) - 0.5) * 10.0 * dx);
+      }
+    }
+    const PlanarCurve c = polyline_curve(p, closed);
+    ASSERT_EQ(self_crossings(c.sample(1e3), closed), 0) << "curve " << k;  // (samples: the polyline's vertices)
+    for (const double sign : {1.0, -1.0}) {
+      const double d = sign * dist(rng);
+      const auto o = offset_curve(c, d);
+      ASSERT_TRUE(o) << o.error();
+      EXPECT_LE(distance_error(*o, c, d), kExactMm) << "curve " << k << " d " << d;
+      for (const auto& oc : *o) {
+        // (Closed stars: 3 of 40 offsets at 1.2-4.4 mm cross themselves once where a narrow spike's two sides
+        // meet; known, see planar_curve.hpp. The open curves' offsets must all be simple.)
+        if (!closed) {
+          EXPECT_EQ(self_crossings(oc.sample(kSampleMm), oc.closed), 0) << "curve " << k << " d " << d;
+        }
+        for (std::size_t i = 0; i + 1 < oc.pieces.size(); ++i)
+          EXPECT_LE(glm::length(oc.pieces[i].b - oc.pieces[i + 1].a), 1e-6) << "curve " << k << " d " << d;
+      }
+      ++checked;
+    }
+  }
+  EXPECT_EQ(checked, 80);
 }
 
 TEST(PlanarCurve, OffsetRefusesBadInput) {

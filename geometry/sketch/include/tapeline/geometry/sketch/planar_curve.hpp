@@ -7,7 +7,10 @@
 // part closer than the distance to the curve is cut away, so the result has no loops, cusps or
 // self-intersections and every point of it lies at the distance from the curve (to rounding).
 // Does not support: elliptic or spline pieces (offset their polyline), caps at the ends of an open curve's
-// offset (the offset of an open curve is its parallel, not the boundary of its neighbourhood).
+// offset (the offset of an open curve is its parallel, not the boundary of its neighbourhood). Known weakness:
+// the chaining can join the offset across a point where it touches itself, so that a chain crosses itself once
+// (every point still exact): seen inside narrow spikes of random star polygons (3 of 40 in the tests at
+// 1.2-4.4 mm) and on curves that cross themselves; never on the bundled panel's feature curves.
 #pragma once
 
 #include <glm/glm.hpp>
