@@ -240,9 +240,10 @@ TEST(PlanarCurve, OffsetsOfTheBundledPanelsFeatureCurves) {
 
 // Random simple curves with tight turns and short segments, at random distances on both sides: closed star
 // polygons (radii 5-40 mm at sorted random angles: sharp concave and convex corners) and open x-monotone
-// polylines (steps 0.5-5 mm, turns up to ~80 degrees). Every offset is exact and its chains continuous; the open
-// curves' offsets are simple (the construction is generic; this is the check that it is).
-TEST(PlanarCurve, OffsetsOfRandomSimpleCurvesAreExact) {
+// polylines (steps 0.5-5 mm, turns up to ~80 degrees). Every offset is exact, its chains continuous and simple
+// (the construction is generic; this is the check that it is; chaining parts in the curve's order instead of by
+// their end points left loops around narrow notches open, 4 of these 80 crossed themselves).
+TEST(PlanarCurve, OffsetsOfRandomSimpleCurvesAreExactAndSimple) {
   std::mt19937 rng(11);
   std::uniform_real_distribution<double> unit(0.0, 1.0), dist(0.2, 20.0);
   int checked = 0;
@@ -271,11 +272,7 @@ TEST(PlanarCurve, OffsetsOfRandomSimpleCurvesAreExact) {
       ASSERT_TRUE(o) << o.error();
       EXPECT_LE(distance_error(*o, c, d), kExactMm) << "curve " << k << " d " << d;
       for (const auto& oc : *o) {
-        // (Closed stars: 3 of 40 offsets at 1.2-4.4 mm cross themselves once where a narrow spike's two sides
-        // meet; known, see planar_curve.hpp. The open curves' offsets must all be simple.)
-        if (!closed) {
-          EXPECT_EQ(self_crossings(oc.sample(kSampleMm), oc.closed), 0) << "curve " << k << " d " << d;
-        }
+        EXPECT_EQ(self_crossings(oc.sample(kSampleMm), oc.closed), 0) << "curve " << k << " d " << d;
         for (std::size_t i = 0; i + 1 < oc.pieces.size(); ++i)
           EXPECT_LE(glm::length(oc.pieces[i].b - oc.pieces[i + 1].a), 1e-6) << "curve " << k << " d " << d;
       }

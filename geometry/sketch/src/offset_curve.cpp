@@ -1,7 +1,7 @@
 // Exact offsets of planar curves (see planar_curve.hpp). Steps: the raw offset (each piece's parallel, round
 // joins at convex corners), split where it crosses the boundary of the curve's neighbourhood (itself, or the
-// caps about piece ends), parts closer than the distance cut away, the rest chained. A uniform grid over piece boxes
-// keeps the crossing and distance searches near linear.
+// caps about piece ends), parts closer than the distance cut away, the rest chained by end points. A uniform grid over
+// piece boxes keeps the crossing and distance searches near linear.
 #include "tapeline/geometry/sketch/planar_curve.hpp"
 
 #include <algorithm>
@@ -257,28 +257,58 @@ std::vector<CurvePiece> valid_parts(const std::vector<CurvePiece>& raw, const st
   return kept;
 }
 
-// 4. Kept parts in order, chained where one ends at the next one's start.
-std::vector<PlanarCurve> chain(std::vector<CurvePiece> kept, bool closed, double eps) {
+// 4. Kept parts chained where one ends at another's start (by end points, not by their order: a loop of the
+// offset can be made of parts far apart in the curve's order, around a narrow notch). Chains start at parts no
+// other part leads into, in the curve's order; what is left are loops.
+std::vector<PlanarCurve> chain(std::vector<CurvePiece> kept, double eps) {
+  const double cell = std::max(eps, 1e-12) * 4.0;
+  auto key = [&](glm::dvec2 p, int dx, int dy) {
+    return (int64_t(std::floor(p.x / cell)) + dx) * 73856093 ^ (int64_t(std::floor(p.y / cell)) + dy) * 19349663;
+  };
+  std::unordered_map<int64_t, std::vector<uint32_t>> starts;
+  for (std::size_t i = 0; i < kept.size(); ++i) starts[key(kept[i].a, 0, 0)].push_back(uint32_t(i));
+  std::vector<char> used(kept.size(), 0), has_pred(kept.size(), 0);
+  // The unused part starting where p is (none: -1), nearest first.
+  auto next_at = [&](glm::dvec2 p, bool mark_pred) -> int64_t {
+    int64_t best = -1;
+    double best_d = eps;
+    for (int dx = -1; dx <= 1; ++dx)
+      for (int dy = -1; dy <= 1; ++dy) {
+        const auto it = starts.find(key(p, dx, dy));
+        if (it == starts.end()) continue;
+        for (const uint32_t k : it->second) {
+          const double d = glm::length(kept[k].a - p);
+          if (d > eps) continue;
+          if (mark_pred) has_pred[k] = 1;
+          if (!used[k] && d <= best_d) {
+            best_d = d;
+            best = k;
+          }
+        }
+      }
+    return best;
+  };
+  for (const auto& p : kept) next_at(p.b, true);
   std::vector<PlanarCurve> out;
-  for (auto& p : kept) {
-    if (!out.empty() && glm::length(out.back().pieces.back().b - p.a) <= eps) {
-      p.a = out.back().pieces.back().b;  // one point, bit for bit
-      out.back().pieces.push_back(p);
-    } else {
-      out.push_back({.pieces = {p}, .closed = false});
+  auto follow = [&](std::size_t first) {
+    PlanarCurve c;
+    for (int64_t k = int64_t(first); k >= 0 && !used[std::size_t(k)];) {
+      used[std::size_t(k)] = 1;
+      CurvePiece piece = kept[std::size_t(k)];
+      if (!c.pieces.empty()) piece.a = c.pieces.back().b;  // one point, bit for bit
+      c.pieces.push_back(piece);
+      k = next_at(piece.b, false);
     }
-  }
-  if (closed && !out.empty()) {
-    if (out.size() > 1 && glm::length(out.back().pieces.back().b - out.front().pieces.front().a) <= eps) {
-      // The last chain runs on into the first.
-      auto& last = out.back().pieces;
-      last.insert(last.end(), out.front().pieces.begin(), out.front().pieces.end());
-      out.front() = std::move(out.back());
-      out.pop_back();
-    } else if (out.size() == 1 && glm::length(out[0].pieces.back().b - out[0].pieces.front().a) <= eps) {
-      out[0].closed = true;
+    if (c.pieces.size() > 1 && glm::length(c.pieces.back().b - c.pieces.front().a) <= eps) {
+      c.pieces.back().b = c.pieces.front().a;
+      c.closed = true;
     }
-  }
+    out.push_back(std::move(c));
+  };
+  for (std::size_t i = 0; i < kept.size(); ++i)
+    if (!used[i] && !has_pred[i]) follow(i);
+  for (std::size_t i = 0; i < kept.size(); ++i)
+    if (!used[i]) follow(i);
   return out;
 }
 
@@ -294,7 +324,7 @@ tl::expected<std::vector<PlanarCurve>, std::string> offset_curve(const PlanarCur
   // Cells about the distance (the distance search's radius) but no finer than the pieces' mean length.
   const double cell = std::max(std::abs(distance_mm), curve.length() / double(curve.pieces.size()));
   const auto cuts = crossings(raw, neighbourhood_boundary(curve, distance_mm, options), cell, options.coincide_mm);
-  return chain(valid_parts(raw, cuts, curve, distance_mm, options, cell), curve.closed, options.coincide_mm);
+  return chain(valid_parts(raw, cuts, curve, distance_mm, options, cell), options.coincide_mm);
 }
 
 }  // namespace tapeline::geometry

@@ -3,14 +3,13 @@
 //
 // Supports: open and closed chains; pieces of any length, a projected feature curve's ~1 mm polyline segments
 // included; offsets on either side at any distance, towards the inside of tight corners and fillets too: the
-// raw offset (each piece's parallel, round joins at convex corners) is split where it crosses itself and every
-// part closer than the distance to the curve is cut away, so the result has no loops, cusps or
-// self-intersections and every point of it lies at the distance from the curve (to rounding).
+// raw offset (each piece's parallel, round joins at convex corners) is split where it crosses the boundary of the
+// curve's neighbourhood, every part closer than the distance to the curve is cut away and the rest is chained by
+// end points, so the result has no loops, cusps or self-intersections and every point of it lies at the distance
+// from the curve (to rounding).
 // Does not support: elliptic or spline pieces (offset their polyline), caps at the ends of an open curve's
-// offset (the offset of an open curve is its parallel, not the boundary of its neighbourhood). Known weakness:
-// the chaining can join the offset across a point where it touches itself, so that a chain crosses itself once
-// (every point still exact): seen inside narrow spikes of random star polygons (3 of 40 in the tests at
-// 1.2-4.4 mm) and on curves that cross themselves; never on the bundled panel's feature curves.
+// offset (the offset of an open curve is its parallel, not the boundary of its neighbourhood), curves that cross
+// themselves (the offset is exact, but it is not checked for simplicity there).
 #pragma once
 
 #include <glm/glm.hpp>
