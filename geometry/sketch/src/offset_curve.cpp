@@ -1,7 +1,7 @@
 // Exact offsets of planar curves (see planar_curve.hpp). Steps: the raw offset (each piece's parallel, round
 // joins at convex corners), split where it crosses the boundary of the curve's neighbourhood (itself, or the
-// caps about piece ends), parts closer than the distance cut away, the rest chained by end points. A uniform grid over
-// piece boxes keeps the crossing and distance searches near linear.
+// caps about piece ends), parts closer than the distance cut away, the rest chained by end points. A uniform
+// grid over piece boxes keeps the crossing and distance searches near linear.
 #include "tapeline/geometry/sketch/planar_curve.hpp"
 
 #include <algorithm>
