@@ -64,9 +64,7 @@ double distance_error(const std::vector<PlanarCurve>& offsets, const PlanarCurve
   const double r = std::abs(d) + 1.0;
   SegmentBuckets b{.cell = r, .cells = {}};
   for (std::size_t i = 0; i < target.pieces.size(); ++i) {
-    const auto& tp = target.pieces[i];
-    const glm::dvec2 lo = tp.arc ? tp.center - glm::dvec2(tp.radius) : glm::min(tp.a, tp.b);
-    const glm::dvec2 hi = tp.arc ? tp.center + glm::dvec2(tp.radius) : glm::max(tp.a, tp.b);
+    const auto [lo, hi] = target.pieces[i].bounds();
     b.add(i, lo, hi);
   }
   double worst = 0.0;

@@ -54,8 +54,7 @@ std::optional<CurvePiece> join_arc(const CurvePiece& before, const CurvePiece& a
 // towards the offset side (the parallels leave a gap there); at concave corners they cross instead.
 bool in_window(const CurvePiece& p, const OffsetOptions& o, double margin) {
   if (o.window_lo.x > o.window_hi.x || o.window_lo.y > o.window_hi.y) return true;
-  const glm::dvec2 lo = p.arc ? p.center - glm::dvec2(p.radius) : glm::min(p.a, p.b);
-  const glm::dvec2 hi = p.arc ? p.center + glm::dvec2(p.radius) : glm::max(p.a, p.b);
+  const auto [lo, hi] = p.bounds();
   return hi.x >= o.window_lo.x - margin && lo.x <= o.window_hi.x + margin && hi.y >= o.window_lo.y - margin &&
          lo.y <= o.window_hi.y + margin;
 }
@@ -91,7 +90,7 @@ class PieceGrid {
  public:
   PieceGrid(const std::vector<CurvePiece>& pieces, double cell) : m_pieces(pieces), m_cell(std::max(cell, 1e-9)) {
     for (std::size_t i = 0; i < pieces.size(); ++i) {
-      const auto [lo, hi] = box(pieces[i]);
+      const auto [lo, hi] = pieces[i].bounds();
       for_cells(lo, hi, [&](int64_t key) { m_cells[key].push_back(uint32_t(i)); });
     }
   }
@@ -109,10 +108,6 @@ class PieceGrid {
           f(i);
         }
     });
-  }
-  static std::pair<glm::dvec2, glm::dvec2> box(const CurvePiece& p) {
-    if (p.arc) return {p.center - glm::dvec2(p.radius), p.center + glm::dvec2(p.radius)};
-    return {glm::min(p.a, p.b), glm::max(p.a, p.b)};
   }
 
  private:
@@ -217,7 +212,7 @@ std::vector<std::vector<double>> crossings(const std::vector<CurvePiece>& raw, c
   std::vector<std::vector<double>> cuts(raw.size());
   const PieceGrid grid(boundary, cell);
   for (std::size_t i = 0; i < raw.size(); ++i) {
-    const auto [lo, hi] = PieceGrid::box(raw[i]);
+    const auto [lo, hi] = raw[i].bounds();
     grid.visit(lo, hi, [&](uint32_t j) {
       for (const glm::dvec2 x : carrier_crossings(raw[i], boundary[j])) {
         double si = 0, sj = 0;

@@ -89,6 +89,11 @@ CurvePiece CurvePiece::reversed() const {
   return p;
 }
 
+std::pair<glm::dvec2, glm::dvec2> CurvePiece::bounds() const {
+  if (arc) return {center - glm::dvec2(radius), center + glm::dvec2(radius)};
+  return {glm::min(a, b), glm::max(a, b)};
+}
+
 CurvePiece::Closest CurvePiece::closest(glm::dvec2 p) const {
   const double l = length();
   if (!arc) {
@@ -231,9 +236,7 @@ PlanarCurveIndex::PlanarCurveIndex(const PlanarCurve& curve, double cell_mm) : m
   m_cell = cell_mm > 0 ? cell_mm : 4.0 * total / double(std::max<std::size_t>(1, curve.pieces.size()));
   m_cell = std::max(m_cell, 1e-6);
   for (std::size_t i = 0; i < curve.pieces.size(); ++i) {
-    const auto& p = curve.pieces[i];
-    const glm::dvec2 lo = p.arc ? p.center - glm::dvec2(p.radius) : glm::min(p.a, p.b);
-    const glm::dvec2 hi = p.arc ? p.center + glm::dvec2(p.radius) : glm::max(p.a, p.b);
+    const auto [lo, hi] = curve.pieces[i].bounds();
     for (auto x = int64_t(std::floor(lo.x / m_cell)); x <= int64_t(std::floor(hi.x / m_cell)); ++x)
       for (auto y = int64_t(std::floor(lo.y / m_cell)); y <= int64_t(std::floor(hi.y / m_cell)); ++y)
         m_cells[cell_key(x, y)].push_back(uint32_t(i));

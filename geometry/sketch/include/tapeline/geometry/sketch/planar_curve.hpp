@@ -20,6 +20,7 @@
 #include <span>
 #include <string>
 #include <unordered_map>
+#include <utility>
 #include <vector>
 
 namespace tapeline::geometry {
@@ -41,6 +42,8 @@ struct CurvePiece {
   [[nodiscard]] glm::dvec2 tangent(double s) const;           // unit, along the curve's direction
   [[nodiscard]] CurvePiece part(double s0, double s1) const;  // the piece between s0 <= s1, mm
   [[nodiscard]] CurvePiece reversed() const;
+  // A box holding the piece (an arc: its whole circle's box), mm: lo, hi.
+  [[nodiscard]] std::pair<glm::dvec2, glm::dvec2> bounds() const;
   struct Closest {
     glm::dvec2 point{0.0};
     double s = 0.0;         // mm along the piece
