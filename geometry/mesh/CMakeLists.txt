@@ -5,7 +5,8 @@ add_library(tapeline_geometry_mesh
   src/mesh_file_checks.cpp
   src/mesh_repair.cpp
   src/panel_generator.cpp
-  src/level_set_cut.cpp)
+  src/level_set_cut.cpp
+  src/visibility_index.cpp)
 add_library(tapeline::geometry_mesh ALIAS tapeline_geometry_mesh)
 target_include_directories(tapeline_geometry_mesh PUBLIC include)
 target_link_libraries(tapeline_geometry_mesh

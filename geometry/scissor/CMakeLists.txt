@@ -6,7 +6,6 @@ add_library(tapeline_geometry_scissor
   src/refine_embedding.cpp
   src/separate_region.cpp
   src/scissor_common.cpp
-  src/visibility_index.cpp
   src/loop_file.cpp
   src/move_region.cpp)
 add_library(tapeline::geometry_scissor ALIAS tapeline_geometry_scissor)

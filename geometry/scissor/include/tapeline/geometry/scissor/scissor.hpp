@@ -18,6 +18,7 @@
 
 #include "tapeline/geometry/core/imaging_plane.hpp"
 #include "tapeline/geometry/mesh/mesh.hpp"
+#include "tapeline/geometry/mesh/visibility_index.hpp"
 
 #include <tl/expected.hpp>
 
@@ -36,32 +37,6 @@ struct Loop {
 // Reads the loop file: { "units": "mm", "plane": { origin, right, up, forward }, "points": [[u, v], ...] }.
 tl::expected<Loop, std::string> read_loop_json(const std::string& path);
 tl::expected<Loop, std::string> parse_loop_json(const std::string& text, const std::string& name = "<loop>");
-
-// Acceleration structure for "first surface hit along the view direction": a uniform grid over the faces'
-// projections onto the imaging plane. Built once per mesh and view; scissor() and move_region() keep it
-// up to date for the faces they create or move.
-class VisibilityIndex {
- public:
-  VisibilityIndex(const PanelMesh& mesh, const ImagingPlane& plane);
-  ~VisibilityIndex();
-  VisibilityIndex(VisibilityIndex&&) noexcept;
-  VisibilityIndex& operator=(VisibilityIndex&&) noexcept;
-
-  struct Hit {
-    PanelMesh::FaceHandle face;  // the first face hit
-    double depth = 0.0;          // mm along forward from the plane
-  };
-  // First non-deleted face hit by the view ray through (u, v), if any.
-  [[nodiscard]] std::optional<Hit> first_hit(const PanelMesh& mesh, glm::dvec2 uv) const;
-  void insert(const PanelMesh& mesh, PanelMesh::FaceHandle f);
-  [[nodiscard]] const ImagingPlane& plane() const;
-  [[nodiscard]] double build_ms() const;
-
-  struct Impl;
-
- private:
-  std::unique_ptr<Impl> m_impl;
-};
 
 struct ScissorOptions {
   double snap_fraction = 0.05;  // snap to a vertex/edge closer than this × the local edge length (≈ 2° worst

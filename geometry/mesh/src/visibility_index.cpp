@@ -1,9 +1,11 @@
 // The visibility index: a uniform grid over the faces' projections onto the imaging plane, answering "first
 // surface hit along the view ray through (u, v)". Supports: any mesh and orthonormal plane, faces inserted
 // after the build (scissor, move_region). Does not support: removing faces (deleted ones are skipped).
-#include "tapeline/geometry/scissor/scissor.hpp"
+#include "tapeline/geometry/mesh/visibility_index.hpp"
 
-#include "scissor_common.hpp"
+#include <array>
+#include <unordered_map>
+#include <vector>
 
 #include <algorithm>
 #include <chrono>
@@ -11,12 +13,26 @@
 
 namespace tapeline::geometry {
 
-using scissor_steps::face_vertices;
-using scissor_steps::FH;
-using scissor_steps::kInsideSlack;
-using scissor_steps::orient;
-using scissor_steps::pos;
-using scissor_steps::VH;
+namespace {
+
+using FH = PanelMesh::FaceHandle;
+using VH = PanelMesh::VertexHandle;
+
+// Barycentric slack when deciding that a point is inside a triangle (the scissor's kInsideSlack).
+constexpr double kInsideSlack = 1e-12;
+
+double orient(glm::dvec2 a, glm::dvec2 b, glm::dvec2 c) {
+  return (b.x - a.x) * (c.y - a.y) - (b.y - a.y) * (c.x - a.x);
+}
+glm::dvec3 pos(const PanelMesh& m, VH v) { return to_glm(m.point(v)); }
+std::array<VH, 3> face_vertices(const PanelMesh& m, FH f) {
+  std::array<VH, 3> out;
+  int k = 0;
+  for (auto v : m.fv_range(f)) out[size_t(k++)] = v;
+  return out;
+}
+
+}  // namespace
 
 struct VisibilityIndex::Impl {
   ImagingPlane plane;
@@ -78,6 +94,18 @@ double VisibilityIndex::build_ms() const { return m_impl->build_ms; }
 
 void VisibilityIndex::insert(const PanelMesh& mesh, FH f) {
   m_impl->cells_of(mesh, f, [&](uint32_t c) { m_impl->extra[c].push_back(uint32_t(f.idx())); });
+}
+
+void VisibilityIndex::for_each_face_near(glm::dvec2 lo, glm::dvec2 hi, const std::function<void(uint32_t)>& fn) const {
+  const auto& I = *m_impl;
+  if (hi.x < I.lo.x || hi.y < I.lo.y || lo.x > I.lo.x + I.cell.x * I.nx || lo.y > I.lo.y + I.cell.y * I.ny) return;
+  for (int j = I.cy(lo.y); j <= I.cy(hi.y); ++j)
+    for (int i = I.cx(lo.x); i <= I.cx(hi.x); ++i) {
+      const uint32_t c = uint32_t(j * I.nx + i);
+      for (uint32_t k = I.start[c]; k < I.start[c + 1]; ++k) fn(I.faces[k]);
+      if (auto it = I.extra.find(c); it != I.extra.end())
+        for (uint32_t f : it->second) fn(f);
+    }
 }
 
 std::optional<VisibilityIndex::Hit> VisibilityIndex::first_hit(const PanelMesh& mesh, glm::dvec2 uv) const {
