@@ -9,8 +9,10 @@ add_library(tapeline_geometry_sketch
   src/stroke_io.cpp
   src/planar_curve.cpp
   src/offset_curve.cpp
+  src/piece_geometry.cpp
   src/offset_candidates.cpp
-  src/tangent_connection.cpp)
+  src/tangent_connection.cpp
+  src/close_loop.cpp)
 add_library(tapeline::geometry_sketch ALIAS tapeline_geometry_sketch)
 target_include_directories(tapeline_geometry_sketch PUBLIC include)
 target_link_libraries(tapeline_geometry_sketch
