@@ -12,9 +12,10 @@ add_library(tapeline_geometry_sketch
   src/piece_geometry.cpp
   src/offset_candidates.cpp
   src/tangent_connection.cpp
-  src/close_loop.cpp)
+  src/close_loop.cpp
+  src/project_loop.cpp)
 add_library(tapeline::geometry_sketch ALIAS tapeline_geometry_sketch)
 target_include_directories(tapeline_geometry_sketch PUBLIC include)
 target_link_libraries(tapeline_geometry_sketch
-  PUBLIC tapeline::geometry_core
+  PUBLIC tapeline::geometry_core tapeline::geometry_mesh tapeline::geometry_features
   PRIVATE Eigen3::Eigen nlohmann_json::nlohmann_json tapeline::warnings)
