@@ -1,6 +1,7 @@
 // tapeline — command-line entry point. All lengths are millimetres.
 #include "pen_commands.hpp"
 #include "scene.hpp"
+#include "sketch_commands.hpp"
 #include "viewer.hpp"
 #ifdef TAPELINE_HAS_BENCH
 #include "benchmarks.hpp"
@@ -94,6 +95,7 @@ int run_cut(const CutArgs& a) {
     if (!ok) fail(ok.error());
     return ok.has_value();
   };
+  const double projected_area = geometry::region_projected_area(mesh, r.subpanel_region, loop->plane);
   const auto panel = geometry::extract_region(mesh, r.subpanel_region, /*invert=*/true);
   const auto sub = geometry::extract_region(mesh, r.subpanel_region);
   if (!save(panel, "panel.ply") || !save(sub, "subpanel.ply")) return 1;
@@ -109,6 +111,7 @@ int run_cut(const CutArgs& a) {
   j["subpanel"] = {{"faces", sub.n_faces()},
                    {"vertices", sub.n_vertices()},
                    {"area_mm2", r.area_subpanel},
+                   {"projected_area_mm2", projected_area},
                    {"boundary_loops", r.subpanel_boundary_loops},
                    {"region", r.subpanel_region}};
   j["average_normal"] = {r.average_normal.x, r.average_normal.y, r.average_normal.z};
@@ -187,30 +190,6 @@ int run_features(const FeaturesArgs& a) {
     std::cout << "wrote " << a.png << "\n";
   }
   return 0;
-}
-
-int run_beautify(const std::string& strokes_path, const std::string& out) {
-  auto strokes = geometry::read_strokes_json(strokes_path);
-  if (!strokes) return fail(strokes.error());
-  std::vector<geometry::BeautifyResult> results;
-  std::size_t refused = 0;
-  const auto t0 = std::chrono::steady_clock::now();
-  for (std::size_t i = 0; i < strokes->size(); ++i) {
-    auto r = geometry::beautify((*strokes)[i]);
-    if (!r) {
-      ++refused;
-      std::cerr << "tapeline: " << strokes_path << ": stroke " << i << ": " << r.error() << "\n";
-      results.push_back(tl::unexpected(r.error()));
-      continue;
-    }
-    std::cout << "stroke " << i << ": " << r->candidates.front().label << " (" << r->candidates.size()
-              << " candidates)\n";
-    results.push_back(std::move(r));
-  }
-  const double ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
-  if (auto ok = geometry::write_text_atomic(out, geometry::candidates_to_json(results)); !ok) return fail(ok.error());
-  std::cout << "wrote " << out << " (" << strokes->size() << " strokes, " << refused << " refused, " << ms << " ms)\n";
-  return refused == strokes->size() && !strokes->empty() ? 1 : 0;
 }
 
 // `tapeline bench`: the same benchmarks as tapeline_bench (bench/), selected by a regular expression.
@@ -323,12 +302,36 @@ int main(int argc, char** argv) {
   features->add_option("--mode", fa.mode, "auto | exact (CAD-like mesh) | scan")
       ->check(CLI::IsMember({"auto", "exact", "scan"}));
 
-  std::string bz_strokes, bz_out;
-  auto* beautify = cli.add_subcommand("beautify", "Beautify strokes into ranked candidates (line, arc, ellipse, ...)");
+  app::BeautifyArgs ba;
+  auto* beautify = cli.add_subcommand(
+      "beautify",
+      "Beautify strokes into ranked candidates (line, arc, ellipse, ...; offsets, overlaps, connections "
+      "of target curves with --curves)");
   beautify
-      ->add_option("--strokes", bz_strokes, "Strokes JSON ({units: mm, strokes: [{points: [[x, y, t_ms, p], ...]}]})")
+      ->add_option("--strokes", ba.strokes,
+                   "Strokes JSON ({units: mm, plane?: {...}, strokes: [{points: [[x, y, t_ms, p], ...]}]})")
       ->required();
-  beautify->add_option("--out", bz_out, "Candidates JSON (best first per stroke)")->required();
+  beautify->add_option("--curves", ba.curves,
+                       "Target curves (curves JSON or OBJ polylines): each stroke alone "
+                       "against them");
+  beautify->add_option("--mesh", ba.mesh, "With --curves: only the curves' parts visible on this mesh are targets");
+  beautify->add_option("--out", ba.out, "Candidates JSON (best first per stroke)")->required();
+
+  app::SketchArgs sa;
+  auto* sketch = cli.add_subcommand("sketch",
+                                    "Strokes in order against the sketch: beautify, accept, close the loop, "
+                                    "project it onto the panel");
+  sketch->add_option("--mesh", sa.mesh, "Mesh file")->required();
+  sketch->add_option("--curves", sa.curves, "Feature curves (curves JSON or OBJ); default: extracted from the mesh");
+  sketch->add_option("--strokes", sa.strokes, "Strokes JSON (with an optional plane)")->required();
+  sketch->add_option("--choose", sa.choose, "STROKE:CANDIDATE, the reading to accept (default: candidate 0)");
+  sketch->add_option("--offset", sa.offsets,
+                     "STROKE:MM, the chosen offset re-made at this distance (negative: "
+                     "other side)");
+  sketch->add_option("--mode", sa.mode, "Feature extraction without --curves: auto | exact | scan")
+      ->check(CLI::IsMember({"auto", "exact", "scan"}));
+  sketch->add_option("--out", sa.out, "Output folder: candidates.json, loop.json, loop3d.json, report.json")
+      ->required();
 
   auto* pen = cli.add_subcommand("pen", "Pen tablets");
   pen->require_subcommand(1);
@@ -368,7 +371,8 @@ int main(int argc, char** argv) {
   if (bench->parsed()) return run_bench(bench_filter, bench_list, bench_out);
 
   if (render->parsed()) return run_render(ra);
-  if (beautify->parsed()) return run_beautify(bz_strokes, bz_out);
+  if (beautify->parsed()) return app::run_beautify(ba);
+  if (sketch->parsed()) return app::run_sketch(sa);
   if (features->parsed()) return run_features(fa);
   if (view->parsed()) return app::run_viewer(va);
   if (cut->parsed()) {

@@ -13,7 +13,10 @@ add_library(tapeline_geometry_sketch
   src/offset_candidates.cpp
   src/tangent_connection.cpp
   src/close_loop.cpp
-  src/project_loop.cpp)
+  src/project_loop.cpp
+  src/visible_targets.cpp
+  src/candidate_curve.cpp
+  src/sketch_state.cpp)
 add_library(tapeline::geometry_sketch ALIAS tapeline_geometry_sketch)
 target_include_directories(tapeline_geometry_sketch PUBLIC include)
 target_link_libraries(tapeline_geometry_sketch

@@ -78,7 +78,10 @@ Curves parse_json_curves(const std::string& path, const std::string& text) {
     const auto& c = j["curves"][ci];
     if (!c.is_object() || !c.contains("points") || !c["points"].is_array())
       return tl::unexpected(fmt("%s: curve %zu has no \"points\" array", path.c_str(), ci));
-    FeatureCurve fcv{.id = int(ci), .type = FeatureCurveType::imported, .closed = c.value("closed", false)};
+    const bool has_id = c.contains("id") && c["id"].is_number_integer();
+    FeatureCurve fcv{.id = has_id ? c["id"].get<int>() : int(ci),
+                     .type = FeatureCurveType::imported,
+                     .closed = c.contains("closed") && c["closed"].is_boolean() && c["closed"].get<bool>()};
     const std::string type = c.contains("type") && c["type"].is_string() ? c["type"].get<std::string>() : "imported";
     if (type == "sharp") fcv.type = FeatureCurveType::sharp;
     if (type == "fillet_boundary") fcv.type = FeatureCurveType::fillet_boundary;
@@ -98,15 +101,30 @@ Curves parse_json_curves(const std::string& path, const std::string& text) {
   return raw;
 }
 
-}  // namespace
-
-tl::expected<ImportReport, std::string> import_feature_curves(const std::string& path, const PanelMesh& mesh,
-                                                              const ImportOptions& options) {
+Curves read_curves(const std::string& path) {
   std::ifstream in(path, std::ios::binary);
   if (!in) return tl::unexpected(path + ": cannot open curves file");
   const std::string text((std::istreambuf_iterator<char>(in)), {});
   const bool is_obj = path.size() >= 4 && (path.ends_with(".obj") || path.ends_with(".OBJ"));
-  Curves parsed = is_obj ? parse_obj_polylines(path, text) : parse_json_curves(path, text);
+  return is_obj ? parse_obj_polylines(path, text) : parse_json_curves(path, text);
+}
+
+}  // namespace
+
+tl::expected<FeatureCurveSet, std::string> read_feature_curves(const std::string& path) {
+  Curves parsed = read_curves(path);
+  if (!parsed) return tl::unexpected(parsed.error());
+  FeatureCurveSet set;
+  for (auto& c : *parsed) {
+    c.length_mm = polyline_length(c.points, c.closed);
+    set.curves.push_back(std::move(c));
+  }
+  return set;
+}
+
+tl::expected<ImportReport, std::string> import_feature_curves(const std::string& path, const PanelMesh& mesh,
+                                                              const ImportOptions& options) {
+  Curves parsed = read_curves(path);
   if (!parsed) return tl::unexpected(parsed.error());
   std::vector<FeatureCurve>& raw = *parsed;
   if (mesh.n_faces() == 0) return tl::unexpected(path + ": the mesh has no faces to snap the curves to");

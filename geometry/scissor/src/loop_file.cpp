@@ -30,6 +30,20 @@ tl::expected<Loop, std::string> parse_loop_json(const std::string& text, const s
   return tl::unexpected(name + ": " + e.what());
 }
 
+std::string loop_to_json(const Loop& loop) {
+  nlohmann::ordered_json j;
+  j["units"] = "mm";
+  auto vec3 = [](const glm::dvec3& v) { return nlohmann::ordered_json::array({v.x, v.y, v.z}); };
+  j["plane"] = {{"origin", vec3(loop.plane.origin)},
+                {"right", vec3(loop.plane.right)},
+                {"up", vec3(loop.plane.up)},
+                {"forward", vec3(loop.plane.forward)}};
+  auto points = nlohmann::ordered_json::array();
+  for (const auto& p : loop.points) points.push_back({p.x, p.y});
+  j["points"] = points;
+  return j.dump() + "\n";
+}
+
 tl::expected<Loop, std::string> read_loop_json(const std::string& path) {
   std::ifstream in(path, std::ios::binary);
   if (!in) return tl::unexpected(path + ": cannot open loop file");

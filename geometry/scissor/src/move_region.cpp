@@ -11,6 +11,7 @@ namespace tapeline::geometry {
 
 using scissor_steps::face_vertices;
 using scissor_steps::FH;
+using scissor_steps::orient;
 using scissor_steps::pos;
 using scissor_steps::VH;
 
@@ -23,6 +24,18 @@ glm::dvec3 region_normal(const PanelMesh& mesh, int region) {
   }
   const double len = glm::length(n);
   return len > 0 ? n / len : n;
+}
+
+double region_projected_area(const PanelMesh& mesh, int region, const ImagingPlane& plane) {
+  double area = 0.0;
+  for (auto f : mesh.faces()) {
+    if (mesh.status(f).deleted() || mesh.region(f) != region) continue;
+    auto vs = face_vertices(mesh, f);
+    const glm::dvec2 a = plane.to_plane(pos(mesh, vs[0])), b = plane.to_plane(pos(mesh, vs[1])),
+                     c = plane.to_plane(pos(mesh, vs[2]));
+    area += 0.5 * std::abs(orient(a, b, c));
+  }
+  return area;
 }
 
 RegionMove move_region(PanelMesh& mesh, VisibilityIndex* index, int region, const glm::dvec3& offset) {

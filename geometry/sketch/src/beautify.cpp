@@ -46,8 +46,20 @@ std::string_view to_string(CandidateKind kind) {
     case CandidateKind::elliptic_arc: return "elliptic_arc";
     case CandidateKind::composite: return "composite";
     case CandidateKind::freeform: return "freeform";
+    case CandidateKind::offset: return "offset";
+    case CandidateKind::overlap: return "overlap";
+    case CandidateKind::connection: return "connection";
   }
   return "?";
+}
+
+std::string CurveRef::name() const {
+  switch (kind) {
+    case Kind::feature: return "feature " + std::to_string(id);
+    case Kind::stroke: return "stroke " + std::to_string(id);
+    case Kind::none: break;
+  }
+  return "";
 }
 
 double Candidate::param(std::string_view name) const {
@@ -487,7 +499,8 @@ void add_composites(const SegmentedStroke& s, const PiecePoints& piece_points, b
 
 }  // namespace
 
-tl::expected<CandidateList, std::string> beautify(const Stroke& stroke, const BeautifyOptions& o) {
+tl::expected<CandidateList, std::string> beautify(const Stroke& stroke, const BeautifyOptions& o,
+                                                  std::span<const ExtraCandidate> extra) {
   if (auto ok = check_stroke(stroke); !ok) return tl::unexpected(ok.error());
   std::vector<glm::dvec2> raw;
   raw.reserve(stroke.samples.size());
@@ -558,6 +571,11 @@ tl::expected<CandidateList, std::string> beautify(const Stroke& stroke, const Be
                                std::abs(signed_turn) <= o.loop_max_turns * 2.0 * kPi);
   add_composites(seg, piece_points, closed, cx, list);
   add_freeform(P, smoothed, loop, cx, list);
+  for (const auto& e : extra) {
+    Candidate c = e.candidate;
+    score(c, e.complexity, cx);
+    list.candidates.push_back(std::move(c));
+  }
   rank(o, list);
   return list;
 }

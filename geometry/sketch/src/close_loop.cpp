@@ -24,6 +24,8 @@ constexpr double kPi = std::numbers::pi;
 constexpr double kInf = std::numeric_limits<double>::infinity();
 // Among cycles with the same gaps, the one trimming less wins: trimmed length counts this much per mm.
 constexpr double kTrimCostPerMm = 1e-3;
+// A crossing that trims less than this is where the curves already met (a connection's joint), mm.
+constexpr double kTouchTrimMm = 1e-9;
 // A bridge longer than this many times its gap (plus 1 mm) loops round: a straight segment is used instead.
 constexpr double kBridgeLengthFactor = 3.0;
 
@@ -31,9 +33,10 @@ std::string fmt(double v) { return detail::fmt("%.1f", v); }
 
 // How the tail of oriented curve X meets the head of oriented curve Y.
 struct JunctionPlan {
-  bool crossing = false;
-  double s_tail = 0.0, s_head = 0.0;  // X is kept up to s_tail, Y from s_head (crossings), mm
-  double gap = kInf;                  // end-to-end distance (0 for a crossing), mm
+  bool crossing = false;              // the ends are trimmed: where they cross, or where one runs on beside the other
+  double s_tail = 0.0, s_head = 0.0;  // X is kept up to s_tail, Y from s_head (trims), mm
+  double gap = kInf;                  // distance left between the (trimmed) ends; the cycle search's cost, mm
+  double left = 0.0;                  // a run-on's gap to bridge after the trim (0 for a crossing), mm
   glm::dvec2 point{0.0};
   [[nodiscard]] double cost() const { return gap; }  // what the cycle search minimises, mm
 };
@@ -73,12 +76,55 @@ JunctionPlan plan_junction(const PlanarCurve& x, const PlanarCurve& y, const Loo
       }
     }
   }
+  // Ends that run on along the other curve (two offsets of one feature overlapping at a corner): the head of Y
+  // lying on X's tail, or X's end on Y's head, is where one gives way to the other.
+  const glm::dvec2 x_end = x.pieces.back().b, y_start = y.pieces.front().a;
+  if (const auto on_x = x.closest(y_start); on_x.distance <= o.touch_mm && on_x.s >= from_x) {
+    if (const double cut = lx - on_x.s; cut < least) {
+      least = cut;
+      best = {.crossing = true, .s_tail = on_x.s, .s_head = 0.0, .gap = 0.0, .point = y_start};
+    }
+  }
+  if (const auto on_y = y.closest(x_end); on_y.distance <= o.touch_mm && on_y.s <= to_y) {
+    if (on_y.s < least) {
+      least = on_y.s;
+      best = {.crossing = true, .s_tail = lx, .s_head = on_y.s, .gap = 0.0, .point = x_end};
+    }
+  }
   if (best.crossing) {
-    best.gap = kTrimCostPerMm * least;  // the ranking's cost; made 0 again in the report
+    best.gap = kTrimCostPerMm * least;
     return best;
   }
-  const glm::dvec2 a = x.pieces.back().b, b = y.pieces.front().a;
-  return {.crossing = false, .s_tail = lx, .s_head = 0.0, .gap = glm::length(b - a), .point = 0.5 * (a + b)};
+  // Y's head running on beside X's tail (or X's end beside Y's head), in the same direction and within the gap
+  // tolerance: two offsets of one feature at slightly different distances overlapping round a corner. X gives
+  // way where Y begins (or Y where X ends); the small gap across is bridged.
+  const double run_on_cos = std::cos(o.run_on_max_deg * kPi / 180.0);
+  if (const auto on_x = x.closest(y_start); on_x.s >= from_x && on_x.s < lx && on_x.distance <= o.gap_tolerance_mm &&
+                                            glm::dot(x.tangent(on_x.s), y.tangent(0.0)) >= run_on_cos)
+    best = {.crossing = true,
+            .s_tail = on_x.s,
+            .s_head = 0.0,
+            .gap = on_x.distance,
+            .left = on_x.distance,
+            .point = y_start};
+  if (const auto on_y = y.closest(x_end); on_y.s > 0.0 && on_y.s <= to_y && on_y.distance <= o.gap_tolerance_mm &&
+                                          on_y.distance < best.gap &&
+                                          glm::dot(y.tangent(on_y.s), x.tangent(lx)) >= run_on_cos)
+    best = {
+        .crossing = true, .s_tail = lx, .s_head = on_y.s, .gap = on_y.distance, .left = on_y.distance, .point = x_end};
+  if (best.crossing) {
+    const double plain = glm::length(y_start - x_end);
+    if (plain <= best.gap)
+      best = {};  // the ends themselves are as near: a plain gap
+    else
+      return best;
+  }
+  return {.crossing = false,
+          .s_tail = lx,
+          .s_head = 0.0,
+          .gap = glm::length(y_start - x_end),
+          .left = 0.0,
+          .point = 0.5 * (x_end + y_start)};
 }
 
 // The oriented curves (0: as given, 1: reversed) and the plans between them.
@@ -270,11 +316,13 @@ std::vector<Member> trimmed_members(std::span<const LoopCurve> curves, const Pla
   for (std::size_t k = 0; k < n; ++k) {
     const std::size_t m = (k + 1) % n;
     const auto& plan = p.at(cycle.order[k], cycle.orient[k], cycle.order[m], cycle.orient[m]);
-    Junction j{
-        .from = cycle.order[k], .to = cycle.order[m], .gap_mm = plan.crossing ? 0.0 : plan.gap, .point = plan.point};
+    Junction j{.from = cycle.order[k],
+               .to = cycle.order[m],
+               .gap_mm = plan.crossing ? plan.left : plan.gap,
+               .point = plan.point};
     if (plan.crossing) {
-      j.kind = JunctionKind::trimmed;
       j.trimmed_mm = (tail[k] - plan.s_tail) + plan.s_head;
+      j.kind = j.trimmed_mm <= kTouchTrimMm ? JunctionKind::touching : JunctionKind::trimmed;
       tail[k] = plan.s_tail;
       head[m] = plan.s_head;
     }
@@ -293,16 +341,16 @@ void join_gaps(std::vector<Member>& members, std::vector<Junction>& junctions, c
   const std::size_t n = members.size();
   for (std::size_t k = 0; k < n; ++k) {
     Junction& j = junctions[k];
-    if (j.kind == JunctionKind::trimmed) continue;
     Member& x = members[k];
     Member& y = members[(k + 1) % n];
     const glm::dvec2 a = x.curve.pieces.back().b, b = y.curve.pieces.front().a;
     if (glm::length(b - a) <= o.touch_mm) {
-      j.kind = JunctionKind::touching;
+      if (j.kind != JunctionKind::trimmed) j.kind = JunctionKind::touching;
       continue;
     }
+    const bool run_on = j.kind == JunctionKind::trimmed;  // trimmed beside the other: a small gap left
     if (!x.exact || !y.exact) {
-      j.kind = JunctionKind::moved;
+      if (!run_on) j.kind = JunctionKind::moved;
       const glm::dvec2 meet = !x.exact && !y.exact ? 0.5 * (a + b) : (x.exact ? a : b);
       if (!x.exact) x.tail_to = meet;
       if (!y.exact) y.head_to = meet;
@@ -310,13 +358,13 @@ void join_gaps(std::vector<Member>& members, std::vector<Junction>& junctions, c
       continue;
     }
     double added = 0.0;
-    if (&x != &y && extend_to_meet(x.curve, y.curve, o, added)) {
+    if (!run_on && &x != &y && extend_to_meet(x.curve, y.curve, o, added)) {
       j.kind = JunctionKind::extended;
       j.added_mm = added;
       j.point = x.curve.pieces.back().b;
       continue;
     }
-    j.kind = JunctionKind::bridged;
+    if (!run_on) j.kind = JunctionKind::bridged;
     const glm::dvec2 ta = x.curve.tangent(x.curve.length()), tb = y.curve.tangent(0.0);
     const auto arc = biarc(a, ta, b, tb);
     const double gap = glm::length(b - a);

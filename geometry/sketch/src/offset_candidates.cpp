@@ -71,6 +71,10 @@ Proximity measure(const StrokeSamples& s, const PlanarCurveIndex& index, const O
 // How far from the stroke's box its offset reading may run: the stroke's own spread about it (three standard
 // deviations) and a typed distance's change from the measured one, plus this, mm.
 constexpr double kWindowMarginMm = 2.0;
+// A stroke at least this share of a closed offset's length, whose ends are closer than kWholeLoopGapShare of its
+// length, was drawn all round the curve: its reading is the whole closed offset (a stroke round the centre stack).
+constexpr double kWholeLoopShare = 0.85;
+constexpr double kWholeLoopGapShare = 0.1;
 
 // The target's exact offset at signed distance d (0: the target), the chain nearest the anchor, oriented as
 // drawn, trimmed from the anchor's foot for `length` mm. Only the target near the stroke is offset (the offset
@@ -91,6 +95,9 @@ tl::expected<PlanarCurve, std::string> trimmed_offset(const PlanarCurve& target,
       best = k;
     }
   PlanarCurve chain = c.against ? (*chains)[best].reversed() : (*chains)[best];
+  if (chain.closed && c.length_mm >= kWholeLoopShare * chain.length() &&
+      glm::length(c.stroke_end - c.anchor) <= kWholeLoopGapShare * c.length_mm)
+    return chain;  // a stroke drawn all round a closed curve (and closing): its whole offset
   const double s0 = chain.closest(c.anchor).s;
   PlanarCurve out = chain.trimmed(s0, s0 + c.length_mm);
   if (out.pieces.empty()) return tl::unexpected(std::string("the trimmed offset is empty"));
@@ -142,6 +149,7 @@ tl::expected<std::vector<OffsetCandidate>, std::string> offset_candidates(std::s
                       .direction_cos = p.direction_cos,
                       .curve = {},
                       .anchor = s.points.front(),
+                      .stroke_end = s.points.back(),
                       .length_mm = s.length,
                       .stroke_lo = s.lo,
                       .stroke_hi = s.hi,

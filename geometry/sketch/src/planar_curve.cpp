@@ -179,6 +179,22 @@ std::vector<glm::dvec2> PlanarCurve::sample(double spacing_mm) const {
   return out;
 }
 
+std::vector<glm::dvec2> PlanarCurve::polygon(double tol) const {
+  std::vector<glm::dvec2> out;
+  if (pieces.empty()) return out;
+  out.push_back(pieces.front().a);
+  for (const auto& p : pieces) {
+    if (p.arc && p.radius > tol) {
+      const double step = 2.0 * std::acos(1.0 - tol / p.radius);
+      const auto n = std::size_t(std::ceil(std::abs(p.sweep) / step));
+      for (std::size_t k = 1; k < n; ++k) out.push_back(p.point(p.length() * double(k) / double(n)));
+    }
+    out.push_back(p.b);
+  }
+  if (closed && out.size() > 1) out.pop_back();
+  return out;
+}
+
 PlanarCurve PlanarCurve::reversed() const {
   PlanarCurve r{.pieces = {}, .closed = closed};
   for (auto it = pieces.rbegin(); it != pieces.rend(); ++it) r.pieces.push_back(it->reversed());

@@ -17,6 +17,39 @@ tl::unexpected<std::string> bad(const std::string& name, const std::string& why)
   return tl::unexpected(name + ": " + why);
 }
 
+constexpr double kDegPerRad = 180.0 / 3.14159265358979323846;
+
+json pieces_json(const PlanarCurve& curve) {
+  json out = json::array();
+  for (const auto& p : curve.pieces) {
+    if (!p.arc) {
+      out.push_back({{"line", {{p.a.x, p.a.y}, {p.b.x, p.b.y}}}});
+      continue;
+    }
+    out.push_back({{"arc",
+                    {{"center", {p.center.x, p.center.y}},
+                     {"radius_mm", p.radius},
+                     {"start_deg", p.start * kDegPerRad},
+                     {"sweep_deg", p.sweep * kDegPerRad}}}});
+  }
+  return out;
+}
+
+// The optional "plane" object: four [x, y, z] arrays, orthonormal and right-handed.
+tl::expected<ImagingPlane, std::string> parse_plane(const json& p, const std::string& name) {
+  if (!p.is_object()) return bad(name, "\"plane\" must be an object with origin, right, up and forward");
+  ImagingPlane plane;
+  for (auto [key, v] : {std::pair{"origin", &plane.origin}, std::pair{"right", &plane.right},
+                        std::pair{"up", &plane.up}, std::pair{"forward", &plane.forward}}) {
+    if (!p.contains(key) || !p[key].is_array() || p[key].size() != 3 || !p[key][0].is_number() ||
+        !p[key][1].is_number() || !p[key][2].is_number())
+      return bad(name, std::string("plane.") + key + " must be [x, y, z]");
+    *v = {p[key][0].get<double>(), p[key][1].get<double>(), p[key][2].get<double>()};
+  }
+  if (auto ok = check_plane(plane); !ok) return bad(name, ok.error());
+  return plane;
+}
+
 json candidate_json(const Candidate& c) {
   json j;
   j["kind"] = std::string(to_string(c.kind));
@@ -40,6 +73,18 @@ json candidate_json(const Candidate& c) {
     for (const auto& p : c.spline->control) ctrl.push_back({p.x, p.y});
     j["spline"] = {{"degree", c.spline->degree}, {"knots", c.spline->knots}, {"control", ctrl}};
   }
+  if (c.target.kind != CurveRef::Kind::none) j["curve"] = c.target.name();
+  if (!c.joints.empty()) {
+    json joints = json::array();
+    for (const auto& jt : c.joints)
+      joints.push_back({{"curve", jt.curve.name()},
+                        {"s_mm", jt.s_mm},
+                        {"along_curve", jt.along_curve},
+                        {"at", jt.at_start ? "start" : "end"},
+                        {"angle_deg", jt.angle_deg}});
+    j["joints"] = joints;
+  }
+  if (c.exact) j["pieces"] = pieces_json(*c.exact);
   json pts = json::array();
   for (const auto& p : c.points) pts.push_back({p.x, p.y});
   j["points"] = pts;
@@ -50,6 +95,20 @@ json candidate_json(const Candidate& c) {
 
 tl::expected<std::vector<Stroke>, std::string> parse_strokes_json(const std::string& text, const std::string& name,
                                                                   const StrokeFileLimits& limits) {
+  auto file = parse_stroke_file(text, name, limits);
+  if (!file) return tl::unexpected(file.error());
+  return std::move(file->strokes);
+}
+
+tl::expected<StrokeFile, std::string> read_stroke_file(const std::string& path, const StrokeFileLimits& limits) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) return bad(path, "cannot open stroke file");
+  std::string text((std::istreambuf_iterator<char>(in)), {});
+  return parse_stroke_file(text, path, limits);
+}
+
+tl::expected<StrokeFile, std::string> parse_stroke_file(const std::string& text, const std::string& name,
+                                                        const StrokeFileLimits& limits) {
   json doc = json::parse(text, nullptr, false);
   if (doc.is_discarded()) return bad(name, "not valid JSON");
   if (!doc.is_object()) return bad(name, "expected a JSON object with \"units\" and \"strokes\"");
@@ -57,11 +116,16 @@ tl::expected<std::vector<Stroke>, std::string> parse_strokes_json(const std::str
   if (doc["units"].get<std::string>() != "mm")
     return bad(name, "units are \"" + doc["units"].get<std::string>() + "\"; only \"mm\" is supported");
   if (!doc.contains("strokes") || !doc["strokes"].is_array()) return bad(name, "missing \"strokes\" array");
+  StrokeFile file;
+  if (doc.contains("plane")) {
+    auto plane = parse_plane(doc["plane"], name);
+    if (!plane) return tl::unexpected(plane.error());
+    file.plane = *plane;
+  }
   const auto& strokes = doc["strokes"];
   if (strokes.size() > limits.max_strokes)
     return bad(name, std::to_string(strokes.size()) + " strokes; more than the limit of " +
                          std::to_string(limits.max_strokes));
-  std::vector<Stroke> out;
   std::size_t total = 0;
   for (std::size_t si = 0; si < strokes.size(); ++si) {
     const auto& s = strokes[si];
@@ -97,23 +161,24 @@ tl::expected<std::vector<Stroke>, std::string> parse_strokes_json(const std::str
       }
       stroke.samples.push_back(sample);
     }
-    out.push_back(std::move(stroke));
+    file.strokes.push_back(std::move(stroke));
   }
-  return out;
+  return file;
 }
 
 tl::expected<std::vector<Stroke>, std::string> read_strokes_json(const std::string& path,
                                                                  const StrokeFileLimits& limits) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) return bad(path, "cannot open stroke file");
-  std::string text((std::istreambuf_iterator<char>(in)), {});
-  return parse_strokes_json(text, path, limits);
+  auto file = read_stroke_file(path, limits);
+  if (!file) return tl::unexpected(file.error());
+  return std::move(file->strokes);
 }
 
-std::string candidates_to_json(const std::vector<BeautifyResult>& results) {
+std::string candidates_to_json(const std::vector<BeautifyResult>& results, const std::vector<std::size_t>* chosen) {
   json strokes = json::array();
-  for (const auto& r : results) {
+  for (std::size_t i = 0; i < results.size(); ++i) {
+    const auto& r = results[i];
     json s;
+    if (chosen && r && i < chosen->size()) s["chosen"] = (*chosen)[i];
     json cands = json::array();
     if (r) {
       for (const auto& c : r->candidates) cands.push_back(candidate_json(c));

@@ -150,6 +150,10 @@ struct ImportReport {
 tl::expected<ImportReport, std::string> import_feature_curves(const std::string& path, const PanelMesh& mesh,
                                                               const ImportOptions& options = {});
 
+// Reads a curves file (the JSON schema above, or OBJ polylines) as it is, without a mesh to snap to. Curve ids are
+// the file's "id" fields (JSON; the index where absent) or the polyline's index (OBJ).
+tl::expected<FeatureCurveSet, std::string> read_feature_curves(const std::string& path);
+
 // Closest point of the mesh (brute force over a face grid built once); for import and tests.
 class ClosestPointIndex {
  public:

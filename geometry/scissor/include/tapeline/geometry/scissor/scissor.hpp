@@ -37,6 +37,8 @@ struct Loop {
 // Reads the loop file: { "units": "mm", "plane": { origin, right, up, forward }, "points": [[u, v], ...] }.
 tl::expected<Loop, std::string> read_loop_json(const std::string& path);
 tl::expected<Loop, std::string> parse_loop_json(const std::string& text, const std::string& name = "<loop>");
+// The loop file's text (doubles written so that they read back bit for bit).
+std::string loop_to_json(const Loop& loop);
 
 struct ScissorOptions {
   double snap_fraction = 0.05;  // snap to a vertex/edge closer than this × the local edge length (≈ 2° worst
@@ -84,6 +86,10 @@ struct RegionMove {
 };
 RegionMove move_region(PanelMesh& mesh, VisibilityIndex* index, int region, const glm::dvec3& offset);
 void move_region_back(PanelMesh& mesh, VisibilityIndex* index, const RegionMove& move);
+
+// Area of the faces of `region` projected onto the plane (their shadow along the view), mm² — for a sub-panel on
+// one visible layer, the area its loop encloses.
+double region_projected_area(const PanelMesh& mesh, int region, const ImagingPlane& plane);
 
 // Area-weighted average unit normal of the faces of `region`.
 glm::dvec3 region_normal(const PanelMesh& mesh, int region);

@@ -7,8 +7,9 @@
 // hooks at the stroke ends (dropped from composites), corners and smooth (tangent) joins between
 // segments: a line–arc–line with both joins smooth becomes an exact fillet, any other smooth join with a
 // line makes the arc tangent to it, an arc smoothly following an arc is made tangent to it.
-// Does not support (yet): offset/overlap/connection candidates (they need the panel's feature curves and
-// join this list later), multi-stroke shapes, tangency on both ends of an arc between two arcs, closing
+// Constrained candidates (offsets, overlaps, connections: sketch.hpp makes them against the sketch's curves) join
+// the list through the `extra` argument and are scored by the same rules (their complexity is given).
+// Does not support (yet): multi-stroke shapes, tangency on both ends of an arc between two arcs, closing
 // tangency of a closed composite (its last join is a corner or the drawn position).
 //
 // Ranking (lower score first), all terms dimensionless, `size` = the stroke's bounding-box diagonal:
@@ -26,6 +27,7 @@
 // simpler reading of the same shape.
 #pragma once
 
+#include "tapeline/geometry/sketch/planar_curve.hpp"
 #include "tapeline/geometry/sketch/primitive_fit.hpp"
 #include "tapeline/geometry/sketch/stroke.hpp"
 
@@ -33,13 +35,14 @@
 #include <tl/expected.hpp>
 
 #include <optional>
+#include <span>
 #include <string>
 #include <string_view>
 #include <vector>
 
 namespace tapeline::geometry {
 
-enum class CandidateKind { line, circle, arc, ellipse, elliptic_arc, composite, freeform };
+enum class CandidateKind { line, circle, arc, ellipse, elliptic_arc, composite, freeform, offset, overlap, connection };
 std::string_view to_string(CandidateKind kind);
 
 enum class Join {
@@ -50,6 +53,23 @@ enum class Join {
 struct CandidateParam {
   std::string name;  // with its unit: "radius_mm", "sweep_deg", ...
   double value = 0.0;
+};
+
+// What a constrained candidate refers to: a feature curve (its id in the curves file) or an accepted curve (the
+// index of the stroke it was drawn with).
+struct CurveRef {
+  enum class Kind { none, feature, stroke } kind = Kind::none;
+  int id = -1;
+  [[nodiscard]] std::string name() const;  // "feature 7", "stroke 2", "" for none
+};
+
+// Where a connection meets a curve (tangent_connection.hpp's Joint, by reference).
+struct JointRef {
+  CurveRef curve;
+  double s_mm = 0.0;        // arc length of the joint on that curve, mm
+  bool along_curve = true;  // the connection runs along the curve's own direction there
+  bool at_start = true;     // the joint is at the connection's start (else at its end)
+  double angle_deg = 0.0;   // measured joint angle, degrees
 };
 
 struct Candidate {
@@ -64,6 +84,9 @@ struct Candidate {
                                        // (closed: the last one is between the last and the first)
   std::vector<glm::dvec2> points;      // the beautified curve, sampled, mm (closed: first point repeated)
   std::optional<BSpline> spline;       // free-form only
+  std::optional<PlanarCurve> exact;    // offset, overlap, connection: the exact geometry (lines and arcs), mm
+  CurveRef target;                     // offset, overlap: the curve it is constrained to
+  std::vector<JointRef> joints;        // connection: its joints (one or two)
   [[nodiscard]] double param(std::string_view name) const;  // NaN when absent
 };
 
@@ -152,7 +175,15 @@ struct BeautifyOptions {
   std::size_t curve_samples = 128;             // samples per primitive in Candidate::points
 };
 
+// A candidate made elsewhere (constrained readings), with the simplicity penalty of its kind: it is scored against
+// the drawing like the template candidates (fit error, uncovered length) and ranked among them.
+struct ExtraCandidate {
+  Candidate candidate;      // kind, label, params, points (sampled, mm) and exact geometry filled
+  double complexity = 0.0;  // score added for its kind, dimensionless (cf. segment_penalty)
+};
+
 // Input: a stroke (check_stroke must pass, else the error says why). Output: candidates best first.
-tl::expected<CandidateList, std::string> beautify(const Stroke& stroke, const BeautifyOptions& options = {});
+tl::expected<CandidateList, std::string> beautify(const Stroke& stroke, const BeautifyOptions& options = {},
+                                                  std::span<const ExtraCandidate> extra = {});
 
 }  // namespace tapeline::geometry

@@ -4,7 +4,8 @@
 // Steps: every ordered pair of curve ends gets a junction (where the two ends cross: the crossing nearest the
 // ends; else the gap between them); the cycle through all curves with the least total gap is found (all orders
 // and directions for up to eight curves, nearest ends greedily beyond); each junction is made: crossing ends are
-// trimmed at the crossing, ends that touch are kept, ends within the gap tolerance are joined — exact curves
+// trimmed at the crossing (an end running on along the other curve, as two offsets of one feature overlapping at
+// a corner, where the other begins), ends that touch are kept, ends within the gap tolerance are joined — exact curves
 // (offsets, overlaps, lines, arcs, connections) stay exact: their last and first pieces are extended along
 // themselves (a line along its line, an arc along its circle) to where they meet, or, where they do not meet
 // nearby, bridged by a tangent biarc; free-form curves (splines, ellipses) are rotated by α about their other
@@ -41,12 +42,15 @@ struct LoopClosingOptions {
   double max_trim_fraction = 0.4;  // a crossing trims at most this fraction of a curve's length from an end
   double max_extension_mm = 25.0;  // exact curves are extended along themselves by at most this to meet, mm
   double touch_mm = 1e-6;          // ends this close are one point (no join needed), mm
+  double run_on_max_deg = 10.0;    // an end running on beside the other curve within this angle (and the gap
+                                   //   tolerance) gives way where the other begins, degrees
   std::size_t exhaustive_max = 8;  // up to this many curves every order and direction is tried
 };
 
 enum class JunctionKind {
   touching,  // the ends met already
-  trimmed,   // the ends crossed: both trimmed at the crossing
+  trimmed,   // the ends crossed (or one ran on beside the other): trimmed where they meet (a run-on's small gap
+             //   across is then bridged or moved, and counted in added_mm)
   extended,  // exact ends extended along themselves to where they meet
   bridged,   // exact ends joined by a tangent biarc (or a line segment where no biarc fits)
   moved,     // a free-form end moved onto the other (rotation and scale, Eqn. 3.4)

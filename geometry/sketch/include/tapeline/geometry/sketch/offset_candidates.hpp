@@ -54,6 +54,7 @@ struct OffsetCandidate {
   PlanarCurve curve;              // the exact offset (or overlap), trimmed, in the stroke's direction, mm
   // Where the stroke lies, for set_offset: its first point, its length along the curve, its direction.
   glm::dvec2 anchor{0.0};
+  glm::dvec2 stroke_end{0.0};  // its last point
   double length_mm = 0.0;
   glm::dvec2 stroke_lo{0.0}, stroke_hi{0.0};  // the stroke's bounding box, mm
   bool against = false;                       // drawn against the target's direction

@@ -71,6 +71,9 @@ struct PlanarCurve {
   // Points every `spacing_mm` at most along the curve, both ends (closed: the start once) and every piece
   // end included.
   [[nodiscard]] std::vector<glm::dvec2> sample(double spacing_mm) const;
+  // The curve as a polygon: every piece end, arcs subdivided so that no chord strays more than chord_tolerance_mm
+  // from its arc (closed: the start once, not repeated).
+  [[nodiscard]] std::vector<glm::dvec2> polygon(double chord_tolerance_mm) const;
   [[nodiscard]] PlanarCurve reversed() const;
   // The part between arc lengths s0 < s1 (closed curves: s1 may pass the end and wrap once), mm.
   [[nodiscard]] PlanarCurve trimmed(double s0, double s1) const;
