@@ -16,7 +16,8 @@ add_executable(geometry_tests
   geometry/offset_candidates_test.cpp
   geometry/tangent_connection_test.cpp
   geometry/close_loop_test.cpp
-  geometry/project_loop_test.cpp)
+  geometry/project_loop_test.cpp
+  geometry/sketch_test.cpp)
 target_include_directories(geometry_tests PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/include ${CMAKE_CURRENT_SOURCE_DIR}/support)
 target_link_libraries(geometry_tests PRIVATE tapeline::geometry nlohmann_json::nlohmann_json GTest::gtest_main tapeline::warnings)
 if(TAPELINE_SANITIZE)

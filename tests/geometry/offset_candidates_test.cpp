@@ -1,17 +1,20 @@
 // Tests of offset_candidates.hpp: synthetic strokes with a hand's slow drift and wobble drawn beside the bundled
 // panel's ground-truth feature curves at known offsets, both sides, both directions; set_offset; bad input.
 #include "tapeline/geometry/sketch/offset_candidates.hpp"
+#include "tapeline/geometry/sketch/sketch.hpp"
 
 #include "test_paths.hpp"
 
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <functional>
 #include <limits>
 #include <map>
 #include <numbers>
@@ -90,44 +93,46 @@ double mean_distance(const std::vector<glm::dvec2>& stroke, const PlanarCurveInd
   return sum / double(stroke.size());
 }
 
-}  // namespace
+// One reading of a stroke, as the sweep below compares them: which target, overlap or which side, the measured
+// distance, the geometry.
+struct Reading {
+  std::size_t target = 0;
+  bool overlap = false;
+  int side = 0;
+  double mean_mm = 0.0;
+  PlanarCurve curve;
+  std::vector<std::size_t> also;  // other targets whose offset is this same curve
+};
+using Reader = std::function<std::vector<Reading>(const std::vector<glm::dvec2>&)>;
 
-// Every target, offsets 0.3-30 mm, both sides and directions: the intended reading (right curve, right side)
-// first, its distance as the stroke's, overlaps exact. Where another feature lies nearer to the stroke than the
-// intended one (a fillet's other boundary between them), the stroke is that one's offset too: those count
-// separately, and the intended one must still be among the first three.
-TEST(OffsetCandidates, StrokesBesideTheBundledPanelsFeatures) {
-  const auto targets = bundled_targets();
-  ASSERT_EQ(targets.size(), 15u);
+struct Band {
+  int strokes = 0, top1 = 0, top3 = 0, nearest = 0, nearest_top1 = 0, nearest_top3 = 0, as_alternative = 0;
+  double worst_measured = 0.0, worst_overlap = 0.0;
+};
+
+// Every target, offsets 0.3-30 mm, both sides and directions, read by `read`: per band, how often the intended
+// reading (right curve, right side) comes first and among the first three, its measured distance against the
+// stroke's own mean, the overlaps' Hausdorff distance.
+std::map<double, Band> sweep(const std::vector<Target>& targets, const Reader& read, std::size_t stride) {
   std::vector<PlanarCurve> curves;
   for (const auto& t : targets) curves.push_back(t.curve);
   std::vector<PlanarCurveIndex> indices;
   for (const auto& c : curves) indices.emplace_back(c, 20.0);
-  const OffsetTargets indexed(curves);
   std::mt19937 rng(7);
-  struct Band {
-    int strokes = 0, top1 = 0, top3 = 0, nearest = 0, nearest_top1 = 0;
-    double worst_measured = 0.0, worst_overlap = 0.0;
-  };
   std::map<double, Band> bands;
-#ifdef TAPELINE_SANITIZED
-  constexpr std::size_t kTargetStride = 5;  // the same code on every fifth feature (the full sweep takes minutes)
-#else
-  constexpr std::size_t kTargetStride = 1;
-#endif
-  for (std::size_t ti = 0; ti < targets.size(); ti += kTargetStride) {
+  for (std::size_t ti = 0; ti < targets.size(); ti += stride) {
     const PlanarCurve& t = targets[ti].curve;
     const double len = t.length();
     for (const double d : {0.3, 0.7, 2.0, 5.0, 10.0, 15.0, 20.0, 30.0})
       for (const int side : {1, -1}) {
         const auto offset = offset_curve(t, side * d);
-        ASSERT_TRUE(offset);
+        EXPECT_TRUE(offset);
+        if (!offset) continue;
         for (const bool against : {false, true}) {
           const double s0 = std::fmod(97.0 * double(ti) + 13.0 * d, std::max(1.0, len - kStrokeMm - 1.0));
           const auto stroke = hand_stroke(t, *offset, side * d, s0, against, rng);
           if (stroke.empty()) continue;
-          const auto list = offset_candidates(stroke, indexed);
-          ASSERT_TRUE(list) << list.error();
+          const auto list = read(stroke);
           Band& b = bands[d];
           ++b.strokes;
           // Is the intended target the nearest to this stroke?
@@ -137,25 +142,34 @@ TEST(OffsetCandidates, StrokesBesideTheBundledPanelsFeatures) {
             if (k != ti && mean_distance(stroke, indices[k]) < own) nearest = false;
           b.nearest += nearest;
           const bool overlap = d < 1.0;
-          auto intended = [&](const OffsetCandidate& c) {
+          auto intended = [&](const Reading& c) {
             return c.target == ti && (overlap ? c.overlap : (!c.overlap && c.side == side));
           };
-          if (std::getenv("SHOW_MISSES") && nearest && !list->empty() && !intended(list->front()))
-            for (std::size_t r = 0; r < list->size() && r < 4; ++r)
-              std::printf(
-                  "  miss %s d %.1f side %d against %d: #%zu %s side %d mean %.2f spread %.2f cos %.3f score %.3f\n",
-                  targets[ti].source.c_str(), d, side, int(against), r, targets[(*list)[r].target].source.c_str(),
-                  (*list)[r].side, (*list)[r].mean_distance_mm, (*list)[r].spread_mm, (*list)[r].direction_cos,
-                  (*list)[r].score);
-          for (std::size_t r = 0; r < list->size() && r < 3; ++r)
-            if (intended((*list)[r])) {
+          // The same curve read against the intended feature as an alternative reference (a parallel feature's
+          // offset nearer to the stroke).
+          auto named = [&](const Reading& c) {
+            return !overlap && std::find(c.also.begin(), c.also.end(), ti) != c.also.end();
+          };
+          if (std::getenv("SHOW_MISSES") && nearest && !list.empty() && !intended(list.front()))
+            for (std::size_t r = 0; r < list.size() && r < 3; ++r)
+              std::printf("  miss %s d %.1f side %d: #%zu target %zu overlap %d side %d mean %.2f\n",
+                          targets[ti].source.c_str(), d, side, r, list[r].target, int(list[r].overlap), list[r].side,
+                          list[r].mean_mm);
+          for (std::size_t r = 0; r < list.size() && r < 3; ++r)
+            if (!intended(list[r]) && named(list[r])) {
               b.top3 += 1;
+              b.nearest_top3 += nearest;
+              b.as_alternative += 1;
+              break;
+            } else if (intended(list[r])) {
+              b.top3 += 1;
+              b.nearest_top3 += nearest;
               if (r == 0) {
                 b.top1 += 1;
                 b.nearest_top1 += nearest;
               }
-              const auto& c = (*list)[r];
-              b.worst_measured = std::max(b.worst_measured, std::abs(c.mean_distance_mm - own));
+              const auto& c = list[r];
+              b.worst_measured = std::max(b.worst_measured, std::abs(c.mean_mm - own));
               if (c.overlap)
                 for (const auto& q : c.curve.sample(0.5))
                   b.worst_overlap = std::max(b.worst_overlap, t.closest(q).distance);
@@ -164,16 +178,74 @@ TEST(OffsetCandidates, StrokesBesideTheBundledPanelsFeatures) {
         }
       }
   }
+  return bands;
+}
+
+void check_bands(const std::map<double, Band>& bands, const char* what) {
   for (const auto& [d, b] : bands) {
     std::printf(
-        "offset %4.1f mm: %d strokes, intended first %d (%.1f%%), in top 3 %d (%.1f%%); nearest to its "
-        "own feature %d, of those first %d; worst |measured - mean| %.3f mm, worst overlap %.4f mm\n",
-        d, b.strokes, b.top1, 100.0 * b.top1 / b.strokes, b.top3, 100.0 * b.top3 / b.strokes, b.nearest, b.nearest_top1,
-        b.worst_measured, b.worst_overlap);
-    EXPECT_LE(b.worst_measured, kMeasuredMm) << "offset " << d;
-    EXPECT_LE(b.worst_overlap, kOverlapMm) << "offset " << d;
-    EXPECT_GE(double(b.nearest_top1), 0.95 * b.nearest) << "offset " << d;
+        "%s, offset %4.1f mm: %d strokes, intended first %d (%.1f%%), in top 3 %d (%.1f%%, %d of them as the named "
+        "alternative reference of a nearer feature's same offset); nearest to its own feature %d, of those first %d, "
+        "in top 3 %d; worst |measured - mean| %.4f mm, worst overlap %.4f mm\n",
+        what, d, b.strokes, b.top1, 100.0 * b.top1 / b.strokes, b.top3, 100.0 * b.top3 / b.strokes, b.as_alternative,
+        b.nearest, b.nearest_top1, b.nearest_top3, b.worst_measured, b.worst_overlap);
+    EXPECT_LE(b.worst_measured, kMeasuredMm) << what << " offset " << d;
+    EXPECT_LE(b.worst_overlap, kOverlapMm) << what << " offset " << d;
+    EXPECT_GE(double(b.nearest_top1), 0.95 * b.nearest) << what << " offset " << d;
+    EXPECT_GE(double(b.nearest_top3), 0.99 * b.nearest) << what << " offset " << d;
   }
+}
+
+#ifdef TAPELINE_SANITIZED
+constexpr std::size_t kTargetStride = 5;  // the same code on every fifth feature (the full sweep takes minutes)
+#else
+constexpr std::size_t kTargetStride = 1;
+#endif
+
+}  // namespace
+
+// The offset search alone. Where another feature lies nearer to the stroke than the intended one (a fillet's
+// other boundary between them), the stroke is that one's offset too: those count separately.
+TEST(OffsetCandidates, StrokesBesideTheBundledPanelsFeatures) {
+  const auto targets = bundled_targets();
+  ASSERT_EQ(targets.size(), 15u);
+  std::vector<PlanarCurve> curves;
+  for (const auto& t : targets) curves.push_back(t.curve);
+  const OffsetTargets indexed(curves);
+  const Reader read = [&](const std::vector<glm::dvec2>& stroke) {
+    std::vector<Reading> out;
+    const auto list = offset_candidates(stroke, indexed);
+    EXPECT_TRUE(list) << list.error();
+    if (list)
+      for (const auto& c : *list) out.push_back({c.target, c.overlap, c.side, c.mean_distance_mm, c.curve, c.same_as});
+    return out;
+  };
+  check_bands(sweep(targets, read, kTargetStride), "offset search");
+}
+
+// The same strokes through the sketch's one ranked list (template readings, offsets, overlaps, connections):
+// the intended offset still comes first.
+TEST(OffsetCandidates, StrokesBesideTheFeaturesInTheRankedList) {
+  const auto targets = bundled_targets();
+  std::vector<TargetCurve> tc;
+  for (std::size_t i = 0; i < targets.size(); ++i) tc.push_back({.feature_id = int(i), .curve = targets[i].curve});
+  const SketchState state(ImagingPlane{}, tc);
+  const Reader read = [&](const std::vector<glm::dvec2>& stroke) {
+    std::vector<Reading> out;
+    const auto list = state.beautify(stroke_from_points(stroke));
+    EXPECT_TRUE(list) << list.error();
+    if (!list) return out;
+    for (const auto& c : list->candidates) {
+      const bool constrained = c.kind == CandidateKind::offset || c.kind == CandidateKind::overlap;
+      std::vector<std::size_t> also;
+      for (const auto& a : c.alternatives) also.push_back(std::size_t(a.id));
+      out.push_back({constrained ? std::size_t(c.target.id) : targets.size(), c.kind == CandidateKind::overlap,
+                     int(c.param("side")), constrained ? c.param("mean_distance_mm") : 0.0,
+                     c.exact ? *c.exact : PlanarCurve{}, also});
+    }
+    return out;
+  };
+  check_bands(sweep(targets, read, kTargetStride), "ranked list");
 }
 
 TEST(OffsetCandidates, AStrokeAcrossAFeatureIsNoOffset) {

@@ -573,7 +573,9 @@ tl::expected<CandidateList, std::string> beautify(const Stroke& stroke, const Be
   add_freeform(P, smoothed, loop, cx, list);
   for (const auto& e : extra) {
     Candidate c = e.candidate;
+    if (!e.scoring_points.empty()) c.points = e.scoring_points;
     score(c, e.complexity, cx);
+    if (!e.scoring_points.empty()) c.points = e.candidate.points;
     list.candidates.push_back(std::move(c));
   }
   rank(o, list);

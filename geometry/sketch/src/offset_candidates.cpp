@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <memory>
 
 namespace tapeline::geometry {
 
@@ -38,24 +39,37 @@ StrokeSamples sample_stroke(std::span<const glm::dvec2> stroke, double spacing) 
 
 // How the stroke lies against one target: the feet of its samples, their distances and sides, the directions.
 struct Proximity {
-  bool near = false;           // every sample has a foot within twice T_p
-  double mean = 0.0;           // d_avg, mm
-  double spread = 0.0;         // standard deviation of the distances, mm
-  double direction_cos = 0.0;  // mean cosine of the stroke's direction against the target's tangent
-  int side = 0;                // the majority side beyond T_o (+1 left)
-  double side_share = 0.0;     // its share of those samples (1 when none is beyond T_o)
+  bool near = false;                      // every sample has a foot within twice T_p
+  double mean = 0.0;                      // d_avg, mm
+  double spread = 0.0;                    // standard deviation of the distances, mm
+  double direction_cos = 0.0;             // mean cosine of the stroke's direction against the target's tangent
+  int side = 0;                           // the majority side beyond T_o (+1 left)
+  double side_share = 0.0;                // its share of those samples (1 when none is beyond T_o)
+  std::vector<glm::dvec2> feet, normals;  // per sample: its foot on the target, the target's left normal there
 };
 
 Proximity measure(const StrokeSamples& s, const PlanarCurveIndex& index, const OffsetCandidateOptions& o) {
   Proximity p;
   double sum = 0.0, sum2 = 0.0, cos_sum = 0.0;
   int left = 0, right = 0;
+  const double n_all = double(s.points.size());
+  std::size_t seed = PlanarCurveIndex::kNoPiece;
   for (std::size_t i = 0; i < s.points.size(); ++i) {
-    const auto foot = index.closest(s.points[i], 2.0 * o.parallel_tolerance_mm);
+    // Consecutive samples lie a spacing apart: the foot is usually near the previous one.
+    const auto foot = index.closest(s.points[i], 2.0 * o.parallel_tolerance_mm, seed);
     if (!foot) return p;
+    seed = foot->piece;
+    // Exact early exits: distances are >= 0 and |cos| <= 1, so these bounds already decide the outcome.
+    const double rest = n_all - double(i + 1);
+    if (sum + foot->distance > o.parallel_tolerance_mm * n_all) return p;  // d_avg > T_p whatever follows
+    const double c = glm::dot(s.directions[i], index.tangent(*foot));
+    if (std::abs(cos_sum + c) + rest < o.min_direction_cos * n_all) return p;  // never parallel enough
     sum += foot->distance;
     sum2 += foot->distance * foot->distance;
-    cos_sum += glm::dot(s.directions[i], index.tangent(*foot));
+    cos_sum += c;
+    const glm::dvec2 t = index.tangent(*foot);
+    p.feet.push_back(foot->point);
+    p.normals.push_back({-t.y, t.x});
     if (foot->distance > o.overlap_tolerance_mm) (foot->side > 0 ? left : right) += 1;
   }
   const double n = double(s.points.size());
@@ -114,7 +128,16 @@ double snapped(double mm, double step) { return step > 0 ? std::max(step, step *
 
 OffsetTargets::OffsetTargets(std::vector<PlanarCurve> curves, double cell_mm) : m_curves(std::move(curves)) {
   m_indices.reserve(m_curves.size());
-  for (const auto& c : m_curves) m_indices.emplace_back(c, cell_mm);
+  for (const auto& c : m_curves) {
+    m_indices.emplace_back(c, cell_mm);
+    glm::dvec2 lo(std::numeric_limits<double>::infinity()), hi(-std::numeric_limits<double>::infinity());
+    for (const auto& p : c.pieces) {
+      const auto [a, b] = p.bounds();
+      lo = glm::min(lo, a);
+      hi = glm::max(hi, b);
+    }
+    m_boxes.emplace_back(lo, hi);
+  }
 }
 
 tl::expected<std::vector<OffsetCandidate>, std::string> offset_candidates(std::span<const glm::dvec2> stroke,
@@ -133,9 +156,18 @@ tl::expected<std::vector<OffsetCandidate>, std::string> offset_candidates(std::s
   const StrokeSamples s = sample_stroke(stroke, o.sample_spacing_mm);
   if (!(s.length > 0) || s.points.size() < 2)
     return tl::unexpected(std::string("the stroke needs at least two distinct points"));
-  std::vector<OffsetCandidate> out;
+  // 1. Proximity and similarity per target; the readings that qualify, best first.
+  struct Reading {
+    OffsetCandidate c;
+    std::vector<glm::dvec2> predicted;  // where the offset runs beside each sample: foot + d * normal
+  };
+  std::vector<Reading> readings;
   for (std::size_t t = 0; t < targets.size(); ++t) {
     if (targets[t].pieces.empty()) continue;
+    // A target whose box lies farther than the search radius from the stroke's has no foot for any sample.
+    const auto [tlo, thi] = indexed.box(t);
+    const glm::dvec2 gap = glm::max(glm::max(tlo - s.hi, s.lo - thi), glm::dvec2(0.0));
+    if (glm::length(gap) > 2.0 * o.parallel_tolerance_mm) continue;
     const Proximity p = measure(s, indexed.index(t), o);
     if (!p.near || p.mean > o.parallel_tolerance_mm || std::abs(p.direction_cos) < o.min_direction_cos) continue;
     const bool overlap = p.mean < o.overlap_tolerance_mm;
@@ -154,15 +186,42 @@ tl::expected<std::vector<OffsetCandidate>, std::string> offset_candidates(std::s
                       .stroke_lo = s.lo,
                       .stroke_hi = s.hi,
                       .against = p.direction_cos < 0};
-    const double d = c.side * c.offset_mm;
-    auto curve = trimmed_offset(targets[t], d, c, reach_of(c, d));
-    if (!curve) continue;
-    c.curve = std::move(*curve);
     c.score = p.spread / o.hand_spread_mm + o.direction_weight * (1.0 - std::abs(p.direction_cos)) +
               p.mean / o.parallel_tolerance_mm;
-    out.push_back(std::move(c));
+    Reading r{std::move(c), {}};
+    const double d = r.c.side * r.c.offset_mm, beside = p.side * p.mean;
+    for (std::size_t i = 0; i < p.feet.size(); ++i) {
+      r.predicted.push_back(p.feet[i] + d * p.normals[i]);
+      r.c.beside.push_back(p.feet[i] + beside * p.normals[i]);
+    }
+    readings.push_back(std::move(r));
   }
-  std::stable_sort(out.begin(), out.end(), [](const auto& a, const auto& b) { return a.score < b.score; });
+  std::stable_sort(readings.begin(), readings.end(),
+                   [](const Reading& a, const Reading& b) { return a.c.score < b.c.score; });
+  // 2. The exact offsets, best first; a reading whose offset would run within duplicate_mm of one already made
+  // (a parallel feature's, at its own distance) is that one's alternative reference, not a candidate of its own.
+  std::vector<OffsetCandidate> out;
+  out.reserve(readings.size());  // the indices below refer to the kept curves: no reallocation
+  std::vector<std::unique_ptr<PlanarCurveIndex>> kept_index;
+  for (auto& r : readings) {
+    std::size_t same = 0;
+    for (; same < out.size(); ++same) {
+      const auto& index = *kept_index[same];
+      if (std::all_of(r.predicted.begin(), r.predicted.end(),
+                      [&](glm::dvec2 q) { return index.closest(q, o.duplicate_mm).has_value(); }))
+        break;
+    }
+    if (same < out.size()) {
+      out[same].same_as.push_back(r.c.target);
+      continue;
+    }
+    const double d = r.c.side * r.c.offset_mm;
+    auto curve = trimmed_offset(targets[r.c.target], d, r.c, reach_of(r.c, d));
+    if (!curve) continue;
+    r.c.curve = std::move(*curve);
+    out.push_back(std::move(r.c));
+    kept_index.push_back(std::make_unique<PlanarCurveIndex>(out.back().curve));
+  }
   return out;
 }
 

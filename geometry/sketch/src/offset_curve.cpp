@@ -21,6 +21,8 @@ namespace {
 constexpr double kPi = std::numbers::pi;
 // Tangents whose cross product is under this are one direction (a smooth join: no round join needed).
 constexpr double kSmoothCross = 1e-12;
+// The crossing search's grid cell, in mean piece lengths (at most the distance).
+constexpr double kCrossingCellPieces = 4.0;
 
 using sketch_steps::carrier_crossings;
 using sketch_steps::cross2;
@@ -89,63 +91,70 @@ std::vector<CurvePiece> raw_offset(const PlanarCurve& c, double d, const OffsetO
   return raw;
 }
 
-// A uniform grid over piece bounding boxes (arcs: their circle's box).
+// A uniform grid over piece boxes that reports each piece once per visit.
 class PieceGrid {
  public:
-  PieceGrid(const std::vector<CurvePiece>& pieces, double cell) : m_pieces(pieces), m_cell(std::max(cell, 1e-9)) {
-    for (std::size_t i = 0; i < pieces.size(); ++i) {
-      const auto [lo, hi] = pieces[i].bounds();
-      for_cells(lo, hi, [&](int64_t key) { m_cells[key].push_back(uint32_t(i)); });
-    }
+  PieceGrid(const std::vector<CurvePiece>& pieces, double cell) : m_pieces(pieces) {
+    std::vector<std::pair<glm::dvec2, glm::dvec2>> boxes;
+    boxes.reserve(pieces.size());
+    for (const auto& p : pieces) boxes.push_back(p.bounds());
+    m_grid = BoxGrid(boxes, std::max(cell, 1e-9));
   }
-  // Calls f(index) once for each piece whose box meets [lo, hi] (in no particular order).
+  // Calls f(index) once for each piece listed in a cell meeting [lo, hi] (in no particular order).
   template <typename F>
   void visit(glm::dvec2 lo, glm::dvec2 hi, F&& f) const {
     m_stamp.resize(m_pieces.size(), 0);
     ++m_round;
-    for_cells(lo, hi, [&](int64_t key) {
-      const auto it = m_cells.find(key);
-      if (it == m_cells.end()) return;
-      for (const uint32_t i : it->second)
-        if (m_stamp[i] != m_round) {
-          m_stamp[i] = m_round;
-          f(i);
-        }
+    m_grid.visit(lo, hi, [&](uint32_t i) {
+      if (m_stamp[i] == m_round) return;
+      m_stamp[i] = m_round;
+      f(i);
     });
   }
 
  private:
-  template <typename F>
-  void for_cells(glm::dvec2 lo, glm::dvec2 hi, F&& f) const {
-    const auto x0 = int64_t(std::floor(lo.x / m_cell)), x1 = int64_t(std::floor(hi.x / m_cell));
-    const auto y0 = int64_t(std::floor(lo.y / m_cell)), y1 = int64_t(std::floor(hi.y / m_cell));
-    for (int64_t y = y0; y <= y1; ++y)
-      for (int64_t x = x0; x <= x1; ++x) f(x * 73856093 ^ y * 19349663);
-  }
   const std::vector<CurvePiece>& m_pieces;
-  double m_cell;
-  std::unordered_map<int64_t, std::vector<uint32_t>> m_cells;
+  BoxGrid m_grid;
   mutable std::vector<uint32_t> m_stamp;
   mutable uint32_t m_round = 0;
 };
 
-// The boundary of the curve's |d|-neighbourhood, or a superset of it: each piece's parallels on both sides and a
-// circle of radius |d| about every piece end (the neighbourhood is the union of the pieces' stadiums, whose
-// boundaries these are). Where the raw offset leaves or enters the neighbourhood it crosses one of these
-// (another piece's parallel: a self-crossing; a circle: the cap of an open curve's end, a piece whose own
+// The boundary of the curve's |d|-neighbourhood, or a superset of it (the neighbourhood is the union of the
+// pieces' stadiums): each piece's parallels on both sides; about every vertex, the part of its circle of radius
+// |d| outside both pieces' strips — the round join on the side the corner is convex towards (a point of the
+// circle elsewhere is nearer than |d| to one of the two pieces); full circles about an open curve's ends and
+// about the ends of arcs tighter than |d|. Where the raw offset leaves or enters the neighbourhood it crosses one of
+// these (another piece's parallel: a self-crossing; a circle: the cap of an open curve's end, a piece whose own
 // parallel vanished, a short piece's end), so splitting the raw offset there leaves parts wholly inside or
 // wholly on the boundary.
 std::vector<CurvePiece> neighbourhood_boundary(const PlanarCurve& c, double d, const OffsetOptions& opt) {
   const double r = std::abs(d);
   std::vector<CurvePiece> out;
-  for (const auto& p : c.pieces) {
+  const std::size_t n = c.pieces.size();
+  for (std::size_t i = 0; i < n; ++i) {
+    const CurvePiece& p = c.pieces[i];
     if (!in_window(p, opt, 2.0 * r)) continue;  // (its boundary cannot reach the window's offsets)
     CurvePiece o;
     if (offset_piece(p, r, o)) out.push_back(o);
-    if (offset_piece(p, -r, o)) out.push_back(o);
-    out.push_back(CurvePiece::arc_of(p.a, r, 0.0, 2 * kPi));
+    const bool inner = offset_piece(p, -r, o);
+    if (inner) out.push_back(o);
+    if (p.arc && p.radius <= r) {
+      // An arc tighter than the distance: its stadium's inner side is bounded by its end circles.
+      out.push_back(CurvePiece::arc_of(p.a, r, 0.0, 2 * kPi));
+      out.push_back(CurvePiece::arc_of(p.b, r, 0.0, 2 * kPi));
+    }
+    // The circle about the vertex where p meets the next piece shows only in the wedge outside both pieces: the
+    // join arc on the side the corner is convex towards (none where they meet smoothly).
+    if (i + 1 < n || c.closed) {
+      const CurvePiece& q = c.pieces[(i + 1) % n];
+      for (const double side : {r, -r})
+        if (auto j = join_arc(p, q, side)) out.push_back(*j);
+    }
   }
-  if (!c.closed) out.push_back(CurvePiece::arc_of(c.pieces.back().b, r, 0.0, 2 * kPi));
+  if (!c.closed) {
+    out.push_back(CurvePiece::arc_of(c.pieces.front().a, r, 0.0, 2 * kPi));
+    out.push_back(CurvePiece::arc_of(c.pieces.back().b, r, 0.0, 2 * kPi));
+  }
   return out;
 }
 
@@ -173,12 +182,25 @@ std::vector<std::vector<double>> crossings(const std::vector<CurvePiece>& raw, c
 std::vector<CurvePiece> valid_parts(const std::vector<CurvePiece>& raw, const std::vector<std::vector<double>>& cuts,
                                     const PlanarCurve& curve, double d, const OffsetOptions& o, double cell) {
   const double dist = std::abs(d);
-  const PieceGrid original(curve.pieces, cell);
+  // Only the pieces near the window can come within the distance of the raw offset made there.
+  std::vector<CurvePiece> near;
+  for (const auto& p : curve.pieces)
+    if (in_window(p, o, 2.0 * dist + o.coincide_mm)) near.push_back(p);
+  const PieceGrid original(near, cell);
+  std::vector<std::pair<glm::dvec2, glm::dvec2>> boxes;
+  boxes.reserve(near.size());
+  for (const auto& p : near) boxes.push_back(p.bounds());
   auto far_enough = [&](glm::dvec2 q) {
     bool ok = true;
     const glm::dvec2 r(dist);
+    const double limit = dist - o.keep_tolerance_mm;
     original.visit(q - r, q + r, [&](uint32_t k) {
-      if (ok && curve.pieces[k].closest(q).distance < dist - o.keep_tolerance_mm) ok = false;
+      if (!ok) return;
+      // A piece whose box lies at least the limit away cannot be nearer (the exact test is the cost here).
+      const auto& [lo, hi] = boxes[k];
+      const glm::dvec2 gap = glm::max(glm::max(lo - q, q - hi), glm::dvec2(0.0));
+      if (glm::dot(gap, gap) >= limit * limit) return;
+      if (near[k].closest(q).distance < limit) ok = false;
     });
     return ok;
   };
@@ -261,8 +283,13 @@ tl::expected<std::vector<PlanarCurve>, std::string> offset_curve(const PlanarCur
   const std::vector<CurvePiece> raw = raw_offset(curve, distance_mm, options);
   if (raw.empty()) return std::vector<PlanarCurve>{};
   // Cells about the distance (the distance search's radius) but no finer than the pieces' mean length.
-  const double cell = std::max(std::abs(distance_mm), curve.length() / double(curve.pieces.size()));
-  const auto cuts = crossings(raw, neighbourhood_boundary(curve, distance_mm, options), cell, options.coincide_mm);
+  // Cells: for the distance search about the distance (its radius), for the crossings a few pieces long (the
+  // boundary's pieces are as short as the curve's), both no finer than the pieces' mean length.
+  const double mean_piece = curve.length() / double(curve.pieces.size());
+  const double cell = std::max(std::abs(distance_mm), mean_piece);
+  const double crossing_cell = std::max(std::min(std::abs(distance_mm), kCrossingCellPieces * mean_piece), mean_piece);
+  const auto cuts =
+      crossings(raw, neighbourhood_boundary(curve, distance_mm, options), crossing_cell, options.coincide_mm);
   return chain(valid_parts(raw, cuts, curve, distance_mm, options, cell), options.coincide_mm);
 }
 

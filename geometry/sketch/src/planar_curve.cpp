@@ -12,6 +12,13 @@ namespace tapeline::geometry {
 namespace {
 
 constexpr double kPi = std::numbers::pi;
+// An arc's box grows by this fraction of its scale (its end points are rounded trigonometry).
+constexpr double kBoundsSlack = 1e-12;
+// The nearest-point index's coarse grid, in fine cells per side: searches reaching farther than this many fine
+// cells walk it instead (a square of side 2r then spans at most ~2r / (this * cell) + 1 coarse cells).
+constexpr double kCoarseCells = 4.0;
+// A seeded nearest-point search measures this many pieces either side of the seed first.
+constexpr std::size_t kSeedPieces = 3;
 
 glm::dvec2 polar(double angle) { return {std::cos(angle), std::sin(angle)}; }
 double cross2(glm::dvec2 a, glm::dvec2 b) { return a.x * b.y - a.y * b.x; }
@@ -90,8 +97,20 @@ CurvePiece CurvePiece::reversed() const {
 }
 
 std::pair<glm::dvec2, glm::dvec2> CurvePiece::bounds() const {
-  if (arc) return {center - glm::dvec2(radius), center + glm::dvec2(radius)};
-  return {glm::min(a, b), glm::max(a, b)};
+  glm::dvec2 lo = glm::min(a, b), hi = glm::max(a, b);
+  if (!arc) return {lo, hi};
+  if (std::abs(sweep) >= 2 * kPi) return {center - glm::dvec2(radius), center + glm::dvec2(radius)};
+  // The end points, and the circle's extreme points (0, 90, 180, 270 degrees) the sweep passes; a hair of slack
+  // for the rounding of the end points.
+  for (int k = 0; k < 4; ++k) {
+    const glm::dvec2 q = center + radius * polar(k * kPi / 2);
+    if (std::abs(swept_angle(*this, q)) <= std::abs(sweep)) {
+      lo = glm::min(lo, q);
+      hi = glm::max(hi, q);
+    }
+  }
+  const glm::dvec2 slack(kBoundsSlack * (radius + glm::length(center)));
+  return {lo - slack, hi + slack};
 }
 
 CurvePiece::Closest CurvePiece::closest(glm::dvec2 p) const {
@@ -239,43 +258,75 @@ PlanarCurve polyline_curve(std::span<const glm::dvec2> points, bool closed) {
 
 namespace tapeline::geometry {
 
-namespace {
-int64_t cell_key(int64_t x, int64_t y) { return x * 73856093 ^ y * 19349663; }
-}  // namespace
+namespace {}  // namespace
+
+BoxGrid::BoxGrid(std::span<const std::pair<glm::dvec2, glm::dvec2>> boxes, double cell_mm, std::size_t max_cells) {
+  if (boxes.empty()) return;
+  m_lo = glm::dvec2(std::numeric_limits<double>::infinity());
+  m_hi = -m_lo;
+  for (const auto& [lo, hi] : boxes) {
+    m_lo = glm::min(m_lo, lo);
+    m_hi = glm::max(m_hi, hi);
+  }
+  const glm::dvec2 ext = glm::max(m_hi - m_lo, glm::dvec2(1e-9));
+  m_cell = std::max({cell_mm, 1e-9, std::sqrt(ext.x * ext.y / double(std::max<std::size_t>(max_cells, 1)))});
+  m_nx = int(std::min(ext.x / m_cell + 1.0, 1e6));
+  m_ny = int(std::min(ext.y / m_cell + 1.0, 1e6));
+  m_start.assign(std::size_t(m_nx) * std::size_t(m_ny) + 1, 0);
+  auto cells = [&](const std::pair<glm::dvec2, glm::dvec2>& b, auto&& f) {
+    for (int y = cy(b.first.y); y <= cy(b.second.y); ++y)
+      for (int x = cx(b.first.x); x <= cx(b.second.x); ++x) f(std::size_t(y) * std::size_t(m_nx) + std::size_t(x));
+  };
+  for (const auto& b : boxes) cells(b, [&](std::size_t c) { ++m_start[c + 1]; });
+  for (std::size_t c = 1; c < m_start.size(); ++c) m_start[c] += m_start[c - 1];
+  m_items.resize(m_start.back());
+  std::vector<uint32_t> fill(m_start.begin(), m_start.end() - 1);
+  for (std::size_t i = 0; i < boxes.size(); ++i)
+    cells(boxes[i], [&](std::size_t c) { m_items[fill[c]++] = uint32_t(i); });
+}
 
 PlanarCurveIndex::PlanarCurveIndex(const PlanarCurve& curve, double cell_mm) : m_curve(curve) {
   double total = 0.0;
   for (const auto& p : curve.pieces) {
     m_start.push_back(total);
     total += p.length();
+    m_boxes.push_back(p.bounds());
   }
   m_cell = cell_mm > 0 ? cell_mm : 4.0 * total / double(std::max<std::size_t>(1, curve.pieces.size()));
   m_cell = std::max(m_cell, 1e-6);
-  for (std::size_t i = 0; i < curve.pieces.size(); ++i) {
-    const auto [lo, hi] = curve.pieces[i].bounds();
-    for (auto x = int64_t(std::floor(lo.x / m_cell)); x <= int64_t(std::floor(hi.x / m_cell)); ++x)
-      for (auto y = int64_t(std::floor(lo.y / m_cell)); y <= int64_t(std::floor(hi.y / m_cell)); ++y)
-        m_cells[cell_key(x, y)].push_back(uint32_t(i));
-  }
+  m_grid = BoxGrid(m_boxes, m_cell);
+  m_cell = m_grid.cell();
+  m_coarse = BoxGrid(m_boxes, kCoarseCells * m_cell);
 }
 
-std::optional<PlanarCurve::Closest> PlanarCurveIndex::closest(glm::dvec2 p, double radius_mm) const {
-  // Square searches growing from one cell: a piece outside the square p ± r is farther than r, so the best found
-  // within r is the nearest.
+std::optional<PlanarCurve::Closest> PlanarCurveIndex::closest(glm::dvec2 p, double radius_mm,
+                                                              std::size_t near_piece) const {
   std::optional<PlanarCurve::Closest> best;
-  for (double r = std::min(m_cell, radius_mm);; r = std::min(2.0 * r, radius_mm)) {
-    const auto x0 = int64_t(std::floor((p.x - r) / m_cell)), x1 = int64_t(std::floor((p.x + r) / m_cell));
-    const auto y0 = int64_t(std::floor((p.y - r) / m_cell)), y1 = int64_t(std::floor((p.y + r) / m_cell));
-    for (int64_t x = x0; x <= x1; ++x)
-      for (int64_t y = y0; y <= y1; ++y) {
-        const auto it = m_cells.find(cell_key(x, y));
-        if (it == m_cells.end()) continue;
-        for (const uint32_t i : it->second) {
-          const auto c = m_curve.pieces[i].closest(p);
-          if (c.distance <= radius_mm && (!best || c.distance < best->distance))
-            best = PlanarCurve::Closest{c.point, m_start[i] + c.s, c.distance, 0, i};
-        }
-      }
+  auto measure = [&](uint32_t i) {
+    const double limit = best ? best->distance : radius_mm;
+    const auto& [lo, hi] = m_boxes[i];
+    const glm::dvec2 gap = glm::max(glm::max(lo - p, p - hi), glm::dvec2(0.0));
+    if (glm::dot(gap, gap) > limit * limit) return;  // its box is farther than the best so far
+    const auto c = m_curve.pieces[i].closest(p);
+    if (c.distance <= radius_mm && (!best || c.distance < best->distance))
+      best = PlanarCurve::Closest{c.point, m_start[i] + c.s, c.distance, 0, i};
+  };
+  // The seed's neighbourhood along the curve first.
+  const std::size_t n = m_curve.pieces.size();
+  if (near_piece < n)
+    for (std::size_t k = 0; k <= 2 * kSeedPieces; ++k) {
+      const auto j = std::ptrdiff_t(near_piece) + std::ptrdiff_t(k) - std::ptrdiff_t(kSeedPieces);
+      if (m_curve.closed)
+        measure(uint32_t((j % std::ptrdiff_t(n) + std::ptrdiff_t(n)) % std::ptrdiff_t(n)));
+      else if (j >= 0 && j < std::ptrdiff_t(n))
+        measure(uint32_t(j));
+    }
+  // Square searches growing from the best so far (or one cell): a piece outside the square p ± r is farther than
+  // r, so the best found within r is the nearest.
+  const double first = best ? std::max(best->distance, 1e-9) : m_cell;
+  for (double r = std::min(first, radius_mm);; r = std::min(2.0 * r, radius_mm)) {
+    const BoxGrid& grid = r > kCoarseCells * m_cell ? m_coarse : m_grid;
+    grid.visit(p - glm::dvec2(r), p + glm::dvec2(r), measure);
     if ((best && best->distance <= r) || r >= radius_mm) break;
   }
   if (best) {

@@ -27,7 +27,8 @@ std::vector<glm::dvec2> sampled(const PlanarCurve& c, double spacing) {
 }
 
 // An offset search result as a candidate of the ranked list.
-ExtraCandidate offset_reading(const OffsetCandidate& oc, const CurveRef& ref, const SketchOptions& o) {
+ExtraCandidate offset_reading(const OffsetCandidate& oc, const CurveRef& ref, const std::vector<CurveRef>& also,
+                              const SketchOptions& o) {
   Candidate c;
   c.kind = oc.overlap ? CandidateKind::overlap : CandidateKind::offset;
   c.label = oc.overlap
@@ -39,8 +40,11 @@ ExtraCandidate offset_reading(const OffsetCandidate& oc, const CurveRef& ref, co
               {"spread_mm", oc.spread_mm},  {"direction_cos", oc.direction_cos}};
   c.exact = oc.curve;
   c.target = ref;
+  c.alternatives = also;
   c.points = sampled(oc.curve, o.candidate_spacing_mm);
-  return {std::move(c), o.constrained_penalty + o.constrained_rank_weight * oc.score};
+  ExtraCandidate e{std::move(c), o.constrained_penalty + o.constrained_rank_weight * oc.score, {}};
+  if (oc.overlap) e.scoring_points = oc.beside;
+  return e;
 }
 
 // The curves a stroke may refer to: the accepted ones first (named by stroke), then the targets (by feature).
@@ -98,15 +102,21 @@ tl::expected<CandidateList, std::string> SketchState::beautify(const Stroke& str
   if (auto ok = check_stroke(stroke); !ok) return tl::unexpected(ok.error());
   const auto pts = positions(stroke);
   std::vector<ExtraCandidate> extra;
+  auto feature = [&](std::size_t t) { return CurveRef{CurveRef::Kind::feature, m_targets[t].feature_id}; };
+  auto stroke_ref = [&](std::size_t a) { return CurveRef{CurveRef::Kind::stroke, int(m_accepted[a].stroke)}; };
+  auto refs = [](const std::vector<std::size_t>& ids, auto&& f) {
+    std::vector<CurveRef> out;
+    for (auto i : ids) out.push_back(f(i));
+    return out;
+  };
   if (auto found = offset_candidates(pts, *m_target_index, o.offset))
-    for (const auto& oc : *found)
-      extra.push_back(offset_reading(oc, {CurveRef::Kind::feature, m_targets[oc.target].feature_id}, o));
+    for (const auto& oc : *found) extra.push_back(offset_reading(oc, feature(oc.target), refs(oc.same_as, feature), o));
   if (!m_accepted.empty()) {
     std::vector<PlanarCurve> own;
     for (const auto& a : m_accepted) own.push_back(a.curve);
     if (auto found = offset_candidates(pts, own, o.offset))
       for (const auto& oc : *found)
-        extra.push_back(offset_reading(oc, {CurveRef::Kind::stroke, int(m_accepted[oc.target].stroke)}, o));
+        extra.push_back(offset_reading(oc, stroke_ref(oc.target), refs(oc.same_as, stroke_ref), o));
   }
   if (auto conn = connection_reading(pts, referable(m_accepted, m_targets), o)) {
     if (!extra.empty()) conn->complexity += o.connection_beside_penalty;
@@ -143,7 +153,7 @@ tl::expected<Candidate, std::string> SketchState::set_offset(const Stroke& strok
       std::find_if(found->begin(), found->end(), [&](const auto& f) { return side == 0 || f.side == side; });
   auto typed = geometry::set_offset(same != found->end() ? *same : found->front(), *target, mm);
   if (!typed) return tl::unexpected(typed.error());
-  Candidate out = offset_reading(*typed, c.target, o).candidate;
+  Candidate out = offset_reading(*typed, c.target, c.alternatives, o).candidate;
   out.score = c.score;
   out.quality = c.quality;
   return out;

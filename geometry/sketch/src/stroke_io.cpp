@@ -74,6 +74,11 @@ json candidate_json(const Candidate& c) {
     j["spline"] = {{"degree", c.spline->degree}, {"knots", c.spline->knots}, {"control", ctrl}};
   }
   if (c.target.kind != CurveRef::Kind::none) j["curve"] = c.target.name();
+  if (!c.alternatives.empty()) {
+    json also = json::array();
+    for (const auto& a : c.alternatives) also.push_back(a.name());
+    j["same_as"] = also;
+  }
   if (!c.joints.empty()) {
     json joints = json::array();
     for (const auto& jt : c.joints)

@@ -87,6 +87,7 @@ struct Candidate {
   std::optional<PlanarCurve> exact;    // offset, overlap, connection: the exact geometry (lines and arcs), mm
   CurveRef target;                     // offset, overlap: the curve it is constrained to
   std::vector<JointRef> joints;        // connection: its joints (one or two)
+  std::vector<CurveRef> alternatives;  // offset, overlap: other curves whose offset is this same curve
   [[nodiscard]] double param(std::string_view name) const;  // NaN when absent
 };
 
@@ -178,8 +179,12 @@ struct BeautifyOptions {
 // A candidate made elsewhere (constrained readings), with the simplicity penalty of its kind: it is scored against
 // the drawing like the template candidates (fit error, uncovered length) and ranked among them.
 struct ExtraCandidate {
-  Candidate candidate;      // kind, label, params, points (sampled, mm) and exact geometry filled
-  double complexity = 0.0;  // score added for its kind, dimensionless (cf. segment_penalty)
+  Candidate candidate;                     // kind, label, params, points (sampled, mm) and exact geometry filled
+  double complexity = 0.0;                 // score added for its kind, dimensionless (cf. segment_penalty)
+  std::vector<glm::dvec2> scoring_points;  // when not empty, the fit to the drawing is measured against these
+                                           //   instead of the candidate's points (an overlap: against the curve
+                                           //   the stroke followed, its offset at the measured distance — a stroke
+                                           //   within T_o of a feature means the feature), mm
 };
 
 // Input: a stroke (check_stroke must pass, else the error says why). Output: candidates best first.

@@ -12,7 +12,9 @@
 // from the foot of the stroke's first sample on the offset, the stroke's own length along it, in the direction
 // it was drawn (against the target's direction too).
 // Supports: open and closed targets, targets of many short pieces, strokes drawn either way, several targets or
-// both sides qualifying (several candidates, best first). Does not support: strokes beside a target over only
+// both sides qualifying (several candidates, best first; readings of parallel features that give the same curve
+// are one candidate, the others named in same_as), strokes drawn all round a closed target (its whole closed
+// offset). Does not support: strokes beside a target over only
 // part of their length (rejected: not every sample is near it), offsets measured on the surface (the paper's
 // choice: on the imaging plane, as the driver sees them).
 #pragma once
@@ -41,6 +43,10 @@ struct OffsetCandidateOptions {
   // wins; a stroke less parallel to a curve (more spread, lower cosine) ranks that curve lower.
   double hand_spread_mm = 1.0;  // a hand's spread beside a guide (0.5-1 mm over a 120 mm stroke), mm
   double direction_weight = 4.0;
+  double duplicate_mm = 1.0;  // a reading whose offset runs within this of a better one's all along the stroke is
+                              //   the same curve (a parallel feature's offset at its own distance): it is listed
+                              //   as that candidate's alternative reference (same_as), not offered again; T_o, the
+                              //   distance within which the paper calls two curves one, mm
 };
 
 struct OffsetCandidate {
@@ -59,21 +65,28 @@ struct OffsetCandidate {
   glm::dvec2 stroke_lo{0.0}, stroke_hi{0.0};  // the stroke's bounding box, mm
   bool against = false;                       // drawn against the target's direction
   double score = 0.0;                         // lower is better (OffsetCandidateOptions says how it is made)
+  std::vector<std::size_t> same_as;           // targets whose offset (at their own distance) is this same curve
+  std::vector<glm::dvec2> beside;             // the target's offset at the measured mean distance on the stroke's
+                                              //   side, at the stroke's samples: what the stroke follows (an
+                                              //   overlap's fit to the drawing is judged against it), mm
 };
 
-// Target curves with their nearest-point indices, built once for many strokes (cell_mm: the indices' grid,
-// about half the parallel tolerance, so that a search reaching twice T_p visits 9 x 9 cells).
+// Target curves with their nearest-point indices, built once for many strokes (cell_mm: the indices' grid, a few
+// times a feature's point spacing: the searches start at the previous sample's distance, so finer cells cost
+// little and test fewer pieces).
 class OffsetTargets {
  public:
-  explicit OffsetTargets(std::vector<PlanarCurve> curves, double cell_mm = 20.0);
+  explicit OffsetTargets(std::vector<PlanarCurve> curves, double cell_mm = 5.0);
   OffsetTargets(const OffsetTargets&) = delete;
   OffsetTargets& operator=(const OffsetTargets&) = delete;
   [[nodiscard]] const std::vector<PlanarCurve>& curves() const { return m_curves; }
   [[nodiscard]] const PlanarCurveIndex& index(std::size_t i) const { return m_indices[i]; }
+  [[nodiscard]] const std::pair<glm::dvec2, glm::dvec2>& box(std::size_t i) const { return m_boxes[i]; }
 
  private:
   std::vector<PlanarCurve> m_curves;
-  std::vector<PlanarCurveIndex> m_indices;  // m_indices[i] refers to m_curves[i]
+  std::vector<PlanarCurveIndex> m_indices;                 // m_indices[i] refers to m_curves[i]
+  std::vector<std::pair<glm::dvec2, glm::dvec2>> m_boxes;  // of each curve, mm
 };
 
 // Candidates of `stroke` (mm on the plane, in drawing order, at least two distinct points) against each target,

@@ -15,6 +15,8 @@
 #include <glm/glm.hpp>
 #include <tl/expected.hpp>
 
+#include <algorithm>
+#include <cmath>
 #include <cstdint>
 #include <optional>
 #include <span>
@@ -42,7 +44,7 @@ struct CurvePiece {
   [[nodiscard]] glm::dvec2 tangent(double s) const;           // unit, along the curve's direction
   [[nodiscard]] CurvePiece part(double s0, double s1) const;  // the piece between s0 <= s1, mm
   [[nodiscard]] CurvePiece reversed() const;
-  // A box holding the piece (an arc: its whole circle's box), mm: lo, hi.
+  // A box holding the piece (an arc: its end points and the extreme points of its circle it sweeps), mm: lo, hi.
   [[nodiscard]] std::pair<glm::dvec2, glm::dvec2> bounds() const;
   struct Closest {
     glm::dvec2 point{0.0};
@@ -106,14 +108,49 @@ tl::expected<std::vector<PlanarCurve>, std::string> offset_curve(const PlanarCur
 
 namespace tapeline::geometry {
 
+// A uniform grid over boxes, dense over their extent (cells in one array: no hashing on the query path), for the
+// piece searches of offsets and nearest points. The cell grows where the extent would need more than max_cells.
+class BoxGrid {
+ public:
+  BoxGrid() = default;
+  BoxGrid(std::span<const std::pair<glm::dvec2, glm::dvec2>> boxes, double cell_mm, std::size_t max_cells = 1u << 22);
+  // Calls f(index) for every box listed in a cell that meets lo..hi (a box spanning several cells: once per cell).
+  template <typename F>
+  void visit(glm::dvec2 lo, glm::dvec2 hi, F&& f) const {
+    if (m_nx == 0 || hi.x < m_lo.x || hi.y < m_lo.y || lo.x > m_hi.x || lo.y > m_hi.y) return;
+    const int x0 = cx(lo.x), x1 = cx(hi.x), y0 = cy(lo.y), y1 = cy(hi.y);
+    for (int y = y0; y <= y1; ++y)
+      for (int x = x0; x <= x1; ++x) {
+        const std::size_t c = std::size_t(y) * std::size_t(m_nx) + std::size_t(x);
+        for (uint32_t k = m_start[c]; k < m_start[c + 1]; ++k) f(m_items[k]);
+      }
+  }
+  [[nodiscard]] double cell() const { return m_cell; }
+
+ private:
+  // Cell column/row of a coordinate, clamped to the grid.
+  [[nodiscard]] int cx(double x) const { return clamp_cell((x - m_lo.x) / m_cell, m_nx); }
+  [[nodiscard]] int cy(double y) const { return clamp_cell((y - m_lo.y) / m_cell, m_ny); }
+  static int clamp_cell(double t, int n) { return int(std::clamp(std::floor(t), 0.0, double(n - 1))); }
+  glm::dvec2 m_lo{0.0}, m_hi{0.0};
+  double m_cell = 1.0;
+  int m_nx = 0, m_ny = 0;
+  std::vector<uint32_t> m_start, m_items;  // CSR: the items of cell c are m_items[m_start[c] .. m_start[c + 1])
+};
+
 // Nearest points of one curve, for many queries: a uniform grid over its pieces' boxes (arcs: their circle's).
 // Keeps a reference to the curve: it must outlive the index.
 class PlanarCurveIndex {
  public:
   // cell_mm: the grid's cell; 0 = four times the mean piece length.
   explicit PlanarCurveIndex(const PlanarCurve& curve, double cell_mm = 0.0);
-  // The nearest point of the curve within radius_mm of p, if any (side as in PlanarCurve::closest).
-  [[nodiscard]] std::optional<PlanarCurve::Closest> closest(glm::dvec2 p, double radius_mm) const;
+  // The nearest point of the curve within radius_mm of p, if any (side as in PlanarCurve::closest). near_piece: a
+  // piece the answer is probably near (a neighbouring query's foot): it and its neighbours along the curve are
+  // measured first, so the grid search starts from their distance. Any value gives the same answer; a good one
+  // makes the search test few pieces.
+  [[nodiscard]] std::optional<PlanarCurve::Closest> closest(glm::dvec2 p, double radius_mm,
+                                                            std::size_t near_piece = kNoPiece) const;
+  static constexpr std::size_t kNoPiece = std::size_t(-1);
   // The curve's unit tangent at a point closest() returned.
   [[nodiscard]] glm::dvec2 tangent(const PlanarCurve::Closest& at) const;
 
@@ -121,7 +158,9 @@ class PlanarCurveIndex {
   const PlanarCurve& m_curve;
   std::vector<double> m_start;  // arc length at each piece's start, mm
   double m_cell = 1.0;
-  std::unordered_map<int64_t, std::vector<uint32_t>> m_cells;
+  std::vector<std::pair<glm::dvec2, glm::dvec2>> m_boxes;  // of the pieces
+  BoxGrid m_grid;                                          // cells of m_cell
+  BoxGrid m_coarse;  // cells of kCoarseCells * m_cell, for searches reaching far (fewer cells to walk)
 };
 
 }  // namespace tapeline::geometry

@@ -9,7 +9,8 @@
 // candidates.json: { "units": "mm", "strokes": [ { "error": "..." (only when the stroke was refused),
 //                    "candidates": [ { "kind", "label", "score", "closed", "quality": {rms_mm, max_mm, coverage},
 //                    "params": {...}, "joins": [...] and "segments": [...] (composite only),
-//                    "curve": "feature 7" | "stroke 2" (offset, overlap), "joints": [{curve, s_mm, along_curve,
+//                    "curve": "feature 7" | "stroke 2" (offset, overlap), "same_as": ["feature 4", ...] (other curves
+//                    whose offset is the same curve), "joints": [{curve, s_mm, along_curve,
 //                    at: "start" | "end", angle_deg}] (connection), "pieces": [{"line": [[x, y], [x, y]]} |
 //                    {"arc": {center, radius_mm, start_deg, sweep_deg}}] (offset, overlap, connection: exact),
 //                    "spline": {degree, knots, control} (free-form only), "points": [[x, y], ...] } ] } ] }
