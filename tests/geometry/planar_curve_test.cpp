@@ -2,12 +2,14 @@
 // curve, no self-intersections), on made-up curves and on the bundled panel's ground-truth feature curves.
 #include "tapeline/geometry/sketch/planar_curve.hpp"
 
+#include "stroke_corpus.hpp"
 #include "test_paths.hpp"
 
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
 #include <cmath>
+#include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <limits>
@@ -278,6 +280,48 @@ TEST(PlanarCurve, OffsetsOfRandomSimpleCurvesAreExactAndSimple) {
     }
   }
   EXPECT_EQ(checked, 80);
+}
+
+// Offsets of real hand-drawn strokes ($1 every tenth, Quick, Draw! 20 per class: wobbly, with tight hooks and
+// near-duplicate points): exact everywhere, continuous, simple where the stroke is.
+TEST(PlanarCurve, OffsetsOfRealStrokes) {
+  const std::filesystem::path root = std::filesystem::path(tapeline::test::kSharedDataDir) / "strokes";
+  auto corpus = tapeline::test::load_dollar1(root, [](const std::string&) { return true; });
+  ASSERT_FALSE(corpus.empty()) << "no $1 strokes under " << root;
+  std::vector<tapeline::test::CorpusStroke> picked;
+  for (std::size_t i = 0; i < corpus.size(); i += 10) picked.push_back(corpus[i]);
+  std::map<std::string, int> per_class;
+  for (auto& c :
+       tapeline::test::load_quickdraw(root, {"line", "circle", "square", "triangle", "squiggle", "hurricane"}))
+    if (per_class[c.cls]++ < 20) picked.push_back(std::move(c));
+  int offsets = 0, simple_strokes = 0;
+  double worst = 0.0;
+  for (const auto& cs : picked) {
+    std::vector<glm::dvec2> pts;
+    for (const auto& smp : cs.stroke.samples) pts.push_back(smp.position);
+    const PlanarCurve c = polyline_curve(pts, false);
+    if (c.pieces.empty()) continue;
+    const bool simple = self_crossings(c.sample(1e3), false) == 0;  // (samples: the polyline's own vertices)
+    simple_strokes += simple;
+    for (const double d : {1.0, -1.0, 5.0, -5.0, 15.0, -15.0}) {
+      const auto o = offset_curve(c, d);
+      ASSERT_TRUE(o) << cs.path << ": " << o.error();
+      const double err = distance_error(*o, c, d);
+      worst = std::max(worst, err);
+      EXPECT_LE(err, kExactMm) << cs.path << " d " << d;
+      for (const auto& oc : *o) {
+        if (simple) {
+          EXPECT_EQ(self_crossings(oc.sample(kSampleMm), oc.closed), 0) << cs.path << " d " << d;
+        }
+        for (std::size_t i = 0; i + 1 < oc.pieces.size(); ++i)
+          EXPECT_LE(glm::length(oc.pieces[i].b - oc.pieces[i + 1].a), 1e-6) << cs.path << " d " << d;
+      }
+      ++offsets;
+    }
+  }
+  std::printf("real strokes: %zu strokes (%d not crossing themselves), %d offsets, worst distance error %.2e mm\n",
+              picked.size(), simple_strokes, offsets, worst);
+  EXPECT_GE(offsets, 6 * 300);
 }
 
 TEST(PlanarCurve, OffsetRefusesBadInput) {
