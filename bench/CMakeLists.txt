@@ -1,7 +1,7 @@
 # Benchmarks (Google Benchmark). An object library (its static registrations must not be dropped by the
 # linker) linked into `tapeline_bench` and into the app's `tapeline bench`. `cmake --build build --target
 # bench` builds and runs them, printing a table.
-add_library(tapeline_benchmarks OBJECT benchmarks.cpp)
+add_library(tapeline_benchmarks OBJECT benchmarks.cpp sketch_benchmarks.cpp)
 target_compile_definitions(tapeline_benchmarks PRIVATE TAPELINE_BENCH_DATA_DIR="${CMAKE_BINARY_DIR}/bench-data"
   TAPELINE_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
 target_include_directories(tapeline_benchmarks PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})

@@ -337,6 +337,8 @@ BENCHMARK(BM_OffsetCandidates)->Unit(benchmark::kMillisecond);
 
 namespace tapeline::bench {
 
+const geometry::PanelMesh& generated_panel(std::size_t faces) { return panel(faces); }
+
 int run(int argc, char** argv) {
   benchmark::Initialize(&argc, argv);
   if (benchmark::ReportUnrecognizedArguments(argc, argv)) return 2;

@@ -96,15 +96,14 @@ void VisibilityIndex::insert(const PanelMesh& mesh, FH f) {
   m_impl->cells_of(mesh, f, [&](uint32_t c) { m_impl->extra[c].push_back(uint32_t(f.idx())); });
 }
 
-void VisibilityIndex::for_each_face_near(glm::dvec2 lo, glm::dvec2 hi, const std::function<void(uint32_t)>& fn) const {
+void VisibilityIndex::faces_near(glm::dvec2 lo, glm::dvec2 hi, std::vector<uint32_t>& out) const {
   const auto& I = *m_impl;
   if (hi.x < I.lo.x || hi.y < I.lo.y || lo.x > I.lo.x + I.cell.x * I.nx || lo.y > I.lo.y + I.cell.y * I.ny) return;
   for (int j = I.cy(lo.y); j <= I.cy(hi.y); ++j)
     for (int i = I.cx(lo.x); i <= I.cx(hi.x); ++i) {
       const uint32_t c = uint32_t(j * I.nx + i);
-      for (uint32_t k = I.start[c]; k < I.start[c + 1]; ++k) fn(I.faces[k]);
-      if (auto it = I.extra.find(c); it != I.extra.end())
-        for (uint32_t f : it->second) fn(f);
+      out.insert(out.end(), I.faces.begin() + I.start[c], I.faces.begin() + I.start[c + 1]);
+      if (auto it = I.extra.find(c); it != I.extra.end()) out.insert(out.end(), it->second.begin(), it->second.end());
     }
 }
 

@@ -48,23 +48,66 @@ std::vector<double> piece_starts(const PlanarCurve& c) {
   return s;
 }
 
-bool boxes_meet(const CurvePiece& p, const CurvePiece& q) {
-  const auto [a0, a1] = p.bounds();
-  const auto [b0, b1] = q.bounds();
-  return a0.x <= b1.x && b0.x <= a1.x && a0.y <= b1.y && b0.y <= a1.y;
+// The nearest point to p among pieces [i0, i1) of c (starts: arc length at each piece's start).
+PlanarCurve::Closest closest_in(const PlanarCurve& c, const std::vector<double>& starts, std::size_t i0, std::size_t i1,
+                                glm::dvec2 p) {
+  PlanarCurve::Closest best{.point = p, .s = 0.0, .distance = kInf};
+  for (std::size_t i = i0; i < i1; ++i)
+    if (const auto q = c.pieces[i].closest(p); q.distance < best.distance)
+      best = {.point = q.point, .s = starts[i] + q.s, .distance = q.distance, .side = 0, .piece = i};
+  return best;
 }
 
-// 1. The junction of X's tail with Y's head: the crossing within the trim limits that cuts least, else the gap.
-JunctionPlan plan_junction(const PlanarCurve& x, const PlanarCurve& y, const LoopClosingOptions& o) {
-  JunctionPlan best;
-  const auto sx = piece_starts(x), sy = piece_starts(y);
+// A curve in one direction, with what the junction plans read of it many times.
+struct Oriented {
+  PlanarCurve curve;
+  std::vector<double> starts;                            // arc length at each piece's start (and the end)
+  std::vector<std::pair<glm::dvec2, glm::dvec2>> boxes;  // of each piece
+  explicit Oriented(PlanarCurve c) : curve(std::move(c)), starts(piece_starts(curve)) {
+    for (const auto& p : curve.pieces) boxes.push_back(p.bounds());
+  }
+  [[nodiscard]] std::pair<glm::dvec2, glm::dvec2> box_of(std::size_t i0, std::size_t i1) const {
+    glm::dvec2 lo(kInf), hi(-kInf);
+    for (std::size_t i = i0; i < i1; ++i) {
+      lo = glm::min(lo, boxes[i].first);
+      hi = glm::max(hi, boxes[i].second);
+    }
+    return {lo, hi};
+  }
+};
+
+bool boxes_meet(const std::pair<glm::dvec2, glm::dvec2>& a, const std::pair<glm::dvec2, glm::dvec2>& b) {
+  return a.first.x <= b.second.x && b.first.x <= a.second.x && a.first.y <= b.second.y && b.first.y <= a.second.y;
+}
+
+// 1. The junction of X's tail with Y's head: the crossing within the trim limits that cuts least (or where one
+// end runs on along or beside the other), else the gap between the ends.
+JunctionPlan plan_junction(const Oriented& ox, const Oriented& oy, const LoopClosingOptions& o) {
+  const PlanarCurve &x = ox.curve, &y = oy.curve;
+  const auto &sx = ox.starts, &sy = oy.starts;
   const double lx = sx.back(), ly = sy.back();
   const double from_x = lx - o.max_trim_fraction * lx, to_y = o.max_trim_fraction * ly;
+  const glm::dvec2 x_end = x.pieces.back().b, y_start = y.pieces.front().a;
+  const JunctionPlan gap{.crossing = false,
+                         .s_tail = lx,
+                         .s_head = 0.0,
+                         .gap = glm::length(y_start - x_end),
+                         .left = 0.0,
+                         .point = 0.5 * (x_end + y_start)};
+  // The end regions: X's pieces reaching past from_x, Y's starting before to_y. Farther apart than the gap
+  // tolerance, they can neither cross nor run on beside each other.
+  std::size_t i0 = x.pieces.size(), j1 = 0;
+  while (i0 > 0 && sx[i0] >= from_x) --i0;
+  while (j1 < y.pieces.size() && sy[j1] <= to_y) ++j1;
+  const auto [xlo, xhi] = ox.box_of(i0, x.pieces.size());
+  const auto [ylo, yhi] = oy.box_of(0, j1);
+  const glm::dvec2 apart = glm::max(glm::max(xlo - yhi, ylo - xhi), glm::dvec2(0.0));
+  if (glm::length(apart) > o.gap_tolerance_mm) return gap;
+  JunctionPlan best;
   double least = kInf;
-  for (std::size_t i = 0; i < x.pieces.size(); ++i) {
-    if (sx[i + 1] < from_x) continue;
-    for (std::size_t j = 0; j < y.pieces.size() && sy[j] <= to_y; ++j) {
-      if (!boxes_meet(x.pieces[i], y.pieces[j])) continue;
+  for (std::size_t i = i0; i < x.pieces.size(); ++i)
+    for (std::size_t j = 0; j < j1; ++j) {
+      if (!boxes_meet(ox.boxes[i], oy.boxes[j])) continue;
       for (const auto& c : piece_crossings(x.pieces[i], y.pieces[j])) {
         const double s_tail = sx[i] + c.s_p, s_head = sy[j] + c.s_q;
         if (s_tail < from_x || s_head > to_y) continue;
@@ -75,21 +118,17 @@ JunctionPlan plan_junction(const PlanarCurve& x, const PlanarCurve& y, const Loo
         }
       }
     }
-  }
   // Ends that run on along the other curve (two offsets of one feature overlapping at a corner): the head of Y
   // lying on X's tail, or X's end on Y's head, is where one gives way to the other.
-  const glm::dvec2 x_end = x.pieces.back().b, y_start = y.pieces.front().a;
-  if (const auto on_x = x.closest(y_start); on_x.distance <= o.touch_mm && on_x.s >= from_x) {
-    if (const double cut = lx - on_x.s; cut < least) {
-      least = cut;
-      best = {.crossing = true, .s_tail = on_x.s, .s_head = 0.0, .gap = 0.0, .point = y_start};
-    }
+  const auto on_x = closest_in(x, sx, i0, x.pieces.size(), y_start);
+  const auto on_y = closest_in(y, sy, 0, j1, x_end);
+  if (on_x.distance <= o.touch_mm && on_x.s >= from_x && lx - on_x.s < least) {
+    least = lx - on_x.s;
+    best = {.crossing = true, .s_tail = on_x.s, .s_head = 0.0, .gap = 0.0, .point = y_start};
   }
-  if (const auto on_y = y.closest(x_end); on_y.distance <= o.touch_mm && on_y.s <= to_y) {
-    if (on_y.s < least) {
-      least = on_y.s;
-      best = {.crossing = true, .s_tail = lx, .s_head = on_y.s, .gap = 0.0, .point = x_end};
-    }
+  if (on_y.distance <= o.touch_mm && on_y.s <= to_y && on_y.s < least) {
+    least = on_y.s;
+    best = {.crossing = true, .s_tail = lx, .s_head = on_y.s, .gap = 0.0, .point = x_end};
   }
   if (best.crossing) {
     best.gap = kTrimCostPerMm * least;
@@ -99,39 +138,27 @@ JunctionPlan plan_junction(const PlanarCurve& x, const PlanarCurve& y, const Loo
   // tolerance: two offsets of one feature at slightly different distances overlapping round a corner. X gives
   // way where Y begins (or Y where X ends); the small gap across is bridged.
   const double run_on_cos = std::cos(o.run_on_max_deg * kPi / 180.0);
-  if (const auto on_x = x.closest(y_start); on_x.s >= from_x && on_x.s < lx && on_x.distance <= o.gap_tolerance_mm &&
-                                            glm::dot(x.tangent(on_x.s), y.tangent(0.0)) >= run_on_cos)
+  if (on_x.s >= from_x && on_x.s < lx && on_x.distance <= o.gap_tolerance_mm &&
+      glm::dot(x.tangent(on_x.s), y.tangent(0.0)) >= run_on_cos)
     best = {.crossing = true,
             .s_tail = on_x.s,
             .s_head = 0.0,
             .gap = on_x.distance,
             .left = on_x.distance,
             .point = y_start};
-  if (const auto on_y = y.closest(x_end); on_y.s > 0.0 && on_y.s <= to_y && on_y.distance <= o.gap_tolerance_mm &&
-                                          on_y.distance < best.gap &&
-                                          glm::dot(y.tangent(on_y.s), x.tangent(lx)) >= run_on_cos)
+  if (on_y.s > 0.0 && on_y.s <= to_y && on_y.distance <= o.gap_tolerance_mm && on_y.distance < best.gap &&
+      glm::dot(y.tangent(on_y.s), x.tangent(lx)) >= run_on_cos)
     best = {
         .crossing = true, .s_tail = lx, .s_head = on_y.s, .gap = on_y.distance, .left = on_y.distance, .point = x_end};
-  if (best.crossing) {
-    const double plain = glm::length(y_start - x_end);
-    if (plain <= best.gap)
-      best = {};  // the ends themselves are as near: a plain gap
-    else
-      return best;
-  }
-  return {.crossing = false,
-          .s_tail = lx,
-          .s_head = 0.0,
-          .gap = glm::length(y_start - x_end),
-          .left = 0.0,
-          .point = 0.5 * (x_end + y_start)};
+  if (best.crossing && best.gap < gap.gap) return best;  // else the ends themselves are as near: a plain gap
+  return gap;
 }
 
 // The oriented curves (0: as given, 1: reversed) and the plans between them.
 struct Plans {
   std::size_t n = 0;
-  std::vector<PlanarCurve> oriented;  // oriented[2i + o]
-  std::vector<JunctionPlan> plans;    // plans[(2i + oi) * 2n + 2j + oj]
+  std::vector<Oriented> oriented;   // oriented[2i + o]
+  std::vector<JunctionPlan> plans;  // plans[(2i + oi) * 2n + 2j + oj]
   [[nodiscard]] const JunctionPlan& at(std::size_t i, int oi, std::size_t j, int oj) const {
     return plans[(2 * i + std::size_t(oi)) * 2 * n + 2 * j + std::size_t(oj)];
   }
@@ -141,8 +168,8 @@ Plans make_plans(std::span<const LoopCurve> curves, const LoopClosingOptions& o)
   Plans p;
   p.n = curves.size();
   for (const auto& c : curves) {
-    p.oriented.push_back(c.curve);
-    p.oriented.push_back(c.curve.reversed());
+    p.oriented.emplace_back(c.curve);
+    p.oriented.emplace_back(c.curve.reversed());
   }
   p.plans.resize(4 * p.n * p.n);
   for (std::size_t i = 0; i < 2 * p.n; ++i)
@@ -312,7 +339,8 @@ std::vector<Member> trimmed_members(std::span<const LoopCurve> curves, const Pla
                                     std::vector<Junction>& junctions) {
   const std::size_t n = cycle.order.size();
   std::vector<double> head(n, 0.0), tail(n, 0.0);
-  for (std::size_t k = 0; k < n; ++k) tail[k] = p.oriented[2 * cycle.order[k] + std::size_t(cycle.orient[k])].length();
+  for (std::size_t k = 0; k < n; ++k)
+    tail[k] = p.oriented[2 * cycle.order[k] + std::size_t(cycle.orient[k])].starts.back();
   for (std::size_t k = 0; k < n; ++k) {
     const std::size_t m = (k + 1) % n;
     const auto& plan = p.at(cycle.order[k], cycle.orient[k], cycle.order[m], cycle.orient[m]);
@@ -330,7 +358,7 @@ std::vector<Member> trimmed_members(std::span<const LoopCurve> curves, const Pla
   }
   std::vector<Member> out;
   for (std::size_t k = 0; k < n; ++k) {
-    const PlanarCurve& c = p.oriented[2 * cycle.order[k] + std::size_t(cycle.orient[k])];
+    const PlanarCurve& c = p.oriented[2 * cycle.order[k] + std::size_t(cycle.orient[k])].curve;
     const bool whole = head[k] == 0.0 && tail[k] == c.length();
     out.push_back({.curve = whole ? c : c.trimmed(head[k], tail[k]), .exact = curves[cycle.order[k]].exact});
   }

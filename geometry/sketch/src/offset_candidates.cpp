@@ -22,7 +22,10 @@ StrokeSamples sample_stroke(std::span<const glm::dvec2> stroke, double spacing) 
   StrokeSamples out;
   const PlanarCurve c = polyline_curve(stroke, false);
   out.length = c.length();
-  out.points = c.sample(spacing);
+  if (c.pieces.empty()) return out;  // (refused by the caller: fewer than two distinct points)
+  // Evenly by arc length (not at the stroke's own vertices: a pen's samples are dense and uneven).
+  const std::size_t count = out.length > 0 ? std::size_t(std::ceil(out.length / spacing)) + 1 : 2;
+  for (std::size_t i = 0; i < count; ++i) out.points.push_back(c.point(out.length * double(i) / double(count - 1)));
   out.lo = out.hi = stroke.empty() ? glm::dvec2(0.0) : stroke.front();
   for (const auto& p : stroke) {
     out.lo = glm::min(out.lo, p);
@@ -153,7 +156,9 @@ tl::expected<std::vector<OffsetCandidate>, std::string> offset_candidates(std::s
   const auto& targets = indexed.curves();
   for (const auto& p : stroke)
     if (!std::isfinite(p.x) || !std::isfinite(p.y)) return tl::unexpected(std::string("a stroke point is not finite"));
-  const StrokeSamples s = sample_stroke(stroke, o.sample_spacing_mm);
+  const double length = polyline_curve(stroke, false).length();
+  const double spacing = std::max(o.sample_spacing_mm, length / double(std::max<std::size_t>(o.max_samples, 2) - 1));
+  const StrokeSamples s = sample_stroke(stroke, spacing);
   if (!(s.length > 0) || s.points.size() < 2)
     return tl::unexpected(std::string("the stroke needs at least two distinct points"));
   // 1. Proximity and similarity per target; the readings that qualify, best first.

@@ -227,14 +227,18 @@ std::vector<PlanarCurve> chain(std::vector<CurvePiece> kept, double eps) {
     return (int64_t(std::floor(p.x / cell)) + dx) * 73856093 ^ (int64_t(std::floor(p.y / cell)) + dy) * 19349663;
   };
   std::unordered_map<int64_t, std::vector<uint32_t>> starts;
+  starts.reserve(2 * kept.size());
   for (std::size_t i = 0; i < kept.size(); ++i) starts[key(kept[i].a, 0, 0)].push_back(uint32_t(i));
   std::vector<char> used(kept.size(), 0), has_pred(kept.size(), 0);
   // The unused part starting where p is (none: -1), nearest first.
   auto next_at = [&](glm::dvec2 p, bool mark_pred) -> int64_t {
     int64_t best = -1;
     double best_d = eps;
-    for (int dx = -1; dx <= 1; ++dx)
-      for (int dy = -1; dy <= 1; ++dy) {
+    // A start within eps of p lies in p's cell or, where p is within eps (a quarter cell) of an edge, beyond it.
+    const double fx = p.x / cell - std::floor(p.x / cell), fy = p.y / cell - std::floor(p.y / cell);
+    const int x0 = fx < 0.25 ? -1 : 0, x1 = fx > 0.75 ? 1 : 0, y0 = fy < 0.25 ? -1 : 0, y1 = fy > 0.75 ? 1 : 0;
+    for (int dx = x0; dx <= x1; ++dx)
+      for (int dy = y0; dy <= y1; ++dy) {
         const auto it = starts.find(key(p, dx, dy));
         if (it == starts.end()) continue;
         for (const uint32_t k : it->second) {

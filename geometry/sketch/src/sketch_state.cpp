@@ -47,28 +47,29 @@ ExtraCandidate offset_reading(const OffsetCandidate& oc, const CurveRef& ref, co
   return e;
 }
 
-// The curves a stroke may refer to: the accepted ones first (named by stroke), then the targets (by feature).
+// The curves a stroke may refer to: the accepted ones first (named by stroke), then the targets (by feature,
+// searched through their index).
 struct Referable {
-  std::vector<PlanarCurve> curves;
-  std::vector<CurveRef> refs;
+  std::vector<PlanarCurve> accepted;
+  const OffsetTargets* targets = nullptr;
+  std::vector<CurveRef> refs;  // accepted then targets
 };
 
-Referable referable(const std::vector<AcceptedCurve>& accepted, const std::vector<TargetCurve>& targets) {
+Referable referable(const std::vector<AcceptedCurve>& accepted, const std::vector<TargetCurve>& targets,
+                    const OffsetTargets& index) {
   Referable r;
+  r.targets = &index;
   for (const auto& a : accepted) {
-    r.curves.push_back(a.curve);
+    r.accepted.push_back(a.curve);
     r.refs.push_back({CurveRef::Kind::stroke, int(a.stroke)});
   }
-  for (const auto& t : targets) {
-    r.curves.push_back(t.curve);
-    r.refs.push_back({CurveRef::Kind::feature, t.feature_id});
-  }
+  for (const auto& t : targets) r.refs.push_back({CurveRef::Kind::feature, t.feature_id});
   return r;
 }
 
 std::optional<ExtraCandidate> connection_reading(const std::vector<glm::dvec2>& stroke, const Referable& r,
                                                  const SketchOptions& o) {
-  const auto conn = tangent_connection(stroke, r.curves, o.connection);
+  const auto conn = tangent_connection(stroke, r.accepted, r.targets, o.connection);
   if (!conn || conn->max_deviation_mm > o.connection_max_deviation_mm) return std::nullopt;
   if (conn->start && conn->end && conn->start->curve == conn->end->curve) return std::nullopt;  // an offset's ends
   Candidate c;
@@ -118,7 +119,7 @@ tl::expected<CandidateList, std::string> SketchState::beautify(const Stroke& str
       for (const auto& oc : *found)
         extra.push_back(offset_reading(oc, stroke_ref(oc.target), refs(oc.same_as, stroke_ref), o));
   }
-  if (auto conn = connection_reading(pts, referable(m_accepted, m_targets), o)) {
+  if (auto conn = connection_reading(pts, referable(m_accepted, m_targets, *m_target_index), o)) {
     if (!extra.empty()) conn->complexity += o.connection_beside_penalty;
     extra.push_back(std::move(*conn));
   }

@@ -68,19 +68,32 @@ Knots stroke_knots(std::span<const glm::dvec2> stroke, const ConnectionOptions& 
   return k;
 }
 
-// The joint of the stroke end `p` (the stroke runs along `dir` there): the nearest curve within the tolerance,
-// its tangent turned the way the stroke runs.
-std::optional<Joint> find_joint(glm::dvec2 p, glm::dvec2 dir, std::span<const PlanarCurve> curves, double tolerance) {
+// The joint of the stroke end `p` (the stroke runs along `dir` there): the nearest curve within the tolerance —
+// of `curves` (measured directly; index i) and of `indexed` (their nearest-point indices; index curves.size() + t)
+// — its tangent turned the way the stroke runs.
+std::optional<Joint> find_joint(glm::dvec2 p, glm::dvec2 dir, std::span<const PlanarCurve> curves,
+                                const OffsetTargets* indexed, double tolerance) {
   std::optional<Joint> best;
+  auto consider = [&](std::size_t i, const PlanarCurve& curve, double s, glm::dvec2 point, double distance) {
+    if (distance > tolerance || (best && distance >= best->gap_mm)) return;
+    const glm::dvec2 t = curve.tangent(s);
+    const bool along = glm::dot(t, dir) >= 0.0;
+    best =
+        Joint{.curve = i, .s = s, .point = point, .tangent = along ? t : -t, .along_curve = along, .gap_mm = distance};
+  };
   for (std::size_t i = 0; i < curves.size(); ++i) {
     if (curves[i].pieces.empty()) continue;
     const auto c = curves[i].closest(p);
-    if (c.distance > tolerance || (best && c.distance >= best->gap_mm)) continue;
-    const glm::dvec2 t = curves[i].tangent(c.s);
-    const bool along = glm::dot(t, dir) >= 0.0;
-    best = Joint{
-        .curve = i, .s = c.s, .point = c.point, .tangent = along ? t : -t, .along_curve = along, .gap_mm = c.distance};
+    consider(i, curves[i], c.s, c.point, c.distance);
   }
+  if (indexed)
+    for (std::size_t t = 0; t < indexed->curves().size(); ++t) {
+      const auto [lo, hi] = indexed->box(t);
+      const glm::dvec2 gap = glm::max(glm::max(lo - p, p - hi), glm::dvec2(0.0));
+      if (glm::length(gap) > tolerance) continue;
+      if (const auto c = indexed->index(t).closest(p, tolerance))
+        consider(curves.size() + t, indexed->curves()[t], c->s, c->point, c->distance);
+    }
   return best;
 }
 
@@ -137,14 +150,20 @@ PlanarCurve trim_at_joint(const PlanarCurve& curve, const Joint& joint, bool at_
 tl::expected<Connection, std::string> tangent_connection(std::span<const glm::dvec2> stroke,
                                                          std::span<const PlanarCurve> curves,
                                                          const ConnectionOptions& o) {
+  return tangent_connection(stroke, curves, nullptr, o);
+}
+
+tl::expected<Connection, std::string> tangent_connection(std::span<const glm::dvec2> stroke,
+                                                         std::span<const PlanarCurve> curves,
+                                                         const OffsetTargets* indexed, const ConnectionOptions& o) {
   for (const auto& p : stroke)
     if (!std::isfinite(p.x) || !std::isfinite(p.y)) return tl::unexpected(std::string("a stroke point is not finite"));
   if (polyline_curve(stroke, false).length() <= 2.0 * o.end_margin_mm)
     return tl::unexpected(std::string("the stroke is too short to connect curves"));
   Knots k = stroke_knots(stroke, o);
   Connection out;
-  out.start = find_joint(k.points.front(), k.directions.front(), curves, o.joint_tolerance_mm);
-  out.end = find_joint(k.points.back(), k.directions.back(), curves, o.joint_tolerance_mm);
+  out.start = find_joint(k.points.front(), k.directions.front(), curves, indexed, o.joint_tolerance_mm);
+  out.end = find_joint(k.points.back(), k.directions.back(), curves, indexed, o.joint_tolerance_mm);
   if (!out.start && !out.end) return tl::unexpected(std::string("neither end of the stroke lies near a curve"));
   if (out.start) {
     k.points.front() = out.start->point;

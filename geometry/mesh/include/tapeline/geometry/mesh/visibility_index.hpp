@@ -7,9 +7,9 @@
 #include "tapeline/geometry/mesh/mesh.hpp"
 
 #include <cstdint>
-#include <functional>
 #include <memory>
 #include <optional>
+#include <vector>
 
 namespace tapeline::geometry {
 
@@ -30,9 +30,9 @@ class VisibilityIndex {
   // First non-deleted face hit by the view ray through (u, v), if any.
   [[nodiscard]] std::optional<Hit> first_hit(const PanelMesh& mesh, glm::dvec2 uv) const;
   void insert(const PanelMesh& mesh, PanelMesh::FaceHandle f);
-  // Calls fn(face index) for every face whose projection's box may meet the box lo..hi (mm on the plane); a
-  // face may be reported more than once (once per grid cell), deleted faces too (the caller skips them).
-  void for_each_face_near(glm::dvec2 lo, glm::dvec2 hi, const std::function<void(uint32_t)>& fn) const;
+  // Appends to `out` every face whose projection's box may meet the box lo..hi (mm on the plane); a face may be
+  // listed more than once (once per grid cell), deleted faces too (the caller skips them).
+  void faces_near(glm::dvec2 lo, glm::dvec2 hi, std::vector<uint32_t>& out) const;
   [[nodiscard]] const ImagingPlane& plane() const;
   [[nodiscard]] double build_ms() const;
 

@@ -37,7 +37,9 @@ struct OffsetCandidateOptions {
                                         //   feet (0.9: within ~25 degrees on average)
   double side_share = 0.9;              // share of the samples (beyond T_o) on the stroke's side of the curve
   double offset_step_mm = 0.0;          // measured distances snapped to multiples of this (0: as measured), mm
-  double sample_spacing_mm = 2.0;       // the stroke is measured every this along its length, mm
+  double sample_spacing_mm = 2.0;       // the stroke is measured every this along its length, mm,
+  std::size_t max_samples = 40;         //   or at this many points evenly where that would be more (a hand's drift
+                                        //   and wobble are slow: 40 samples measure d_avg to ~0.01 mm)
   // Score (lower is better, dimensionless): spread / hand_spread_mm + direction_weight · (1 - |mean cos|) +
   // d_avg / T_p. The spread of a stroke's distances is the same for parallel curves, so among them the nearest
   // wins; a stroke less parallel to a curve (more spread, lower cosine) ranks that curve lower.

@@ -13,6 +13,7 @@
 // connection that must also be curvature-continuous (G2), strokes that double back on themselves.
 #pragma once
 
+#include "tapeline/geometry/sketch/offset_candidates.hpp"
 #include "tapeline/geometry/sketch/planar_curve.hpp"
 
 #include <glm/glm.hpp>
@@ -63,6 +64,12 @@ struct Connection {
 // admit no biarc (the stroke leaves a curve against its own drawing direction).
 tl::expected<Connection, std::string> tangent_connection(std::span<const glm::dvec2> stroke,
                                                          std::span<const PlanarCurve> curves,
+                                                         const ConnectionOptions& options = {});
+// The same with more curves in their nearest-point indices (built once for many strokes): joints on `curves`
+// are numbered 0.., on indexed->curves() from curves.size() on.
+tl::expected<Connection, std::string> tangent_connection(std::span<const glm::dvec2> stroke,
+                                                         std::span<const PlanarCurve> curves,
+                                                         const OffsetTargets* indexed,
                                                          const ConnectionOptions& options = {});
 
 // The part of a connected curve that the loop keeps at a joint: the part the connection continues smoothly
