@@ -3,6 +3,7 @@
 // reading; close the loop; project it onto the panel; write candidates.json, loop.json, loop3d.json, report.json.
 #include "sketch_commands.hpp"
 
+#include "tapeline/geometry/core/format.hpp"
 #include "tapeline/geometry/features/feature_curves.hpp"
 #include "tapeline/geometry/mesh/mesh_io.hpp"
 #include "tapeline/geometry/scissor/scissor.hpp"
@@ -56,8 +57,8 @@ tl::expected<g::FeatureCurveSet, std::string> load_curves(const std::string& pat
   if (imported->points > 0 && double(imported->far_points) > kForeignCurvesShare * double(imported->points))
     return tl::unexpected(path + ": " + std::to_string(imported->far_points) + " of " +
                           std::to_string(imported->points) + " curve points lie farther than 1 mm from " + mesh_path +
-                          " (up to " + std::to_string(imported->max_distance_mm) +
-                          " mm): these curves are not of this mesh");
+                          g::detail::fmt(" (up to %.1f mm): these curves are not of this mesh (or not in mm)",
+                                         imported->max_distance_mm));
   for (const auto& w : imported->warnings) std::cerr << "tapeline: " << path << ": " << w << "\n";
   return std::move(imported->set);
 }

@@ -127,3 +127,64 @@ add_test(NAME cli.pen_list COMMAND ${cli} pen list)
 set_tests_properties(cli.pen_list PROPERTIES PASS_REGULAR_EXPRESSION "pen tablet\\(s\\)")
 add_test(NAME cli.pen_record_no_device COMMAND ${cli} pen record --out ${TAPELINE_TEST_OUTPUT_DIR}/rec.hid --seconds 1)
 set_tests_properties(cli.pen_record_no_device PROPERTIES PASS_REGULAR_EXPRESSION "no pen tablet to record from")
+
+# The sketch on the bundled panel (tests/data/sketch, made by make_strokes.py): Fig. 9 and 10 drawn, closed,
+# projected and cut; every kind of bad input refused with a message naming the file or flag and the reason.
+set(sketch_data ${CMAKE_CURRENT_SOURCE_DIR}/data/sketch)
+set(panel_args --mesh ${CMAKE_SOURCE_DIR}/assets/panel/panel.ply --curves ${CMAKE_SOURCE_DIR}/assets/panel/ground_truth.json)
+foreach(scene centre_stack_offset_loop hood_loop)
+  add_test(NAME cli.sketch_${scene} COMMAND ${cli} sketch ${panel_args} --strokes ${sketch_data}/${scene}.json
+    --out ${TAPELINE_TEST_OUTPUT_DIR}/sketch_${scene})
+  set_tests_properties(cli.sketch_${scene} PROPERTIES FIXTURES_SETUP sketch_${scene}
+    PASS_REGULAR_EXPRESSION "loop of 4 curves.*0 misses\\); wrote .*loop,loop3d,report")
+  add_test(NAME cli.cut_sketched_${scene} COMMAND ${cli} cut --mesh ${CMAKE_SOURCE_DIR}/assets/panel/panel.ply
+    --loop ${TAPELINE_TEST_OUTPUT_DIR}/sketch_${scene}/loop.json --out ${TAPELINE_TEST_OUTPUT_DIR}/sketch_${scene}/cut)
+  set_tests_properties(cli.cut_sketched_${scene} PROPERTIES FIXTURES_REQUIRED sketch_${scene}
+    PASS_REGULAR_EXPRESSION "cut [0-9]+ faces")
+endforeach()
+add_test(NAME cli.sketch_typed_offset COMMAND ${cli} sketch ${panel_args} --strokes ${sketch_data}/hood_loop.json
+  --offset 0:12 --offset 1:-10 --choose 2:0 --out ${TAPELINE_TEST_OUTPUT_DIR}/sketch_typed)
+set_tests_properties(cli.sketch_typed_offset PROPERTIES
+  PASS_REGULAR_EXPRESSION "stroke 0: offset 12.0 mm right of feature 3.*stroke 1: offset 10.0 mm right of feature 0")
+add_test(NAME cli.beautify_against_curves COMMAND ${cli} beautify --strokes ${sketch_data}/degenerate.json ${panel_args}
+  --out ${TAPELINE_TEST_OUTPUT_DIR}/constrained_candidates.json)
+set_tests_properties(cli.beautify_against_curves PROPERTIES
+  PASS_REGULAR_EXPRESSION "stroke 0: offset 12.0 mm right of feature 3.*wrote .* \\(3 strokes, 2 refused")
+# Bad input.
+set(sketch_errors
+  "bad_plane|hood_loop.json|plane.right is not unit length"
+  "degenerate|hood_loop.json|degenerate.json: stroke 1: stroke has 0 sample"
+  "open_loop|hood_loop.json|do not close into a loop: stroke 0 .line. dangles"
+  "hood_loop|far_curves.json|far_curves.json: 6 of 6 curve points lie farther than 1 mm from .*not of this mesh")
+foreach(case ${sketch_errors})
+  string(REPLACE "|" ";" parts "${case}")
+  list(GET parts 0 strokes)
+  list(GET parts 1 curves)
+  list(GET parts 2 message)
+  set(curves_file ${CMAKE_SOURCE_DIR}/assets/panel/ground_truth.json)
+  if(curves STREQUAL "far_curves.json")
+    set(curves_file ${sketch_data}/far_curves.json)
+  endif()
+  set(name cli.sketch_refuses_${strokes}_${curves})
+  add_test(NAME ${name} COMMAND ${cli} sketch --mesh ${CMAKE_SOURCE_DIR}/assets/panel/panel.ply --curves ${curves_file}
+    --strokes ${sketch_data}/${strokes}.json --out ${TAPELINE_TEST_OUTPUT_DIR}/${name})
+  set_tests_properties(${name} PROPERTIES PASS_REGULAR_EXPRESSION "${message}")
+  add_test(NAME ${name}_exit COMMAND ${cli} sketch --mesh ${CMAKE_SOURCE_DIR}/assets/panel/panel.ply --curves ${curves_file}
+    --strokes ${sketch_data}/${strokes}.json --out ${TAPELINE_TEST_OUTPUT_DIR}/${name}_exit)
+  set_tests_properties(${name}_exit PROPERTIES WILL_FAIL TRUE)
+endforeach()
+# A loop that does not close writes no loop.json.
+add_test(NAME cli.sketch_open_loop_writes_no_loop COMMAND ${CMAKE_COMMAND} -E cat
+  ${TAPELINE_TEST_OUTPUT_DIR}/cli.sketch_refuses_open_loop_hood_loop.json/loop.json)
+set_tests_properties(cli.sketch_open_loop_writes_no_loop PROPERTIES WILL_FAIL TRUE
+  DEPENDS cli.sketch_refuses_open_loop_hood_loop.json)
+add_test(NAME cli.sketch_choose_out_of_range COMMAND ${cli} sketch ${panel_args} --strokes ${sketch_data}/hood_loop.json
+  --choose 1:99 --out ${TAPELINE_TEST_OUTPUT_DIR}/sketch_choose)
+set_tests_properties(cli.sketch_choose_out_of_range PROPERTIES
+  PASS_REGULAR_EXPRESSION "--choose 1:99: stroke 1 has [0-9]+ candidates \\(0 to [0-9]+\\)")
+add_test(NAME cli.sketch_choose_no_such_stroke COMMAND ${cli} sketch ${panel_args} --strokes ${sketch_data}/hood_loop.json
+  --choose 9:0 --out ${TAPELINE_TEST_OUTPUT_DIR}/sketch_choose)
+set_tests_properties(cli.sketch_choose_no_such_stroke PROPERTIES PASS_REGULAR_EXPRESSION "--choose 9:...: .*hood_loop.json has 4 strokes")
+add_test(NAME cli.sketch_offset_of_a_connection COMMAND ${cli} sketch ${panel_args} --strokes ${sketch_data}/hood_loop.json
+  --offset 2:5 --out ${TAPELINE_TEST_OUTPUT_DIR}/sketch_offset)
+set_tests_properties(cli.sketch_offset_of_a_connection PROPERTIES PASS_REGULAR_EXPRESSION "--offset 2: stroke 2: a connection has no offset distance")

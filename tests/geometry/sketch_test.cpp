@@ -14,6 +14,8 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdio>
+#include <cstdlib>
 #include <filesystem>
 #include <numbers>
 
@@ -131,10 +133,13 @@ TEST(Sketch, CirclesOnAFlatFaceStayCircles) {
     const auto in_sketch = state.beautify(s);
     ASSERT_TRUE(alone && in_sketch);
     ++circles;
+    if (std::getenv("SHOW_CIRCLES"))
+      std::printf("%s: %s\n", cs.path.c_str(), in_sketch->candidates.front().label.c_str());
     same += in_sketch->candidates.front().kind == alone->candidates.front().kind;
     const auto k = in_sketch->candidates.front().kind;
     EXPECT_TRUE(k != CandidateKind::offset && k != CandidateKind::overlap && k != CandidateKind::connection) << cs.path;
   }
+  std::printf("%d real circles on the flat face: %d read as beautify alone reads them\n", circles, same);
   EXPECT_GE(circles, 100);
   EXPECT_EQ(same, circles);
 }
