@@ -22,9 +22,15 @@ void check_list(const g::CandidateList& list, bool needs_freeform) {
     const auto& c = list.candidates[i];
     freeform = freeform || c.kind == g::CandidateKind::freeform;
     if (!std::isfinite(c.score) || c.points.empty()) __builtin_trap();
-    if (i > 0 && c.score < list.candidates[i - 1].score && c.kind != g::CandidateKind::circle &&
-        c.kind != g::CandidateKind::arc)
-      __builtin_trap();  // sorted (but for a best conic's simpler relative, moved up)
+    // Sorted by score, but for a best conic's simpler relative (circle after ellipse, arc after elliptic arc),
+    // which rank() moves up to second place.
+    const auto best = list.candidates.front().kind;
+    const bool relative_second =
+        list.candidates.size() > 1 &&
+        ((best == g::CandidateKind::ellipse && list.candidates[1].kind == g::CandidateKind::circle) ||
+         (best == g::CandidateKind::elliptic_arc && list.candidates[1].kind == g::CandidateKind::arc));
+    const std::size_t before = (relative_second && i == 2) ? 0 : i - 1;
+    if (i > 0 && !(relative_second && i == 1) && c.score < list.candidates[before].score) __builtin_trap();
     const bool constrained = c.kind == g::CandidateKind::offset || c.kind == g::CandidateKind::overlap ||
                              c.kind == g::CandidateKind::connection;
     if (constrained && (!c.exact || c.exact->pieces.empty())) __builtin_trap();

@@ -126,3 +126,31 @@ TEST(ProjectLoop, RefusesBadLoops) {
   EXPECT_FALSE(project_loop(mesh, index, std::vector<glm::dvec2>{{0, 200}, {10, 200}}));
   EXPECT_FALSE(project_loop(mesh, index, std::vector<glm::dvec2>{{0, 200}, {10, 200}, {std::nan(""), 1}}));
 }
+
+// The real Stanford bunny (a closed scan, 2 units across as Debian ships it, scaled here to a 150 mm part) seen
+// from the front: a loop over its body lands on the first surface the rays hit, between its points; where the
+// loop's rays pass the silhouette, the miss is reported, not dropped.
+TEST(ProjectLoop, OnTheRealBunny) {
+  auto loaded = load_mesh(tapeline::test::kBunny);
+  ASSERT_TRUE(loaded) << loaded.error();
+  PanelMesh& mesh = loaded->mesh;
+  for (auto v : mesh.vertices()) mesh.set_point(v, mesh.point(v) * 75.0);
+  const ImagingPlane plane{.origin = {0, 0, 500}};
+  const VisibilityIndex index(mesh, plane);
+  std::vector<glm::dvec2> inside, across;
+  for (int i = 0; i < 400; ++i) {
+    const double a = 2 * kPi * i / 400;
+    inside.push_back(glm::dvec2(-5, -10) + 25.0 * glm::dvec2(std::cos(a), std::sin(a)));
+    across.push_back(glm::dvec2(0, 0) + 90.0 * glm::dvec2(std::cos(a), 0.8 * std::sin(a)));
+  }
+  const auto p = project_loop(mesh, index, inside);
+  ASSERT_TRUE(p);
+  EXPECT_TRUE(p->misses.empty()) << p->misses.front().reason;
+  EXPECT_GT(p->edge_crossings, 100u);
+  EXPECT_LE(worst_off_surface(mesh, index, *p), kOnSurfaceMm);
+  const auto q = project_loop(mesh, index, across);
+  ASSERT_TRUE(q);
+  EXPECT_FALSE(q->misses.empty());  // the ellipse runs off the bunny's outline
+  std::printf("bunny: %zu crossings on the inner loop; %zu misses reported on the one across the outline\n",
+              p->edge_crossings, q->misses.size());
+}

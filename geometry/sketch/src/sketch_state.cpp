@@ -20,8 +20,10 @@ std::vector<glm::dvec2> positions(const Stroke& s) {
   return out;
 }
 
+// A candidate's points: every `spacing` mm, at most about kMaxCandidatePoints (a huge drawing: coarser).
+constexpr double kMaxCandidatePoints = 4096.0;
 std::vector<glm::dvec2> sampled(const PlanarCurve& c, double spacing) {
-  auto pts = c.sample(spacing);
+  auto pts = c.sample(std::max(spacing, c.length() / kMaxCandidatePoints));
   if (c.closed && !pts.empty()) pts.push_back(pts.front());
   return pts;
 }

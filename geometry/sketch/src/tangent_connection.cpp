@@ -17,6 +17,8 @@ constexpr double kPi = std::numbers::pi;
 // A turn this small (sine of the angle between chord and tangent) makes an arc a line: its radius would exceed
 // the chord by 10^9.
 constexpr double kStraightSine = 1e-9;
+// The connection's deviation from the stroke is measured every 1 mm, at most at this many points.
+constexpr std::size_t kDeviationSamples = 2000;
 
 double cross2(glm::dvec2 a, glm::dvec2 b) { return a.x * b.y - a.y * b.x; }
 
@@ -183,7 +185,8 @@ tl::expected<Connection, std::string> tangent_connection(std::span<const glm::dv
   if (out.start) out.start_angle_deg = angle_deg(out.curve.tangent(0.0), out.start->tangent);
   if (out.end) out.end_angle_deg = angle_deg(out.curve.tangent(out.curve.length()), out.end->tangent);
   double sum2 = 0.0;
-  const auto samples = polyline_curve(stroke, false).sample(1.0);
+  const PlanarCurve drawn = polyline_curve(stroke, false);
+  const auto samples = drawn.sample(std::max(1.0, drawn.length() / double(kDeviationSamples)));
   for (const auto& p : samples) {
     const double d = out.curve.closest(p).distance;
     out.max_deviation_mm = std::max(out.max_deviation_mm, d);
