@@ -4,7 +4,7 @@
 add_library(tapeline_benchmarks OBJECT benchmarks.cpp sketch_benchmarks.cpp)
 target_compile_definitions(tapeline_benchmarks PRIVATE TAPELINE_BENCH_DATA_DIR="${CMAKE_BINARY_DIR}/bench-data"
   TAPELINE_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
-target_include_directories(tapeline_benchmarks PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_include_directories(tapeline_benchmarks PUBLIC ${CMAKE_CURRENT_SOURCE_DIR} PRIVATE ${CMAKE_SOURCE_DIR}/tests/support)
 target_link_libraries(tapeline_benchmarks PUBLIC tapeline::geometry tapeline::engine tapeline::input benchmark::benchmark
   PRIVATE tapeline::warnings)
 add_executable(tapeline_bench bench_main.cpp)

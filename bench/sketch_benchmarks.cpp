@@ -3,6 +3,7 @@
 // loop closing of six curves (<= 1 ms), projecting a 10,000-point loop onto a 1M-face panel (<= 10 ms after the
 // index build, which is reported as a counter).
 #include "benchmarks.hpp"
+#include "rounded_rectangle.hpp"
 
 #include "tapeline/geometry/features/feature_curves.hpp"
 #include "tapeline/geometry/sketch/close_loop.hpp"
@@ -120,19 +121,8 @@ BENCHMARK(BM_CloseLoop6)->Unit(benchmark::kMillisecond);
 void BM_ProjectLoop(benchmark::State& state) {
   const auto& mesh = bench::generated_panel(std::size_t(state.range(0)));
   const geometry::VisibilityIndex index(mesh, geometry::ImagingPlane{});
-  std::vector<glm::dvec2> loop;
-  const double r = 60.0;
-  const glm::dvec2 c[4] = {{85, 165}, {85, 265}, {-45, 265}, {-45, 165}};
-  const double perimeter = 2 * (130 + 100) + 2 * kPi * r, step = perimeter / 10'000.0;
-  for (int k = 0; k < 4; ++k) {
-    const double a0 = -kPi / 2 + k * kPi / 2;
-    for (double a = 0; a < kPi / 2; a += step / r)
-      loop.push_back(c[k] + r * glm::dvec2(std::cos(a0 + a), std::sin(a0 + a)));
-    const glm::dvec2 from = c[k] + r * glm::dvec2(std::cos(a0 + kPi / 2), std::sin(a0 + kPi / 2));
-    const glm::dvec2 to = c[(k + 1) % 4] + r * glm::dvec2(std::cos(a0 + kPi / 2), std::sin(a0 + kPi / 2));
-    const double len = glm::length(to - from);
-    for (double s = 0; s < len; s += step) loop.push_back(from + (s / len) * (to - from));
-  }
+  const double r = 60.0, perimeter = 2 * (130 + 100) + 2 * kPi * r;
+  const auto loop = test::rounded_rectangle({-105, 105}, {145, 325}, r, perimeter / 10'000.0);
   std::size_t crossings = 0, misses = 0;
   for (auto _ : state) {
     auto p = geometry::project_loop(mesh, index, loop);

@@ -4,6 +4,7 @@
 
 #include "tapeline/geometry/mesh/mesh_io.hpp"
 
+#include "rounded_rectangle.hpp"
 #include "test_paths.hpp"
 
 #include <gtest/gtest.h>
@@ -15,6 +16,7 @@
 
 using namespace tapeline::geometry;
 namespace fs = std::filesystem;
+using tapeline::test::rounded_rectangle;
 
 namespace {
 
@@ -29,22 +31,6 @@ const PanelMesh& bundled_panel() {
     return std::move(loaded->mesh);
   }();
   return mesh;
-}
-
-// A rounded rectangle (mm on the plane) every `step` mm.
-std::vector<glm::dvec2> rounded_rectangle(glm::dvec2 lo, glm::dvec2 hi, double r, double step) {
-  std::vector<glm::dvec2> out;
-  const glm::dvec2 c[4] = {{hi.x - r, lo.y + r}, {hi.x - r, hi.y - r}, {lo.x + r, hi.y - r}, {lo.x + r, lo.y + r}};
-  for (int k = 0; k < 4; ++k) {
-    const double a0 = -kPi / 2 + k * kPi / 2;
-    for (double a = 0; a < kPi / 2; a += step / r)
-      out.push_back(c[k] + r * glm::dvec2(std::cos(a0 + a), std::sin(a0 + a)));
-    const glm::dvec2 from = c[k] + r * glm::dvec2(std::cos(a0 + kPi / 2), std::sin(a0 + kPi / 2));
-    const glm::dvec2 to = c[(k + 1) % 4] + r * glm::dvec2(std::cos(a0 + kPi / 2), std::sin(a0 + kPi / 2));
-    const double len = glm::length(to - from);
-    for (double s = 0; s < len; s += step) out.push_back(from + (s / len) * (to - from));
-  }
-  return out;
 }
 
 // Worst distance between the projected polyline and the surface under it: 8 points on every piece.
