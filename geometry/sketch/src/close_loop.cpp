@@ -101,8 +101,7 @@ JunctionPlan plan_junction(const Oriented& ox, const Oriented& oy, const LoopClo
   while (j1 < y.pieces.size() && sy[j1] <= to_y) ++j1;
   const auto [xlo, xhi] = ox.box_of(i0, x.pieces.size());
   const auto [ylo, yhi] = oy.box_of(0, j1);
-  const glm::dvec2 apart = glm::max(glm::max(xlo - yhi, ylo - xhi), glm::dvec2(0.0));
-  if (glm::length(apart) > o.gap_tolerance_mm) return gap;
+  if (sketch_steps::box_gap2(xlo, xhi, ylo, yhi) > sketch_steps::sq(o.gap_tolerance_mm)) return gap;
   JunctionPlan best;
   double least = kInf;
   for (std::size_t i = i0; i < x.pieces.size(); ++i)

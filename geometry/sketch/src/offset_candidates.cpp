@@ -2,6 +2,8 @@
 // (proximity and similarity), decide overlap or offset, build the exact offset trimmed to the stroke, score.
 #include "tapeline/geometry/sketch/offset_candidates.hpp"
 
+#include "piece_geometry.hpp"
+
 #include <algorithm>
 #include <cmath>
 #include <limits>
@@ -18,10 +20,12 @@ struct StrokeSamples {
   glm::dvec2 lo{0.0}, hi{0.0};  // bounding box, mm
 };
 
-StrokeSamples sample_stroke(std::span<const glm::dvec2> stroke, double spacing) {
+StrokeSamples sample_stroke(std::span<const glm::dvec2> stroke, const OffsetCandidateOptions& o) {
   StrokeSamples out;
   const PlanarCurve c = polyline_curve(stroke, false);
   out.length = c.length();
+  const double spacing =
+      std::max(o.sample_spacing_mm, out.length / double(std::max<std::size_t>(o.max_samples, 2) - 1));
   if (c.pieces.empty()) return out;  // (refused by the caller: fewer than two distinct points)
   // Evenly by arc length (not at the stroke's own vertices: a pen's samples are dense and uneven).
   const std::size_t count = out.length > 0 ? std::size_t(std::ceil(out.length / spacing)) + 1 : 2;
@@ -156,9 +160,7 @@ tl::expected<std::vector<OffsetCandidate>, std::string> offset_candidates(std::s
   const auto& targets = indexed.curves();
   for (const auto& p : stroke)
     if (!std::isfinite(p.x) || !std::isfinite(p.y)) return tl::unexpected(std::string("a stroke point is not finite"));
-  const double length = polyline_curve(stroke, false).length();
-  const double spacing = std::max(o.sample_spacing_mm, length / double(std::max<std::size_t>(o.max_samples, 2) - 1));
-  const StrokeSamples s = sample_stroke(stroke, spacing);
+  const StrokeSamples s = sample_stroke(stroke, o);
   if (!(s.length > 0) || s.points.size() < 2)
     return tl::unexpected(std::string("the stroke needs at least two distinct points"));
   // 1. Proximity and similarity per target; the readings that qualify, best first.
@@ -171,8 +173,7 @@ tl::expected<std::vector<OffsetCandidate>, std::string> offset_candidates(std::s
     if (targets[t].pieces.empty()) continue;
     // A target whose box lies farther than the search radius from the stroke's has no foot for any sample.
     const auto [tlo, thi] = indexed.box(t);
-    const glm::dvec2 gap = glm::max(glm::max(tlo - s.hi, s.lo - thi), glm::dvec2(0.0));
-    if (glm::length(gap) > 2.0 * o.parallel_tolerance_mm) continue;
+    if (sketch_steps::box_gap2(tlo, thi, s.lo, s.hi) > sketch_steps::sq(2.0 * o.parallel_tolerance_mm)) continue;
     const Proximity p = measure(s, indexed.index(t), o);
     if (!p.near || p.mean > o.parallel_tolerance_mm || std::abs(p.direction_cos) < o.min_direction_cos) continue;
     const bool overlap = p.mean < o.overlap_tolerance_mm;

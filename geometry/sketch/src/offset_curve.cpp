@@ -197,9 +197,7 @@ std::vector<CurvePiece> valid_parts(const std::vector<CurvePiece>& raw, const st
     original.visit(q - r, q + r, [&](uint32_t k) {
       if (!ok) return;
       // A piece whose box lies at least the limit away cannot be nearer (the exact test is the cost here).
-      const auto& [lo, hi] = boxes[k];
-      const glm::dvec2 gap = glm::max(glm::max(lo - q, q - hi), glm::dvec2(0.0));
-      if (glm::dot(gap, gap) >= limit * limit) return;
+      if (sketch_steps::box_gap2(boxes[k].first, boxes[k].second, q, q) >= sketch_steps::sq(limit)) return;
       if (near[k].closest(q).distance < limit) ok = false;
     });
     return ok;

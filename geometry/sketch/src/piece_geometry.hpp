@@ -13,6 +13,15 @@ namespace tapeline::geometry::sketch_steps {
 inline double cross2(glm::dvec2 a, glm::dvec2 b) { return a.x * b.y - a.y * b.x; }
 inline glm::dvec2 left_normal(glm::dvec2 t) { return {-t.y, t.x}; }
 
+inline double sq(double x) { return x * x; }
+
+// Squared distance between the boxes a_lo..a_hi and b_lo..b_hi (0 where they meet; a point is a box of its own),
+// mm² (squared: the nearest-point searches test it for every piece they visit).
+inline double box_gap2(glm::dvec2 a_lo, glm::dvec2 a_hi, glm::dvec2 b_lo, glm::dvec2 b_hi) {
+  const glm::dvec2 gap = glm::max(glm::max(a_lo - b_hi, b_lo - a_hi), glm::dvec2(0.0));
+  return glm::dot(gap, gap);
+}
+
 // Arc-length parameter of point q (known to lie on the piece's line or circle) if it lies on the piece.
 bool parameter_on(const CurvePiece& p, glm::dvec2 q, double& s);
 

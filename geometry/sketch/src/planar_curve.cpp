@@ -1,6 +1,8 @@
 // Exact planar curves (see planar_curve.hpp): pieces, chains, closest points, sampling, trimming.
 #include "tapeline/geometry/sketch/planar_curve.hpp"
 
+#include "piece_geometry.hpp"
+
 #include <algorithm>
 #include <cassert>
 #include <cmath>
@@ -8,6 +10,8 @@
 #include <numbers>
 
 namespace tapeline::geometry {
+
+using sketch_steps::cross2;
 
 namespace {
 
@@ -21,7 +25,6 @@ constexpr double kCoarseCells = 4.0;
 constexpr std::size_t kSeedPieces = 3;
 
 glm::dvec2 polar(double angle) { return {std::cos(angle), std::sin(angle)}; }
-double cross2(glm::dvec2 a, glm::dvec2 b) { return a.x * b.y - a.y * b.x; }
 
 // Angle of q about c, unwrapped into the arc's sweep direction from `start`: in [0, 2π) times the sweep's
 // sign, so that a value within [0, sweep] (or [sweep, 0]) is on the arc.
@@ -258,8 +261,6 @@ PlanarCurve polyline_curve(std::span<const glm::dvec2> points, bool closed) {
 
 namespace tapeline::geometry {
 
-namespace {}  // namespace
-
 BoxGrid::BoxGrid(std::span<const std::pair<glm::dvec2, glm::dvec2>> boxes, double cell_mm, std::size_t max_cells) {
   if (boxes.empty()) return;
   m_lo = glm::dvec2(std::numeric_limits<double>::infinity());
@@ -304,9 +305,8 @@ std::optional<PlanarCurve::Closest> PlanarCurveIndex::closest(glm::dvec2 p, doub
   std::optional<PlanarCurve::Closest> best;
   auto measure = [&](uint32_t i) {
     const double limit = best ? best->distance : radius_mm;
-    const auto& [lo, hi] = m_boxes[i];
-    const glm::dvec2 gap = glm::max(glm::max(lo - p, p - hi), glm::dvec2(0.0));
-    if (glm::dot(gap, gap) > limit * limit) return;  // its box is farther than the best so far
+    if (sketch_steps::box_gap2(m_boxes[i].first, m_boxes[i].second, p, p) > sketch_steps::sq(limit))
+      return;  // farther than the best
     const auto c = m_curve.pieces[i].closest(p);
     if (c.distance <= radius_mm && (!best || c.distance < best->distance))
       best = PlanarCurve::Closest{c.point, m_start[i] + c.s, c.distance, 0, i};

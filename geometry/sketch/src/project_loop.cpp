@@ -4,6 +4,8 @@
 
 #include "tapeline/geometry/core/format.hpp"
 
+#include "piece_geometry.hpp"
+
 #include <algorithm>
 #include <array>
 #include <chrono>
@@ -16,7 +18,7 @@ namespace {
 using FH = PanelMesh::FaceHandle;
 using HH = PanelMesh::HalfedgeHandle;
 
-double cross2(glm::dvec2 a, glm::dvec2 b) { return a.x * b.y - a.y * b.x; }
+using sketch_steps::cross2;
 
 struct Crossing {
   double t = 0.0;  // along the segment, 0..1

@@ -114,14 +114,12 @@ tl::expected<CandidateList, std::string> SketchState::beautify(const Stroke& str
   };
   if (auto found = offset_candidates(pts, *m_target_index, o.offset))
     for (const auto& oc : *found) extra.push_back(offset_reading(oc, feature(oc.target), refs(oc.same_as, feature), o));
-  if (!m_accepted.empty()) {
-    std::vector<PlanarCurve> own;
-    for (const auto& a : m_accepted) own.push_back(a.curve);
-    if (auto found = offset_candidates(pts, own, o.offset))
+  const Referable r = referable(m_accepted, m_targets, *m_target_index);
+  if (!r.accepted.empty())
+    if (auto found = offset_candidates(pts, r.accepted, o.offset))
       for (const auto& oc : *found)
         extra.push_back(offset_reading(oc, stroke_ref(oc.target), refs(oc.same_as, stroke_ref), o));
-  }
-  if (auto conn = connection_reading(pts, referable(m_accepted, m_targets, *m_target_index), o)) {
+  if (auto conn = connection_reading(pts, r, o)) {
     if (!extra.empty()) conn->complexity += o.connection_beside_penalty;
     extra.push_back(std::move(*conn));
   }

@@ -4,6 +4,8 @@
 
 #include "tapeline/geometry/sketch/stroke.hpp"
 
+#include "piece_geometry.hpp"
+
 #include <algorithm>
 #include <cmath>
 #include <limits>
@@ -20,7 +22,8 @@ constexpr double kStraightSine = 1e-9;
 // The connection's deviation from the stroke is measured every 1 mm, at most at this many points.
 constexpr std::size_t kDeviationSamples = 2000;
 
-double cross2(glm::dvec2 a, glm::dvec2 b) { return a.x * b.y - a.y * b.x; }
+using sketch_steps::box_gap2;
+using sketch_steps::cross2;
 
 // The arc from p leaving along unit t that passes through q (a line where q lies on t's line).
 CurvePiece arc_through(glm::dvec2 p, glm::dvec2 t, glm::dvec2 q) {
@@ -91,8 +94,7 @@ std::optional<Joint> find_joint(glm::dvec2 p, glm::dvec2 dir, std::span<const Pl
   if (indexed)
     for (std::size_t t = 0; t < indexed->curves().size(); ++t) {
       const auto [lo, hi] = indexed->box(t);
-      const glm::dvec2 gap = glm::max(glm::max(lo - p, p - hi), glm::dvec2(0.0));
-      if (glm::length(gap) > tolerance) continue;
+      if (box_gap2(lo, hi, p, p) > sketch_steps::sq(tolerance)) continue;
       if (const auto c = indexed->index(t).closest(p, tolerance))
         consider(curves.size() + t, indexed->curves()[t], c->s, c->point, c->distance);
     }
@@ -160,7 +162,8 @@ tl::expected<Connection, std::string> tangent_connection(std::span<const glm::dv
                                                          const OffsetTargets* indexed, const ConnectionOptions& o) {
   for (const auto& p : stroke)
     if (!std::isfinite(p.x) || !std::isfinite(p.y)) return tl::unexpected(std::string("a stroke point is not finite"));
-  if (polyline_curve(stroke, false).length() <= 2.0 * o.end_margin_mm)
+  const PlanarCurve drawn = polyline_curve(stroke, false);
+  if (drawn.length() <= 2.0 * o.end_margin_mm)
     return tl::unexpected(std::string("the stroke is too short to connect curves"));
   Knots k = stroke_knots(stroke, o);
   Connection out;
@@ -185,7 +188,6 @@ tl::expected<Connection, std::string> tangent_connection(std::span<const glm::dv
   if (out.start) out.start_angle_deg = angle_deg(out.curve.tangent(0.0), out.start->tangent);
   if (out.end) out.end_angle_deg = angle_deg(out.curve.tangent(out.curve.length()), out.end->tangent);
   double sum2 = 0.0;
-  const PlanarCurve drawn = polyline_curve(stroke, false);
   const auto samples = drawn.sample(std::max(1.0, drawn.length() / double(kDeviationSamples)));
   for (const auto& p : samples) {
     const double d = out.curve.closest(p).distance;
