@@ -35,6 +35,8 @@ find_package(Vulkan REQUIRED COMPONENTS glslangValidator)
 find_package(glfw3 3.3 REQUIRED)
 pkg_check_modules(LIBUSB REQUIRED IMPORTED_TARGET libusb-1.0)
 pkg_check_modules(STB REQUIRED IMPORTED_TARGET stb)
+pkg_check_modules(IMGUI REQUIRED IMPORTED_TARGET imgui)
+find_package(OpenSSL REQUIRED COMPONENTS Crypto)
 
 if(TAPELINE_FUZZ)
   # Instrument our libraries for coverage; the targets link -fsanitize=fuzzer themselves.
@@ -44,6 +46,7 @@ endif()
 
 add_subdirectory(geometry)
 add_subdirectory(input)
+add_subdirectory(app/document)
 if(TAPELINE_FUZZ)
   add_subdirectory(tests/fuzz)
   return()

@@ -1,5 +1,6 @@
 // tapeline — command-line entry point. All lengths are millimetres.
 #include "pen_commands.hpp"
+#include "review/front_ends.hpp"
 #include "scene.hpp"
 #include "sketch_commands.hpp"
 #include "viewer.hpp"
@@ -7,6 +8,7 @@
 #include "benchmarks.hpp"
 #endif
 
+#include "tapeline/app/events.hpp"
 #include "tapeline/engine/renderer.hpp"
 #include "tapeline/geometry/features/feature_curves.hpp"
 #include "tapeline/geometry/mesh/mesh_io.hpp"
@@ -237,6 +239,89 @@ int run_generate(geometry::GenerateOptions gen, const std::string& triangulation
 }
 }  // namespace
 
+namespace {
+
+// The review app's commands: "app" (a window) and "replay" (headless from an events file).
+struct ReviewCli {
+  app::WindowArgs window;
+  app::ReplayArgs replay_args;
+  std::string size = "1280x800";
+  bool list_commands = false;
+  CLI::App* app = nullptr;
+  CLI::App* replay = nullptr;
+};
+
+void add_app_options(CLI::App* c, app::AppOptions& o) {
+  c->add_option("--mesh", o.mesh_path, "The panel (PLY, OBJ, STL, OFF)");
+  c->add_option("--units", o.units, "The mesh file's unit (converted to mm on load)")
+      ->check(CLI::IsMember({"mm", "cm", "m", "in"}))
+      ->capture_default_str();
+  c->add_option("--curves", o.curves_path, "Feature curves JSON (default: extracted from the mesh)");
+  c->add_option("--session", o.session_path, "Start from this saved session (its panel must match by SHA-256)");
+  c->add_option("--autosave", o.autosave_path, "Write the session here after every change (atomic)");
+  c->add_option("--ui-scale", o.ui_scale, "ImGui scale (HiDPI, pen displays)")->capture_default_str();
+  c->add_flag("--recover", o.recover, "Start from the --autosave file when one exists (after a crash)");
+}
+
+void add_review_commands(CLI::App& cli, ReviewCli& r) {
+  auto& wa = r.window;
+  r.app = cli.add_subcommand("app", "The review app in a window: draw, cycle readings, type offsets, cut");
+  add_app_options(r.app, wa.app);
+  r.app->add_option("--monitor", wa.monitor, "Full screen on this monitor (0 = primary); default: a window");
+  r.app->add_option("--events", wa.events, "Also feed this events file into the window (tests)");
+  r.app->add_option("--frames", wa.frames, "Present this many frames, then exit (0 = until closed)");
+  r.app->add_option("--screenshot", wa.screenshot, "Write the last frame to this PNG on exit");
+  r.app->add_flag("--validation", wa.validation, "Enable the Khronos validation layer (any message fails)");
+  auto& rp = r.replay_args;
+  r.replay = cli.add_subcommand("replay", "The review app headless: feed an events file, write shots and the session");
+  add_app_options(r.replay, rp.app);
+  r.replay->add_option("--events", rp.events, "Events file (one JSON object a line)");
+  r.replay->add_option("--size", r.size, "WxH of the offscreen window")->capture_default_str();
+  r.replay->add_option("--shots", rp.shots, "Folder for the shot events' PNGs");
+  r.replay->add_option("--session-out", rp.session_out, "Write the session here at the end");
+  r.replay->add_option("--device", rp.device_filter, "Require a Vulkan device whose name contains this");
+  r.replay->add_flag("--validation", rp.validation, "Enable the Khronos validation layer (any message fails)");
+  r.replay->add_flag("--list-commands", r.list_commands, "List the app's named commands and stop");
+  r.replay->add_flag("--realtime", rp.realtime, "Play the events at their recorded pace");
+}
+
+int run_review(ReviewCli& r) {
+  if (r.app->parsed()) return app::run_window(r.window);
+  if (r.list_commands) {
+    for (const auto& c : app::command_specs()) {
+      const char* value = c.value == app::ValueKind::none     ? ""
+                          : c.value == app::ValueKind::number ? " MM"
+                          : c.value == app::ValueKind::index  ? " N"
+                                                              : " PATH";
+      std::printf("%-20s %s\n", (std::string(c.name) + value).c_str(), std::string(c.help).c_str());
+    }
+    return 0;
+  }
+  if (r.replay_args.events.empty()) return fail("replay: --events is required (or --list-commands)");
+  auto size = app::parse_size(r.size);
+  if (!size) return fail(size.error());
+  r.replay_args.width = size->first;
+  r.replay_args.height = size->second;
+  return app::run_replay(r.replay_args);
+}
+
+// Benchmarks: the same as tapeline_bench (bench/), selected by a regular expression over their names.
+struct BenchCli {
+  std::string filter, out;
+  bool list = false;
+  CLI::App* command = nullptr;
+};
+void add_bench_command(CLI::App& cli, BenchCli& b) {
+  b.command =
+      cli.add_subcommand("bench", "Run the benchmarks (render, load, generate, scissor, features, pen, beautify)");
+  b.command->add_option("--filter", b.filter,
+                        "Only benchmarks whose name matches this regular expression (e.g. Scissor)");
+  b.command->add_flag("--list", b.list, "List the benchmarks' names and stop");
+  b.command->add_option("--json", b.out, "Also write the results to this JSON file");
+}
+
+}  // namespace
+
 int main(int argc, char** argv) {
   CLI::App cli{"Tapeline: sketch-based configuration design of instrument panels (all lengths in mm)"};
   cli.require_subcommand(1);
@@ -356,20 +441,17 @@ int main(int argc, char** argv) {
       ->capture_default_str()
       ->check(CLI::PositiveNumber);
 
-  // Benchmarks: the same as tapeline_bench (bench/), selected by a regular expression over their names.
-  std::string bench_filter, bench_out;
-  bool bench_list = false;
-  auto* bench =
-      cli.add_subcommand("bench", "Run the benchmarks (render, load, generate, scissor, features, pen, beautify)");
-  bench->add_option("--filter", bench_filter,
-                    "Only benchmarks whose name matches this regular expression (e.g. Scissor)");
-  bench->add_flag("--list", bench_list, "List the benchmarks' names and stop");
-  bench->add_option("--json", bench_out, "Also write the results to this JSON file");
+  ReviewCli review;
+  add_review_commands(cli, review);
+
+  BenchCli bench;
+  add_bench_command(cli, bench);
 
   CLI11_PARSE(cli, argc, argv);
 
-  if (bench->parsed()) return run_bench(bench_filter, bench_list, bench_out);
+  if (bench.command->parsed()) return run_bench(bench.filter, bench.list, bench.out);
 
+  if (review.replay->parsed() || review.app->parsed()) return run_review(review);
   if (render->parsed()) return run_render(ra);
   if (beautify->parsed()) return app::run_beautify(ba);
   if (sketch->parsed()) return app::run_sketch(sa);

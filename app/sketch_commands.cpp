@@ -3,6 +3,8 @@
 // reading; close the loop; project it onto the panel; write candidates.json, loop.json, loop3d.json, report.json.
 #include "sketch_commands.hpp"
 
+#include "review/feature_set.hpp"
+
 #include "tapeline/geometry/core/format.hpp"
 #include "tapeline/geometry/features/feature_curves.hpp"
 #include "tapeline/geometry/mesh/mesh_io.hpp"
@@ -30,37 +32,9 @@ namespace g = geometry;
 // The loop's polygon strays at most this far from its exact arcs (well inside the 0.01 mm on the
 // surface and 0.1% of area), mm.
 constexpr double kLoopChordToleranceMm = 0.002;
-// A curves file whose points lie mostly farther than the import's snap tolerance from the mesh is for another
-// mesh (or in other units): more than this share of far points is an error, not a warning.
-constexpr double kForeignCurvesShare = 0.5;
-
 int fail(const std::string& message) {
   std::cerr << "tapeline: " << message << "\n";
   return 1;
-}
-
-// The target curves: from the file (snapped to the mesh when there is one), or extracted from the mesh.
-tl::expected<g::FeatureCurveSet, std::string> load_curves(const std::string& path, const std::string& mesh_path,
-                                                          const g::PanelMesh* mesh, const std::string& mode) {
-  if (path.empty()) {
-    g::FeatureOptions fo;
-    fo.mode = mode == "exact"  ? g::FeatureMode::exact
-              : mode == "scan" ? g::FeatureMode::scan
-                               : g::FeatureMode::automatic;
-    auto set = g::extract_feature_curves(*mesh, fo);
-    if (!set) return tl::unexpected(mesh_path + ": " + set.error());
-    return set;
-  }
-  if (!mesh) return g::read_feature_curves(path);
-  auto imported = g::import_feature_curves(path, *mesh);
-  if (!imported) return tl::unexpected(imported.error());
-  if (imported->points > 0 && double(imported->far_points) > kForeignCurvesShare * double(imported->points))
-    return tl::unexpected(path + ": " + std::to_string(imported->far_points) + " of " +
-                          std::to_string(imported->points) + " curve points lie farther than 1 mm from " + mesh_path +
-                          g::detail::fmt(" (up to %.1f mm): these curves are not of this mesh (or not in mm)",
-                                         imported->max_distance_mm));
-  for (const auto& w : imported->warnings) std::cerr << "tapeline: " << path << ": " << w << "\n";
-  return std::move(imported->set);
 }
 
 // "STROKE:VALUE" options.
@@ -139,7 +113,7 @@ tl::expected<void, std::string> load_inputs(const std::string& mesh_path, const 
     if (auto loaded = g::load_mesh_into(mesh_path, in.mesh); !loaded) return tl::unexpected(loaded.error());
     in.index.emplace(in.mesh, in.plane);
   }
-  auto set = load_curves(curves, mesh_path, with_mesh ? &in.mesh : nullptr, mode);
+  auto set = load_feature_set(curves, mesh_path, with_mesh ? &in.mesh : nullptr, mode);
   if (!set) return tl::unexpected(set.error());
   in.targets = g::visible_targets(*set, in.plane, with_mesh ? &in.mesh : nullptr, with_mesh ? &*in.index : nullptr);
   return {};

@@ -6,7 +6,8 @@ PACKAGES=(
   build-essential cmake ninja-build pkg-config            # toolchain
   clang libclang-rt-14-dev                                # libFuzzer targets
   libvulkan-dev mesa-vulkan-drivers vulkan-validationlayers glslang-tools  # Vulkan, lavapipe, validation, shader compiler
-  libglfw3-dev libimgui-dev                               # window + UI
+  libglfw3-dev libimgui-dev fonts-dejavu-core             # window + UI (DejaVu Sans: the UI font)
+  libssl-dev                                              # SHA-256 of the panel file in sessions (libcrypto)
   libglm-dev libeigen3-dev libopenmesh-dev                # geometry
   libstb-dev nlohmann-json3-dev libcli11-dev libexpected-dev  # PNG, JSON, CLI, result type
   libusb-1.0-0-dev                                        # pen input

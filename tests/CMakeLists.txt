@@ -193,3 +193,60 @@ add_test(NAME cli.sketch_extracts_curves COMMAND ${cli} sketch --mesh ${CMAKE_SO
   --strokes ${sketch_data}/hood_loop.json --out ${TAPELINE_TEST_OUTPUT_DIR}/sketch_extracted)
 set_tests_properties(cli.sketch_extracts_curves PROPERTIES
   PASS_REGULAR_EXPRESSION "stroke 0: offset 12.1 mm right of feature [0-9]+.*stroke 2: connection.*loop of 4 curves")
+
+# The review app, headless through the replay front-end (lavapipe, validation on).
+add_executable(app_tests
+  app/app_test.cpp
+  app/session_io_test.cpp
+  engine/golden.cpp)
+target_include_directories(app_tests PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/include ${CMAKE_CURRENT_SOURCE_DIR}/engine)
+target_link_libraries(app_tests PRIVATE tapeline::review GTest::gtest_main tapeline::warnings)
+gtest_discover_tests(app_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600 ENVIRONMENT "ASAN_OPTIONS=detect_leaks=0")
+
+# The review app from the command line: a flow in a real window under Xvfb, the headless replay with its shots and
+# session, and every refusal (one clear error, nothing written).
+set(app_args --mesh ${CMAKE_SOURCE_DIR}/assets/panel/panel.ply --curves ${CMAKE_SOURCE_DIR}/assets/panel/ground_truth.json)
+set(app_data ${CMAKE_CURRENT_SOURCE_DIR}/data/app)
+add_test(NAME app.xvfb_window_fig11 COMMAND xvfb-run -a -s "-screen 0 1600x1000x24" ${cli} app ${app_args}
+  --events ${app_data}/fig11_vent.jsonl --validation --screenshot ${TAPELINE_TEST_OUTPUT_DIR}/app_window.png)
+set_tests_properties(app.xvfb_window_fig11 PROPERTIES RUN_SERIAL TRUE TIMEOUT 300
+  PASS_REGULAR_EXPRESSION "presented [0-9]+ frames on llvmpipe.*1 strokes, 1 cuts, validation messages: 0"
+  ENVIRONMENT "ASAN_OPTIONS=detect_leaks=0")
+add_test(NAME app.replay_fig9 COMMAND ${cli} replay ${app_args} --events ${app_data}/fig9_hood.jsonl --validation
+  --shots ${TAPELINE_TEST_OUTPUT_DIR}/replay_shots --session-out ${TAPELINE_TEST_OUTPUT_DIR}/replay_fig9.json)
+set_tests_properties(app.replay_fig9 PROPERTIES FIXTURES_SETUP replay_fig9 ENVIRONMENT "ASAN_OPTIONS=detect_leaks=0"
+  PASS_REGULAR_EXPRESSION "4 strokes, 1 cuts, 6 shots, 0 commands refused; cut 0: [0-9]+ faces.*wrote .*replay_fig9.json")
+# The saved session reopens (hash checked, geometry re-derived) and replays on.
+add_test(NAME app.replay_from_session COMMAND ${cli} replay --session ${TAPELINE_TEST_OUTPUT_DIR}/replay_fig9.json
+  --events ${app_data}/empty.jsonl)
+set_tests_properties(app.replay_from_session PROPERTIES FIXTURES_REQUIRED replay_fig9
+  PASS_REGULAR_EXPRESSION "4 strokes, 1 cuts" ENVIRONMENT "ASAN_OPTIONS=detect_leaks=0")
+add_test(NAME app.list_commands COMMAND ${cli} replay --list-commands)
+set_tests_properties(app.list_commands PROPERTIES PASS_REGULAR_EXPRESSION "next_candidate.*set_offset MM.*undo.*save PATH.*driver_view")
+set(app_errors
+  "unknown_command|unknown command .explode. .tapeline replay --list-commands lists them."
+  "truncated_session|truncated_session.json: not valid JSON"
+  "wrong_version|wrong_version.json: session version 9 is not supported"
+  "wrong_hash|wrong_hash.json: the session's panel .*panel.ply has changed since it was saved")
+foreach(case ${app_errors})
+  string(REPLACE "|" ";" parts "${case}")
+  list(GET parts 0 name)
+  list(GET parts 1 message)
+  if(name STREQUAL "unknown_command")
+    set(run ${cli} replay ${app_args} --events ${app_data}/errors/unknown_command.jsonl
+      --session-out ${TAPELINE_TEST_OUTPUT_DIR}/app_refused_${name}.json)
+  else()
+    set(run ${cli} replay --session ${app_data}/errors/${name}.json --events ${app_data}/empty.jsonl
+      --session-out ${TAPELINE_TEST_OUTPUT_DIR}/app_refused_${name}.json)
+  endif()
+  add_test(NAME app.refuses_${name} COMMAND ${run})
+  set_tests_properties(app.refuses_${name} PROPERTIES PASS_REGULAR_EXPRESSION "${message}")
+  add_test(NAME app.refuses_${name}_writes_nothing COMMAND ${CMAKE_COMMAND} -E cat
+    ${TAPELINE_TEST_OUTPUT_DIR}/app_refused_${name}.json)
+  set_tests_properties(app.refuses_${name}_writes_nothing PROPERTIES WILL_FAIL TRUE DEPENDS app.refuses_${name})
+endforeach()
+# SIGKILL mid-session, then recover the autosave: never corrupt, at most the last seconds lost.
+add_test(NAME app.sigkill_and_recover COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/support/kill_and_recover.sh ${cli}
+  ${CMAKE_SOURCE_DIR} ${TAPELINE_TEST_OUTPUT_DIR}/sigkill)
+set_tests_properties(app.sigkill_and_recover PROPERTIES TIMEOUT 300 ENVIRONMENT "ASAN_OPTIONS=detect_leaks=0"
+  PASS_REGULAR_EXPRESSION "recovered the autosave .*: [1-4] strokes")

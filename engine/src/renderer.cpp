@@ -1,5 +1,6 @@
 #include "tapeline/engine/renderer.hpp"
 
+#include "imgui_layer.hpp"
 #include "vk_context.hpp"
 
 #include <cstdint>  // the generated SPIR-V headers use uint32_t without including it
@@ -79,6 +80,7 @@ struct Renderer::Impl {
   vk::Extent2D swap_extent{0, 0};
   vk::raii::Semaphore acquired{nullptr}, finished{nullptr};
   detail::Buffer curve_buffer;
+  std::unique_ptr<detail::ImGuiLayer> ui;  // destroyed before the device (declared after ctx)
 
   tl::expected<void, std::string> ensure_swapchain(uint32_t w, uint32_t h);
   tl::expected<uint32_t, std::string> record_scene(const Frame& frame, uint32_t width, uint32_t height);
@@ -349,6 +351,14 @@ tl::expected<std::unique_ptr<Renderer>, std::string> Renderer::create(const Rend
 
 const DeviceInfo& Renderer::device() const { return m_impl->info; }
 
+tl::expected<void, std::string> Renderer::init_ui() try {
+  auto& I = *m_impl;
+  if (!I.ui) I.ui = std::make_unique<detail::ImGuiLayer>();
+  return I.ui->init(*I.ctx, *I.render_pass, static_cast<VkSampleCountFlagBits>(I.samples));
+} catch (const vk::SystemError& e) {
+  return tl::unexpected(std::string("Vulkan: init_ui: ") + e.what());
+}
+
 std::vector<std::string> Renderer::validation_messages() const {
   std::lock_guard lock(m_impl->ctx->log->mutex);
   return m_impl->ctx->log->messages;
@@ -468,6 +478,7 @@ tl::expected<uint32_t, std::string> Renderer::Impl::record_scene(const Frame& fr
     cmd.pushConstants<CurvePush>(*I.curve_layout, vk::ShaderStageFlagBits::eVertex, 0, push);
     cmd.draw(static_cast<uint32_t>(curve_vertices.size()), 1, 0, 0);
   }
+  if (I.ui) I.ui->draw(frame.ui, *cmd);
   cmd.endRenderPass();
 
   return static_cast<uint32_t>(curve_vertices.size());

@@ -359,28 +359,6 @@ tl::expected<void, std::string> save_mesh(const PanelMesh& mesh_in, const std::s
   return {};
 }
 
-tl::expected<void, std::string> write_text_atomic(const std::string& path, const std::string& text) {
-  const fs::path target(path);
-  const fs::path tmp = (target.has_parent_path() ? target.parent_path() : fs::path(".")) /
-                       ("." + target.filename().string() + ".tmp-" + std::to_string(::getpid()));
-  {
-    std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
-    out << text;
-    if (!out) {
-      std::error_code ignore;
-      fs::remove(tmp, ignore);
-      return tl::unexpected(path + ": write failed (disk full or no permission?)");
-    }
-  }
-  std::error_code ec;
-  fs::rename(tmp, target, ec);
-  if (ec) {
-    fs::remove(tmp, ec);
-    return tl::unexpected(path + ": cannot move the written file into place (" + ec.message() + ")");
-  }
-  return {};
-}
-
 std::string MeshReport::to_text() const {
   std::ostringstream os;
   os << path << " (" << format << ")\n"

@@ -5,6 +5,7 @@
 // screen-space-width polylines (feature curves, strokes, candidates). Device choice prefers a real GPU
 // and falls back to lavapipe (llvmpipe). The Khronos validation layer can be enabled; every message it
 // sends is counted and kept so tests can fail on it.
+// and a Dear ImGui frame over it (init_ui, Frame::ui).
 // Does not support: textures, transparency sorting of meshes, on-screen swapchains (see window.hpp).
 #pragma once
 
@@ -19,6 +20,8 @@
 #include <span>
 #include <string>
 #include <vector>
+
+struct ImDrawData;
 
 namespace tapeline::engine {
 
@@ -70,6 +73,7 @@ struct Frame {
   std::vector<MeshDraw> meshes;
   std::vector<CurveDraw> curves;
   glm::vec4 background{0.93f, 0.94f, 0.95f, 1.0f};  // sRGB
+  const ImDrawData* ui = nullptr;                   // an ImGui frame drawn over the scene (after init_ui)
 };
 
 // A window to present to. The windowing library (GLFW, in app/) supplies the instance extensions it needs
@@ -111,6 +115,10 @@ class Renderer {
   // Renders `frame` and presents it to the window (RendererOptions::window); the swapchain follows the
   // given framebuffer size. Returns false when the window cannot show a frame now (minimised).
   tl::expected<bool, std::string> present(const Frame& frame, uint32_t width, uint32_t height);
+
+  // Sets up Dear ImGui's Vulkan backend for the current ImGui context (which must outlive this renderer) and uploads
+  // its font atlas; after this, Frame::ui is drawn over the scene.
+  tl::expected<void, std::string> init_ui();
 
   [[nodiscard]] const DeviceInfo& device() const;
   // Validation messages received so far (warnings and errors), oldest first.

@@ -9,6 +9,7 @@
 // Does not support: colours, texture coordinates, OpenMesh's .om format, files over `max_file_bytes`.
 #pragma once
 
+#include "tapeline/geometry/core/atomic_file.hpp"
 #include "tapeline/geometry/mesh/mesh.hpp"
 
 #include <tl/expected.hpp>
@@ -74,9 +75,6 @@ struct SaveOptions {
 // Saves atomically (a temporary file beside `path`, then rename): a failed save leaves `path` untouched.
 tl::expected<void, std::string> save_mesh(const PanelMesh& mesh, const std::string& path,
                                           const SaveOptions& options = {});
-
-// Writes `text` to `path` atomically (a temporary file beside it, then rename): on failure `path` is as before.
-tl::expected<void, std::string> write_text_atomic(const std::string& path, const std::string& text);
 
 // Polygon soup → mesh, with the same analysis load_mesh does; exposed for generators and tests.
 struct TriangleSoup {

@@ -1,0 +1,364 @@
+// The App in its steps: open (mesh, curves, session), the document changes with undo/redo, the named commands,
+// and the pen (ink, barrel-button clicks and drags, taps on the panel).
+#include "app.hpp"
+
+#include "app_internal.hpp"
+#include "feature_set.hpp"
+
+#include "tapeline/app/session_io.hpp"
+#include "tapeline/geometry/core/format.hpp"
+#include "tapeline/geometry/mesh/mesh_io.hpp"
+
+#include <imgui.h>
+
+#include <cmath>
+#include <filesystem>
+
+namespace tapeline::app {
+
+namespace g = geometry;
+
+namespace {
+
+tl::expected<double, std::string> unit_scale(const std::string& units) {
+  if (units == "mm") return 1.0;
+  if (units == "cm") return 10.0;
+  if (units == "m") return 1000.0;
+  if (units == "in") return 25.4;
+  return tl::unexpected("unknown unit \"" + units + "\" (mm, cm, m, in)");
+}
+
+bool is_offset(const g::Candidate& c) {
+  return c.kind == g::CandidateKind::offset || c.kind == g::CandidateKind::overlap;
+}
+
+}  // namespace
+
+App::~App() {
+  if (m_ui && m_ui->context) ImGui::DestroyContext(m_ui->context);
+}
+
+tl::expected<std::unique_ptr<App>, std::string> App::open(const AppOptions& options) {
+  std::unique_ptr<App> app(new App());
+  app->m_options = options;
+  AppOptions& o = app->m_options;
+  if (o.recover && o.session_path.empty() && !o.autosave_path.empty() && std::filesystem::exists(o.autosave_path)) {
+    o.session_path = o.autosave_path;
+    app->m_recovered = true;
+  }
+  Document doc;
+  if (!o.session_path.empty()) {
+    auto s = read_session(o.session_path);
+    if (!s) return tl::unexpected(s.error());
+    doc = std::move(*s);
+    if (!o.mesh_path.empty() && o.mesh_path != doc.mesh_path) doc.mesh_path = o.mesh_path;
+    // Relative paths in a session are tried from the working folder, then from the session's own folder.
+    for (std::string* p : {&doc.mesh_path, &doc.curves_path}) {
+      if (p->empty() || std::filesystem::path(*p).is_absolute() || std::filesystem::exists(*p)) continue;
+      const auto beside = std::filesystem::path(o.session_path).parent_path() / *p;
+      if (std::filesystem::exists(beside)) *p = beside.lexically_normal().string();
+    }
+  } else {
+    if (options.mesh_path.empty()) return tl::unexpected(std::string("no mesh given (--mesh or --session)"));
+    doc.mesh_path = options.mesh_path;
+    doc.mesh_units = options.units;
+    doc.curves_path = options.curves_path;
+  }
+  auto scale = unit_scale(doc.mesh_units);
+  if (!scale) return tl::unexpected(scale.error());
+  auto hash = sha256_file(doc.mesh_path);
+  if (!hash) return tl::unexpected(hash.error());
+  if (!o.session_path.empty() && *hash != doc.mesh_sha256)
+    return tl::unexpected(o.session_path + ": the session's panel " + doc.mesh_path +
+                          " has changed since it was saved (SHA-256 " + hash->substr(0, 12) + "..., the session has " +
+                          doc.mesh_sha256.substr(0, 12) + "...)");
+  doc.mesh_sha256 = *hash;
+  auto mesh = std::make_shared<g::PanelMesh>();
+  if (auto ok = g::load_mesh_into(doc.mesh_path, *mesh); !ok) return tl::unexpected(ok.error());
+  if (*scale != 1.0) {
+    for (auto v : mesh->vertices()) mesh->set_point(v, mesh->point(v) * *scale);
+    g::update_normals(*mesh);
+  }
+  auto inputs = std::make_unique<SketchInputs>();
+  auto features = load_feature_set(doc.curves_path, doc.mesh_path, mesh.get());
+  if (!features) return tl::unexpected(features.error());
+  inputs->features = std::move(*features);
+  {
+    const g::VisibilityIndex index(*mesh, doc.plane);
+    inputs->targets = g::visible_targets(inputs->features, doc.plane, mesh.get(), &index);
+  }
+  inputs->mesh = std::move(mesh);
+  app->m_inputs = std::move(inputs);
+  auto derived = derive_state(*app->m_inputs, doc, nullptr, nullptr);
+  if (!derived)
+    return tl::unexpected((o.session_path.empty() ? doc.mesh_path : o.session_path) + ": " + derived.error());
+  app->m_doc = std::move(doc);
+  app->m_derived = std::move(*derived);
+  app->m_history = {app->m_doc};
+  app->m_move_shown.assign(app->m_doc.cuts.size(), 0.0);
+  for (std::size_t k = 0; k < app->m_doc.cuts.size(); ++k) app->m_move_shown[k] = app->m_doc.cuts[k].move_out_mm;
+  app->m_ink = std::make_unique<Ink>();
+  app->m_ui = std::make_unique<Ui>();
+  app->m_gpu = std::make_unique<Gpu>();
+  app->init_ui();
+  return app;
+}
+
+tl::expected<void, std::string> App::change(Document next) {
+  auto derived = derive_state(*m_inputs, next, &m_doc, &m_derived);
+  if (!derived) {
+    fail(derived.error());
+    return tl::unexpected(derived.error());
+  }
+  m_doc = std::move(next);
+  m_derived = std::move(*derived);
+  m_history.resize(m_history_pos + 1);
+  m_history.push_back(m_doc);
+  m_history_pos = m_history.size() - 1;
+  m_move_shown.resize(m_doc.cuts.size(), 0.0);
+  m_autosave_dirty = true;
+  m_last_error.clear();
+  ++m_generation;
+  return {};
+}
+
+void App::fail(const std::string& message) { m_last_error = message; }
+
+tl::expected<void, std::string> App::command(const CommandInput& c, double t_ms) {
+  m_now_ms = std::max(m_now_ms, t_ms);
+  if (auto ok = check_command(c); !ok) {
+    fail(ok.error());
+    return ok;
+  }
+  auto ok = run_command(c, t_ms);
+  if (!ok) fail(ok.error());
+  return ok;
+}
+
+tl::expected<void, std::string> App::run_command(const CommandInput& c, double /*t_ms*/) {
+  const std::string& n = c.name;
+  const double* number = std::get_if<double>(&c.value);
+  const bool pending = !m_doc.strokes.empty() && !m_doc.strokes.back().accepted;
+  auto needs_pending = [&]() -> tl::expected<void, std::string> {
+    if (!pending) return tl::unexpected(n + ": no stroke is waiting for its reading (draw one first)");
+    return {};
+  };
+  if (n == "next_candidate" || n == "previous_candidate" || n == "choose") {
+    if (auto ok = needs_pending(); !ok) return ok;
+    const std::size_t count = m_derived.readings.back().list.candidates.size();
+    Document next = m_doc;
+    auto& s = next.strokes.back();
+    if (n == "choose") {
+      const auto k = std::size_t(*number);
+      if (k >= count)
+        return tl::unexpected("choose " + std::to_string(k) + ": the stroke has " + std::to_string(count) +
+                              " readings (0 to " + std::to_string(count - 1) + ")");
+      s.choice = k;
+    } else {
+      s.choice = n == "next_candidate" ? (s.choice + 1) % count : (s.choice + count - 1) % count;
+    }
+    s.offset_mm.reset();  // a typed distance belongs to the reading it was typed for
+    return change(std::move(next));
+  }
+  if (n == "set_offset") {
+    if (auto ok = needs_pending(); !ok) return ok;
+    if (!is_offset(m_derived.readings.back().shown))
+      return tl::unexpected("set_offset: the shown reading (" + m_derived.readings.back().shown.label +
+                            ") is not an offset or overlap");
+    Document next = m_doc;
+    next.strokes.back().offset_mm = *number;
+    return change(std::move(next));
+  }
+  if (n == "edit_offset") {
+    if (auto ok = needs_pending(); !ok) return ok;
+    if (!is_offset(m_derived.readings.back().shown))
+      return tl::unexpected(std::string("edit_offset: the shown reading is not an offset or overlap"));
+    m_ui->focus_offset = true;
+    return {};
+  }
+  if (n == "accept") {
+    if (auto ok = needs_pending(); !ok) return ok;
+    Document next = m_doc;
+    next.strokes.back().accepted = true;
+    return change(std::move(next));
+  }
+  if (n == "discard") {
+    if (auto ok = needs_pending(); !ok) return ok;
+    Document next = m_doc;
+    next.strokes.pop_back();
+    return change(std::move(next));
+  }
+  if (n == "cut") {
+    Document next = m_doc;
+    if (pending) next.strokes.back().accepted = true;
+    const std::size_t first = next.open_loop_start();
+    if (next.strokes.size() == first)
+      return tl::unexpected(std::string("cut: draw the loop first (no curve since the last cut)"));
+    next.cuts.push_back({first, next.strokes.size(), 0.0, false});
+    return change(std::move(next));
+  }
+  if (n == "move_out" || n == "put_back" || n == "toggle_subpanel") {
+    if (m_doc.cuts.empty()) return tl::unexpected(n + ": nothing is cut yet");
+    Document next = m_doc;
+    auto& cut = next.cuts.back();
+    if (n == "move_out") cut.move_out_mm += *number;
+    if (n == "put_back") cut.move_out_mm = 0.0;
+    if (n == "toggle_subpanel") cut.hidden = !cut.hidden;
+    return change(std::move(next));
+  }
+  if (n == "undo" || n == "redo") {
+    if (n == "undo" ? m_history_pos == 0 : m_history_pos + 1 >= m_history.size())
+      return tl::unexpected(n + ": nothing to " + n);
+    const std::size_t to = n == "undo" ? m_history_pos - 1 : m_history_pos + 1;
+    auto derived = derive_state(*m_inputs, m_history[to], &m_doc, &m_derived);
+    if (!derived) return tl::unexpected(n + ": " + derived.error());
+    m_history_pos = to;
+    m_doc = m_history[to];
+    m_derived = std::move(*derived);
+    m_move_shown.resize(m_doc.cuts.size(), 0.0);
+    m_autosave_dirty = true;
+    m_last_error.clear();
+    ++m_generation;
+    return {};
+  }
+  if (n == "save") {
+    const auto& path = std::get<std::string>(c.value);
+    if (auto ok = write_session(m_doc, path); !ok) return ok;
+    m_ui->message = "saved " + path;
+    return {};
+  }
+  if (n == "driver_view") {
+    m_view = View{};
+    return {};
+  }
+  if (n == "orbit") {
+    m_view.mode = ViewMode::orbit;
+    return {};
+  }
+  return tl::unexpected("unknown command \"" + n + "\"");
+}
+
+double App::shown_move_out_mm(std::size_t cut) const { return cut < m_move_shown.size() ? m_move_shown[cut] : 0.0; }
+
+tl::expected<void, std::string> App::flush_autosave() {
+  if (m_options.autosave_path.empty() || !m_autosave_dirty) return {};
+  if (auto ok = write_session(m_doc, m_options.autosave_path); !ok) return ok;
+  m_autosave_dirty = false;
+  m_last_autosave_ms = m_now_ms;
+  return {};
+}
+
+// --- the pen
+
+void App::pen(const PenInput& p, double t_ms) {
+  ImGui::SetCurrentContext(m_ui->context);
+  m_now_ms = std::max(m_now_ms, t_ms);
+  const glm::dvec2 px = p.px.value_or(m_ink->pointer.px);
+  Pointer& prev = m_ink->pointer;
+  Pointer now{px, p.tip && p.in_range, p.barrel1 && p.in_range, p.barrel2 && p.in_range, p.in_range};
+  ImGuiIO& io = ImGui::GetIO();
+  io.MousePos = p.in_range ? ImVec2(float(px.x), float(px.y)) : ImVec2(-FLT_MAX, -FLT_MAX);
+
+  // Barrel buttons: a click cycles the readings, a drag moves the view.
+  for (int b = 0; b < 2; ++b) {
+    const bool was = b == 0 ? prev.barrel1 : prev.barrel2, is = b == 0 ? now.barrel1 : now.barrel2;
+    auto& press = m_ink->barrel_press[std::size_t(b)];
+    if (is && !was) press = {px, false};
+    if (is && was) {
+      if (glm::length(px - press.at) > kClickSlopPx) press.dragged = true;
+      if (press.dragged) drag_view(b, px - prev.px);
+    }
+    if (!is && was && !press.dragged) (void)command({b == 0 ? "next_candidate" : "previous_candidate", {}}, t_ms);
+  }
+
+  // The tip: on the panel it draws (driver's view) or orbits; on the ImGui panel it is the ImGui mouse.
+  if (now.tip && !prev.tip) {
+    m_ink->ui_captured = over_panel(px);
+    if (m_ink->ui_captured) {
+      io.MouseDown[0] = true;
+    } else if (m_view.mode == ViewMode::driver) {
+      m_ink->drawing = true;
+      m_ink->samples.clear();
+    }
+  }
+  if (now.tip && m_ink->drawing) add_ink(px, p.pressure, t_ms);
+  if (now.tip && prev.tip && !m_ink->ui_captured && !m_ink->drawing) drag_view(0, px - prev.px);
+  if (!now.tip && prev.tip) {
+    if (m_ink->ui_captured) io.MouseDown[0] = false;
+    m_ink->ui_captured = false;
+    if (m_ink->drawing) finish_stroke(t_ms);
+  }
+  prev = now;
+}
+
+void App::add_ink(glm::dvec2 px, double pressure, double t_ms) {
+  const auto uv = px_to_plane(px);
+  if (!uv) return;
+  auto& s = m_ink->samples;
+  if (!s.empty() && s.back().position == *uv) return;
+  g::StrokeSample q;
+  q.t_ms = t_ms;
+  q.position = *uv;
+  q.pressure = std::clamp(pressure, 0.0, 1.0);
+  s.push_back(q);
+}
+
+void App::finish_stroke(double /*t_ms*/) {
+  m_ink->drawing = false;
+  g::Stroke stroke{std::move(m_ink->samples)};
+  m_ink->samples.clear();
+  if (!g::check_stroke(stroke)) return;  // a tap on the panel draws nothing
+  Document next = m_doc;
+  if (!next.strokes.empty()) next.strokes.back().accepted = true;  // the next stroke accepts the shown reading
+  next.strokes.push_back({std::move(stroke), 0, std::nullopt, false});
+  (void)change(std::move(next));
+}
+
+void App::drag_view(int button, glm::dvec2 delta_px) {
+  if (button == 1) {  // pan, in the plane's millimetres
+    const auto a = px_to_plane(glm::dvec2(0.0)), b = px_to_plane(delta_px);
+    if (a && b) m_view.pan_mm -= glm::vec2(*b - *a);
+    return;
+  }
+  m_view.mode = ViewMode::orbit;
+  m_view.azimuth_deg += float(delta_px.x) * kOrbitDegPerPx;
+  m_view.elevation_deg = std::clamp(m_view.elevation_deg + float(delta_px.y) * kOrbitDegPerPx, -85.0f, 85.0f);
+}
+
+// --- keys and text
+
+void App::key(const KeyInput& k, double t_ms) {
+  ImGui::SetCurrentContext(m_ui->context);
+  m_now_ms = std::max(m_now_ms, t_ms);
+  ImGuiIO& io = ImGui::GetIO();
+  const int code = key_code(k.key);
+  io.KeyCtrl = k.ctrl;
+  io.KeyShift = k.shift;
+  io.KeyAlt = k.alt;
+  if (code >= 0) {
+    io.KeysDown[code] = true;
+    m_ui->keys_to_release.push_back(code);
+  }
+  if (io.WantTextInput || m_ui->editing_text) return;  // typing into a field: no shortcuts
+  auto run = [&](const char* name, CommandValue v = {}) { (void)command({name, std::move(v)}, t_ms); };
+  if (k.ctrl && k.key == "Z") return k.shift ? run("redo") : run("undo");
+  if (k.ctrl && k.key == "Y") return run("redo");
+  if (k.ctrl && k.key == "S" && !m_options.autosave_path.empty()) return run("save", m_options.autosave_path);
+  if (k.ctrl || k.alt) return;
+  if (k.key == "N" || k.key == "Space") return run("next_candidate");
+  if (k.key == "P") return run("previous_candidate");
+  if (k.key == "Enter") return run("accept");
+  if (k.key == "Delete" || k.key == "Backspace") return run("discard");
+  if (k.key == "C") return run("cut");
+  if (k.key == "D") return run("driver_view");
+  if (k.key == "O") return run("orbit");
+  if (k.key == "E") return run("edit_offset");
+}
+
+void App::text(const TextInput& t, double t_ms) {
+  ImGui::SetCurrentContext(m_ui->context);
+  m_now_ms = std::max(m_now_ms, t_ms);
+  ImGui::GetIO().AddInputCharactersUTF8(t.text.c_str());
+}
+
+}  // namespace tapeline::app

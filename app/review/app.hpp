@@ -1,0 +1,129 @@
+// The review app (paper §3-5, Fig. 9-11): one object that owns the document and everything derived from it, takes
+// the pen, keys, text and the named commands, and produces the frame the engine draws plus the ImGui frame. Two
+// front-ends drive it — the window (window_front_end.cpp: GLFW, swapchain, tablets and mouse) and the headless
+// replay (replay_front_end.cpp: events from a file, offscreen through lavapipe) — with the same calls.
+//
+// Supports: drawing in the driver's view (ink under the pen, every sample, width from pressure); on pen-up the
+// stroke's ranked readings (templates, offsets, overlaps, connections) with the best shown; barrel button 1 click:
+// next reading, barrel 2 click: previous; barrel 1 drag: orbit, barrel 2 drag: pan; the ImGui panel lists the
+// readings (a tap picks), takes the offset distance (typed or stepped), closes and cuts; the next stroke accepts
+// the shown reading; cuts, move-out (animated), put back, hide; undo/redo of every document change; sessions;
+// autosave on change.
+// Does not support (yet): life-size mode, tablet calibration on screen, long work off the render thread.
+#pragma once
+
+#include "tapeline/app/document.hpp"
+#include "tapeline/app/events.hpp"
+#include "tapeline/engine/renderer.hpp"
+
+#include "derived_state.hpp"
+
+#include <tl/expected.hpp>
+
+#include <chrono>
+#include <functional>
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+namespace tapeline::app {
+
+struct AppOptions {
+  std::string mesh_path;             // the panel (PLY, OBJ, STL, OFF)
+  std::string units = "mm";          // the mesh file's unit: mm, cm, m, in
+  std::string curves_path;           // feature curves JSON; empty: extracted from the mesh
+  std::string session_path;          // start from this saved session instead (its mesh must match by SHA-256)
+  std::string autosave_path;         // written (atomically) after every change; empty: no autosave
+  double autosave_interval_s = 2.0;  // at most this often while changes keep coming, seconds
+  bool recover = false;              // start from the autosave when one exists (after a crash)
+  float ui_scale = 1.0f;             // ImGui scale (HiDPI / pen display), 1 = 100 %
+};
+
+enum class ViewMode { driver, orbit };
+
+class App {
+ public:
+  static tl::expected<std::unique_ptr<App>, std::string> open(const AppOptions& options);
+  ~App();
+  App(const App&) = delete;
+  App& operator=(const App&) = delete;
+
+  // --- input (front-ends translate theirs into these); t_ms: the event's time, ms, non-decreasing
+  void set_viewport(uint32_t width_px, uint32_t height_px);
+  void pen(const PenInput& p, double t_ms);  // p.px must be set (pen_px() maps u_mm, v_mm)
+  void key(const KeyInput& k, double t_ms);
+  void text(const TextInput& t, double t_ms);
+  // Runs a named command (events.hpp lists them). On error the document is unchanged and the message is also
+  // shown in the panel.
+  tl::expected<void, std::string> command(const CommandInput& c, double t_ms);
+
+  // --- frames
+  // Advances animations to t_ms and builds the ImGui frame (NewFrame .. Render) for the current input.
+  void ui_frame(double t_ms);
+  // The scene for the engine (uploads changed meshes to `renderer` first); frame.ui is this frame's ImGui data.
+  tl::expected<engine::Frame, std::string> scene(engine::Renderer& renderer);
+  // Font atlas for the renderer's ImGui backend (call once a renderer exists).
+  tl::expected<void, std::string> attach(engine::Renderer& renderer);
+
+  // --- state, for front-ends and tests
+  [[nodiscard]] const Document& document() const { return m_doc; }
+  [[nodiscard]] const DerivedState& derived() const { return m_derived; }
+  [[nodiscard]] const SketchInputs& inputs() const { return *m_inputs; }
+  [[nodiscard]] glm::dvec2 plane_to_px(glm::dvec2 uv_mm) const;
+  [[nodiscard]] std::optional<glm::dvec2> px_to_plane(glm::dvec2 px) const;  // driver's view only
+  [[nodiscard]] ViewMode view_mode() const { return m_view.mode; }
+  [[nodiscard]] const std::string& last_error() const { return m_last_error; }
+  [[nodiscard]] bool recovered() const { return m_recovered; }  // started from the autosave
+  [[nodiscard]] std::size_t undo_depth() const { return m_history_pos; }
+  [[nodiscard]] std::size_t redo_depth() const { return m_history.size() - 1 - m_history_pos; }
+  [[nodiscard]] double shown_move_out_mm(std::size_t cut) const;  // the animated offset now, mm
+  // Writes the autosave now if the document changed since the last one.
+  tl::expected<void, std::string> flush_autosave();
+
+  struct View {
+    ViewMode mode = ViewMode::driver;
+    float azimuth_deg = -30.0f, elevation_deg = 20.0f;
+    float zoom = 1.0f;       // 1 frames the panel
+    glm::vec2 pan_mm{0.0f};  // of the view centre on the plane
+  };
+
+ private:
+  App() = default;
+  struct Ink;
+  struct Ui;
+  struct Gpu;
+
+  // One document change: derive, then (only if that worked) keep it as a new undo step.
+  tl::expected<void, std::string> change(Document next);
+  tl::expected<void, std::string> run_command(const CommandInput& c, double t_ms);
+  void finish_stroke(double t_ms);
+  void add_ink(glm::dvec2 px, double pressure, double t_ms);
+  void drag_view(int button, glm::dvec2 delta_px);  // 0: orbit, 1: pan
+  void init_ui();
+  void build_panel();
+  [[nodiscard]] bool over_panel(glm::dvec2 px) const;
+  [[nodiscard]] engine::Camera camera() const;
+  void fail(const std::string& message);
+
+  AppOptions m_options;
+  std::unique_ptr<SketchInputs> m_inputs;
+  Document m_doc;
+  DerivedState m_derived;
+  std::vector<Document> m_history;  // m_history[m_history_pos] == m_doc
+  std::size_t m_history_pos = 0;
+  View m_view;
+  uint32_t m_width = 1280, m_height = 800;
+  std::unique_ptr<Ink> m_ink;
+  std::unique_ptr<Ui> m_ui;
+  std::unique_ptr<Gpu> m_gpu;
+  std::string m_last_error;
+  double m_now_ms = 0.0;
+  std::vector<double> m_move_shown;  // per cut, animated towards the document's move_out_mm
+  bool m_autosave_dirty = false;
+  bool m_recovered = false;
+  double m_last_autosave_ms = -1e300;
+  uint64_t m_generation = 0;  // bumps when the derived mesh changes
+};
+
+}  // namespace tapeline::app

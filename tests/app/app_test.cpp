@@ -1,0 +1,240 @@
+// The review app driven headless through the replay front-end (app/review/front_ends.hpp), on lavapipe with the
+// validation layer on: the paper's Fig. 9 and Fig. 11 flows, undo and redo across a cut, save and load. Each
+// test asserts on the document and the derived geometry, and compares key frames with goldens.
+#include "review/front_ends.hpp"
+
+#include "tapeline/app/session_io.hpp"
+
+#include "golden.hpp"
+#include "test_paths.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <filesystem>
+#include <numbers>
+
+namespace tapeline::app {
+namespace {
+
+namespace fs = std::filesystem;
+namespace g = geometry;
+
+// The sub-panel's shadow on the plane equals the loop's area within the 0.1 %.
+constexpr double kAreaTolerance = 1e-3;
+// Key frames: the same tolerances as the render goldens' shaded views (antialiasing differences), with text.
+constexpr test::GoldenTolerance kAppFrame{.max_channel_diff = 8, .max_differing_fraction = 0.01};
+
+std::string src(const std::string& rel) { return std::string(test::kSourceDir) + "/" + rel; }
+std::string out(const std::string& rel) { return std::string(test::kOutputDir) + "/app/" + rel; }
+
+ReplayArgs args_for(const std::string& events) {
+  ReplayArgs a;
+  a.app.mesh_path = src("assets/panel/panel.ply");
+  a.app.curves_path = src("assets/panel/ground_truth.json");
+  a.events = src("tests/data/app/" + events);
+  a.shots = out("shots");
+  a.validation = true;
+  a.device_filter = "llvmpipe";
+  return a;
+}
+
+std::unique_ptr<Replay> open_replay(const ReplayArgs& a) {
+  auto r = Replay::open(a);
+  EXPECT_TRUE(r) << (r ? "" : r.error());
+  return r ? std::move(*r) : nullptr;
+}
+
+void expect_golden(Replay& r, const std::string& name) {
+  auto img = r.render();
+  ASSERT_TRUE(img) << img.error();
+  auto gr = test::compare_golden(*img, "app_" + name, kAppFrame);
+  EXPECT_TRUE(gr.ok) << gr.message;
+}
+
+void expect_no_validation_messages(Replay& r) {
+  const auto m = r.renderer().validation_messages();
+  EXPECT_TRUE(m.empty()) << m.size() << " validation messages, first: " << (m.empty() ? "" : m.front());
+}
+
+// Every vertex and face of the derived mesh, bit for bit.
+void expect_same_mesh(const g::PanelMesh& a, const g::PanelMesh& b) {
+  ASSERT_EQ(a.n_vertices(), b.n_vertices());
+  ASSERT_EQ(a.n_faces(), b.n_faces());
+  for (auto v : a.vertices()) {
+    const auto p = a.point(v), q = b.point(g::PanelMesh::VertexHandle(v.idx()));
+    ASSERT_TRUE(p[0] == q[0] && p[1] == q[1] && p[2] == q[2]) << "vertex " << v.idx();
+  }
+  for (auto f : a.faces()) {
+    const auto h = g::PanelMesh::FaceHandle(f.idx());
+    ASSERT_EQ(a.region(f), b.region(h)) << "face " << f.idx();
+    ASSERT_EQ(a.status(f).deleted(), b.status(h).deleted()) << "face " << f.idx();
+    auto ia = a.cfv_begin(f);
+    auto ib = b.cfv_begin(h);
+    for (int k = 0; k < 3; ++k, ++ia, ++ib) ASSERT_EQ(ia->idx(), ib->idx()) << "face " << f.idx();
+  }
+}
+
+void expect_cut_area_matches_loop(const CutState& c) {
+  EXPECT_NEAR(c.projected_area_mm2, c.loop.area_mm2, kAreaTolerance * c.loop.area_mm2);
+  EXPECT_EQ(c.result.subpanel_boundary_loops, 1u);
+}
+
+TEST(ReviewApp, Fig9FlowOffsetsTypedClosedCutMovedOut) {
+  auto r = open_replay(args_for("fig9_hood.jsonl"));
+  ASSERT_TRUE(r);
+  App& app = r->app();
+  // Stroke 0 read as the offset of the hood's lower boundary, shown and not yet accepted.
+  ASSERT_TRUE(r->play_until_shot("fig9_stroke0"));
+  ASSERT_EQ(app.document().strokes.size(), 1u);
+  EXPECT_FALSE(app.document().strokes[0].accepted);
+  EXPECT_EQ(app.derived().readings[0].shown.kind, g::CandidateKind::offset);
+  expect_golden(*r, "fig9_stroke0");
+  // A barrel-button click shows the next reading, the second button the previous one.
+  ASSERT_TRUE(r->play_until_shot("fig9_stroke0_next"));
+  EXPECT_EQ(app.document().strokes[0].choice, 1u);
+  // The offset typed as text into the ImGui field, Enter applies it.
+  ASSERT_TRUE(r->play_until_shot("fig9_offset15"));
+  EXPECT_EQ(app.document().strokes[0].choice, 0u);
+  ASSERT_TRUE(app.document().strokes[0].offset_mm);
+  EXPECT_EQ(*app.document().strokes[0].offset_mm, 15.0);
+  EXPECT_EQ(app.derived().readings[0].shown.param("offset_mm"), 15.0);
+  EXPECT_FALSE(app.document().strokes[0].accepted) << "Enter went to the field, not to the accept shortcut";
+  expect_golden(*r, "fig9_offset15");
+  // Three more strokes close the loop.
+  ASSERT_TRUE(r->play_until_shot("fig9_closed"));
+  ASSERT_EQ(app.document().strokes.size(), 4u);
+  ASSERT_TRUE(app.derived().open_loop) << app.derived().open_loop_problem;
+  EXPECT_EQ(app.derived().open_loop->order.size(), 4u);
+  expect_golden(*r, "fig9_closed");
+  // Cut and moved out by 40 mm (animated to its place).
+  ASSERT_TRUE(r->play_until_shot("fig9_moved_out"));
+  ASSERT_EQ(app.document().cuts.size(), 1u);
+  EXPECT_EQ(app.document().cuts[0].move_out_mm, 40.0);
+  EXPECT_EQ(app.shown_move_out_mm(0), 40.0);
+  ASSERT_EQ(app.derived().cuts.size(), 1u);
+  expect_cut_area_matches_loop(app.derived().cuts[0]);
+  ASSERT_TRUE(r->play_all());
+  EXPECT_EQ(r->refused(), 0u);
+  expect_golden(*r, "fig9_orbit");
+  expect_no_validation_messages(*r);
+}
+
+TEST(ReviewApp, Fig11CircleOnAFlatFaceCutsAnAirVent) {
+  auto r = open_replay(args_for("fig11_vent.jsonl"));
+  ASSERT_TRUE(r);
+  App& app = r->app();
+  ASSERT_TRUE(r->play_until_shot("fig11_circle"));
+  const g::Candidate shown = app.derived().readings.at(0).shown;  // a copy: the cut re-derives the readings
+  EXPECT_EQ(shown.kind, g::CandidateKind::circle) << shown.label;
+  EXPECT_NEAR(shown.param("radius_mm"), 45.0, 1.0);  // drawn at R 45 mm with the hand's drift (0.6 mm)
+  ASSERT_TRUE(r->play_all());
+  ASSERT_EQ(app.derived().cuts.size(), 1u);
+  const auto& cut = app.derived().cuts[0];
+  expect_cut_area_matches_loop(cut);
+  EXPECT_NEAR(cut.loop.area_mm2, std::numbers::pi * shown.param("radius_mm") * shown.param("radius_mm"),
+              kAreaTolerance * cut.loop.area_mm2);
+  expect_golden(*r, "fig11_vent");
+  expect_no_validation_messages(*r);
+}
+
+TEST(ReviewApp, UndoAndRedoAcrossACut) {
+  auto r = open_replay(args_for("undo_redo.jsonl"));
+  ASSERT_TRUE(r);
+  App& app = r->app();
+  ASSERT_TRUE(r->play_until_shot("undo_before"));
+  const Document before = app.document();
+  const auto mesh_before = app.derived().mesh;
+  ASSERT_EQ(before.cuts.size(), 1u);
+  ASSERT_EQ(before.strokes.size(), 4u);
+  // Ctrl+Z and two undo commands: the move-out, the cut and the last stroke are gone, and so is the cut mesh.
+  ASSERT_TRUE(r->play_until_shot("undo_after_three"));
+  EXPECT_EQ(app.document().cuts.size(), 0u);
+  EXPECT_EQ(app.document().strokes.size(), 3u);
+  EXPECT_FALSE(app.document().strokes.back().accepted);
+  EXPECT_TRUE(app.derived().cuts.empty());
+  EXPECT_EQ(app.derived().mesh->n_faces(), app.inputs().mesh->n_faces());
+  EXPECT_EQ(app.redo_depth(), 3u);
+  // Redo (a command, Ctrl+Y, a command): the same document and the same cut, bit for bit.
+  ASSERT_TRUE(r->play_until_shot("undo_redone"));
+  EXPECT_TRUE(app.document() == before);
+  ASSERT_EQ(app.derived().cuts.size(), 1u);
+  expect_same_mesh(*mesh_before, *app.derived().mesh);
+  expect_no_validation_messages(*r);
+}
+
+TEST(ReviewApp, SaveThenLoadGivesTheSameCutBitForBit) {
+  fs::create_directories(out(""));
+  auto r = open_replay(args_for("fig9_hood.jsonl"));
+  ASSERT_TRUE(r);
+  ASSERT_TRUE(r->play_all());
+  const std::string path = out("fig9_session.json");
+  ASSERT_TRUE(write_session(r->app().document(), path));
+  AppOptions o;
+  o.session_path = path;
+  auto loaded = App::open(o);
+  ASSERT_TRUE(loaded) << loaded.error();
+  EXPECT_TRUE((*loaded)->document() == r->app().document());
+  ASSERT_EQ((*loaded)->derived().cuts.size(), 1u);
+  expect_same_mesh(*r->app().derived().mesh, *(*loaded)->derived().mesh);
+  EXPECT_EQ((*loaded)->derived().cuts[0].loop.area_mm2, r->app().derived().cuts[0].loop.area_mm2);
+  // The file itself round-trips.
+  auto again = read_session(path);
+  ASSERT_TRUE(again) << again.error();
+  EXPECT_EQ(session_to_json(*again), session_to_json(r->app().document()));
+}
+
+TEST(ReviewApp, FailedCommandsLeaveTheDocumentAsItWas) {
+  auto r = open_replay(args_for("fig11_vent.jsonl"));
+  ASSERT_TRUE(r);
+  App& app = r->app();
+  ASSERT_TRUE(r->play_until_shot("fig11_circle"));
+  const Document before = app.document();
+  const std::size_t undo = app.undo_depth();
+  for (const CommandInput& c :
+       {CommandInput{"set_offset", 5.0}, CommandInput{"choose", 99.0}, CommandInput{"put_back", {}},
+        CommandInput{"redo", {}}, CommandInput{"edit_offset", {}}, CommandInput{"move_out", 10.0}}) {
+    auto ok = app.command(c, 1e6);
+    EXPECT_FALSE(ok) << c.name << " should be refused here";
+    if (!ok) {
+      EXPECT_EQ(app.last_error(), ok.error());
+    }
+    EXPECT_TRUE(app.document() == before) << c.name;
+    EXPECT_EQ(app.undo_depth(), undo) << c.name;
+  }
+}
+
+TEST(ReviewApp, SessionsForAnotherPanelOrVersionAreRefused) {
+  fs::create_directories(out(""));
+  auto r = open_replay(args_for("fig11_vent.jsonl"));
+  ASSERT_TRUE(r);
+  ASSERT_TRUE(r->play_all());
+  std::string text = session_to_json(r->app().document());
+  // A panel whose bytes changed: the hash does not match.
+  const std::string copy = out("panel_copy.ply");
+  fs::copy_file(src("assets/panel/panel.ply"), copy, fs::copy_options::overwrite_existing);
+  Document d = r->app().document();
+  d.mesh_path = copy;
+  ASSERT_TRUE(write_session(d, out("copy_session.json")));
+  {
+    std::FILE* f = std::fopen(copy.c_str(), "ab");
+    ASSERT_TRUE(f);
+    std::fputs("\n", f);
+    std::fclose(f);
+  }
+  AppOptions o;
+  o.session_path = out("copy_session.json");
+  auto changed = App::open(o);
+  ASSERT_FALSE(changed);
+  EXPECT_NE(changed.error().find("has changed since it was saved"), std::string::npos) << changed.error();
+  // Truncated, a later version, a choice past the list.
+  EXPECT_FALSE(parse_session(text.substr(0, text.size() / 2), "half.json"));
+  std::string v2 = text;
+  v2.replace(v2.find("\"version\": 1"), 12, "\"version\": 2");
+  auto later = parse_session(v2, "v2.json");
+  ASSERT_FALSE(later);
+  EXPECT_NE(later.error().find("session version 2 is not supported"), std::string::npos) << later.error();
+}
+
+}  // namespace
+}  // namespace tapeline::app
