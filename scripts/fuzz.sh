@@ -13,7 +13,8 @@ if [ -d ../shared/data/hid ]; then
   done
   for f in ../shared/data/hid/recordings/*.hid; do { printf '\x01'; head -c 20000 "$f"; } > "$hid_seeds/r$i"; i=$((i+1)); done
 fi
-declare -A corpus=([fuzz_mesh_load]=tests/fuzz/corpus/mesh [fuzz_hid]=$hid_seeds [fuzz_stroke_json]=tests/fuzz/corpus/strokes)
+declare -A corpus=([fuzz_mesh_load]=tests/fuzz/corpus/mesh [fuzz_hid]=$hid_seeds [fuzz_stroke_json]=tests/fuzz/corpus/strokes
+  [fuzz_session]=tests/fuzz/corpus/session [fuzz_events]=tests/fuzz/corpus/events)
 for target in "${!corpus[@]}"; do
   work=$(mktemp -d)
   cp -r "${corpus[$target]}/." "$work/"
