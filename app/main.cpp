@@ -1,5 +1,6 @@
 // tapeline — command-line entry point. All lengths are millimetres.
 #include "pen_commands.hpp"
+#include "review/export_document.hpp"
 #include "review/front_ends.hpp"
 #include "scene.hpp"
 #include "sketch_commands.hpp"
@@ -243,6 +244,11 @@ namespace {
 
 // The review app's commands: "app" (a window) and "replay" (headless from an events file).
 struct ReviewCli {
+  app::AppOptions export_app;
+  std::string export_out;
+  app::ExportOptions export_options;
+  bool export_no_png = false;
+  CLI::App* export_cmd = nullptr;
   app::WindowArgs window;
   app::ReplayArgs replay_args;
   std::string size = "1280x800";
@@ -283,9 +289,35 @@ void add_review_commands(CLI::App& cli, ReviewCli& r) {
   r.replay->add_flag("--validation", rp.validation, "Enable the Khronos validation layer (any message fails)");
   r.replay->add_flag("--list-commands", r.list_commands, "List the app's named commands and stop");
   r.replay->add_flag("--realtime", rp.realtime, "Play the events at their recorded pace");
+  r.export_cmd = cli.add_subcommand("export", "Export a saved session: panel and sub-panels, loops, the view");
+  r.export_cmd->add_option("--session", r.export_app.session_path, "The saved session")->required();
+  r.export_cmd->add_option("--out", r.export_out, "Output folder")->required();
+  r.export_cmd->add_option("--format", r.export_options.format, "Mesh format")
+      ->check(CLI::IsMember({"ply", "obj", "stl"}))
+      ->capture_default_str();
+  r.export_cmd->add_flag("--no-png", r.export_no_png, "Skip the view's PNG (no Vulkan needed)");
+}
+
+int run_export(ReviewCli& r) {
+  r.export_options.png = !r.export_no_png;
+  auto opened = app::App::open(r.export_app);
+  if (!opened) return fail(opened.error());
+  std::unique_ptr<engine::Renderer> renderer;
+  if (r.export_options.png) {
+    auto made = engine::Renderer::create({});
+    if (!made) return fail(made.error() + " (--no-png exports without Vulkan)");
+    renderer = std::move(*made);
+    if (auto ok = (*opened)->attach(*renderer); !ok) return fail(ok.error());
+  }
+  auto report = app::export_document(**opened, r.export_out, renderer.get(), r.export_options);
+  renderer.reset();  // before the App's ImGui context
+  if (!report) return fail(report.error());
+  for (const auto& f : report->files) std::cout << "wrote " << f << "\n";
+  return 0;
 }
 
 int run_review(ReviewCli& r) {
+  if (r.export_cmd->parsed()) return run_export(r);
   if (r.app->parsed()) return app::run_window(r.window);
   if (r.list_commands) {
     for (const auto& c : app::command_specs()) {
@@ -451,7 +483,7 @@ int main(int argc, char** argv) {
 
   if (bench.command->parsed()) return run_bench(bench.filter, bench.list, bench.out);
 
-  if (review.replay->parsed() || review.app->parsed()) return run_review(review);
+  if (review.replay->parsed() || review.app->parsed() || review.export_cmd->parsed()) return run_review(review);
   if (render->parsed()) return run_render(ra);
   if (beautify->parsed()) return app::run_beautify(ba);
   if (sketch->parsed()) return app::run_sketch(sa);

@@ -1,11 +1,11 @@
 # Benchmarks (Google Benchmark). An object library (its static registrations must not be dropped by the
 # linker) linked into `tapeline_bench` and into the app's `tapeline bench`. `cmake --build build --target
 # bench` builds and runs them, printing a table.
-add_library(tapeline_benchmarks OBJECT benchmarks.cpp sketch_benchmarks.cpp)
+add_library(tapeline_benchmarks OBJECT benchmarks.cpp sketch_benchmarks.cpp app_benchmarks.cpp)
 target_compile_definitions(tapeline_benchmarks PRIVATE TAPELINE_BENCH_DATA_DIR="${CMAKE_BINARY_DIR}/bench-data"
   TAPELINE_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
 target_include_directories(tapeline_benchmarks PUBLIC ${CMAKE_CURRENT_SOURCE_DIR} PRIVATE ${CMAKE_SOURCE_DIR}/tests/support)
-target_link_libraries(tapeline_benchmarks PUBLIC tapeline::geometry tapeline::engine tapeline::input benchmark::benchmark
+target_link_libraries(tapeline_benchmarks PUBLIC tapeline::review tapeline::geometry tapeline::engine tapeline::input benchmark::benchmark
   PRIVATE tapeline::warnings)
 add_executable(tapeline_bench bench_main.cpp)
 target_link_libraries(tapeline_bench PRIVATE tapeline_benchmarks tapeline::warnings)

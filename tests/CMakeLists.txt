@@ -250,3 +250,7 @@ add_test(NAME app.sigkill_and_recover COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/s
   ${CMAKE_SOURCE_DIR} ${TAPELINE_TEST_OUTPUT_DIR}/sigkill)
 set_tests_properties(app.sigkill_and_recover PROPERTIES TIMEOUT 300 ENVIRONMENT "ASAN_OPTIONS=detect_leaks=0"
   PASS_REGULAR_EXPRESSION "recovered the autosave .*: [1-4] strokes")
+add_test(NAME app.export_session COMMAND ${cli} export --session ${TAPELINE_TEST_OUTPUT_DIR}/replay_fig9.json
+  --format stl --out ${TAPELINE_TEST_OUTPUT_DIR}/export_fig9)
+set_tests_properties(app.export_session PROPERTIES FIXTURES_REQUIRED replay_fig9 ENVIRONMENT "ASAN_OPTIONS=detect_leaks=0"
+  PASS_REGULAR_EXPRESSION "panel.stl.*subpanel_0.stl.*loops.obj.*loops.json.*view.png")

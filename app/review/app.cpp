@@ -3,6 +3,7 @@
 #include "app.hpp"
 
 #include "app_internal.hpp"
+#include "export_document.hpp"
 #include "feature_set.hpp"
 
 #include "tapeline/app/session_io.hpp"
@@ -87,6 +88,7 @@ tl::expected<std::unique_ptr<App>, std::string> App::open(const AppOptions& opti
     const g::VisibilityIndex index(*mesh, doc.plane);
     inputs->targets = g::visible_targets(inputs->features, doc.plane, mesh.get(), &index);
   }
+  app->m_box = g::bounding_box(*mesh);
   inputs->mesh = std::move(mesh);
   app->m_inputs = std::move(inputs);
   auto derived = derive_state(*app->m_inputs, doc, nullptr, nullptr);
@@ -227,6 +229,15 @@ tl::expected<void, std::string> App::run_command(const CommandInput& c, double /
     m_ui->message = "saved " + path;
     return {};
   }
+  if (n == "export") {
+    const auto& dir = std::get<std::string>(c.value);
+    const uint32_t w = m_width, h = m_height;
+    auto report = export_document(*this, dir, m_gpu->renderer);
+    set_viewport(w, h);
+    if (!report) return tl::unexpected(report.error());
+    m_ui->message = "exported " + std::to_string(report->files.size()) + " files to " + dir;
+    return {};
+  }
   if (n == "driver_view") {
     m_view = View{};
     return {};
@@ -327,7 +338,7 @@ void App::drag_view(int button, glm::dvec2 delta_px) {
 
 // --- keys and text
 
-void App::key(const KeyInput& k, double t_ms) {
+bool App::key(const KeyInput& k, double t_ms) {
   ImGui::SetCurrentContext(m_ui->context);
   m_now_ms = std::max(m_now_ms, t_ms);
   ImGuiIO& io = ImGui::GetIO();
@@ -339,12 +350,15 @@ void App::key(const KeyInput& k, double t_ms) {
     io.KeysDown[code] = true;
     m_ui->keys_to_release.push_back(code);
   }
-  if (io.WantTextInput || m_ui->editing_text) return;  // typing into a field: no shortcuts
-  auto run = [&](const char* name, CommandValue v = {}) { (void)command({name, std::move(v)}, t_ms); };
+  if (io.WantTextInput || m_ui->editing_text) return false;  // typing into a field: no shortcuts
+  auto run = [&](const char* name, CommandValue v = {}) {
+    (void)command({name, std::move(v)}, t_ms);
+    return true;
+  };
   if (k.ctrl && k.key == "Z") return k.shift ? run("redo") : run("undo");
   if (k.ctrl && k.key == "Y") return run("redo");
   if (k.ctrl && k.key == "S" && !m_options.autosave_path.empty()) return run("save", m_options.autosave_path);
-  if (k.ctrl || k.alt) return;
+  if (k.ctrl || k.alt) return false;
   if (k.key == "N" || k.key == "Space") return run("next_candidate");
   if (k.key == "P") return run("previous_candidate");
   if (k.key == "Enter") return run("accept");
@@ -353,6 +367,7 @@ void App::key(const KeyInput& k, double t_ms) {
   if (k.key == "D") return run("driver_view");
   if (k.key == "O") return run("orbit");
   if (k.key == "E") return run("edit_offset");
+  return false;
 }
 
 void App::text(const TextInput& t, double t_ms) {

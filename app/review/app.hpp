@@ -52,7 +52,8 @@ class App {
   // --- input (front-ends translate theirs into these); t_ms: the event's time, ms, non-decreasing
   void set_viewport(uint32_t width_px, uint32_t height_px);
   void pen(const PenInput& p, double t_ms);  // p.px must be set (pen_px() maps u_mm, v_mm)
-  void key(const KeyInput& k, double t_ms);
+  // Returns true when the key ran a shortcut (the window then drops the character the same key press typed).
+  bool key(const KeyInput& k, double t_ms);
   void text(const TextInput& t, double t_ms);
   // Runs a named command (events.hpp lists them). On error the document is unchanged and the message is also
   // shown in the panel.
@@ -114,6 +115,7 @@ class App {
   std::size_t m_history_pos = 0;
   View m_view;
   uint32_t m_width = 1280, m_height = 800;
+  geometry::BoundingBox m_box;  // of the panel as loaded, mm (the views frame it)
   std::unique_ptr<Ink> m_ink;
   std::unique_ptr<Ui> m_ui;
   std::unique_ptr<Gpu> m_gpu;

@@ -128,6 +128,7 @@ void App::ui_frame(double t_ms) {
   }
   for (int code : m_ui->keys_to_release) io.KeysDown[code] = false;
   m_ui->keys_to_release.clear();
+  io.KeyCtrl = io.KeyShift = io.KeyAlt = false;  // a key event is a tap with its modifiers
   auto deferred = std::move(m_ui->deferred);
   m_ui->deferred.clear();
   for (const auto& c : deferred) (void)command(c, m_now_ms);

@@ -31,11 +31,6 @@ constexpr double kOverlayLeadMm = 5.0;
 constexpr float kInkMinPx = 1.5f, kInkMaxPx = 6.0f;
 constexpr std::size_t kInkPieceSamples = 6;
 
-engine::Bounds bounds_of(const g::PanelMesh& mesh) {
-  const auto b = g::bounding_box(mesh);
-  return {glm::vec3(b.min), glm::vec3(b.max)};
-}
-
 std::vector<glm::vec3> lifted(const g::ImagingPlane& plane, double depth, const std::vector<glm::dvec2>& uv) {
   std::vector<glm::vec3> out;
   out.reserve(uv.size());
@@ -47,7 +42,7 @@ std::vector<glm::vec3> lifted(const g::ImagingPlane& plane, double depth, const 
 
 engine::Camera App::camera() const {
   const auto& plane = m_doc.plane;
-  engine::Bounds b = bounds_of(*m_inputs->mesh);
+  const engine::Bounds b{glm::vec3(m_box.min), glm::vec3(m_box.max)};
   const float aspect = float(m_width) / float(std::max(m_height, 1u));
   const glm::vec3 right(plane.right), up(plane.up), forward(plane.forward);
   glm::vec3 c = 0.5f * (b.min + b.max);
@@ -135,7 +130,7 @@ tl::expected<engine::Frame, std::string> App::scene(engine::Renderer& renderer) 
     f.curves.push_back({std::vector<glm::vec3>(c.seam.begin(), c.seam.end()), kSeamColor, 2.5f * s, true});
   // On the plane, in front of the panel.
   const auto& plane = m_doc.plane;
-  const auto box = g::bounding_box(*m_inputs->mesh);
+  const auto& box = m_box;
   double nearest = 1e300;
   for (int i = 0; i < 8; ++i)
     nearest = std::min(nearest, plane.depth({i & 1 ? box.max.x : box.min.x, i & 2 ? box.max.y : box.min.y,

@@ -233,7 +233,11 @@ int run_window(const WindowArgs& args) {
     while (!queued.events.empty()) {
       const AppEvent e = std::move(queued.events.front());
       queued.events.pop_front();
-      if (const auto* k = std::get_if<KeyInput>(&e)) a.key(*k, t);
+      if (const auto* k = std::get_if<KeyInput>(&e)) {
+        // A shortcut's key press also typed its character: it is not text.
+        if (a.key(*k, t) && !queued.events.empty() && std::holds_alternative<TextInput>(queued.events.front()))
+          queued.events.pop_front();
+      }
       if (const auto* x = std::get_if<TextInput>(&e)) a.text(*x, t);
       a.ui_frame(t);
     }

@@ -4,6 +4,7 @@
 #include "review/front_ends.hpp"
 
 #include "tapeline/app/session_io.hpp"
+#include "tapeline/geometry/mesh/mesh_io.hpp"
 
 #include "golden.hpp"
 #include "test_paths.hpp"
@@ -182,6 +183,38 @@ TEST(ReviewApp, SaveThenLoadGivesTheSameCutBitForBit) {
   auto again = read_session(path);
   ASSERT_TRUE(again) << again.error();
   EXPECT_EQ(session_to_json(*again), session_to_json(r->app().document()));
+}
+
+TEST(ReviewApp, ExportsPanelSubPanelsLoopsAndTheView) {
+  auto r = open_replay(args_for("fig9_hood.jsonl"));
+  ASSERT_TRUE(r);
+  ASSERT_TRUE(r->play_all());
+  App& app = r->app();
+  const std::string dir = out("export");
+  fs::remove_all(dir);
+  ASSERT_TRUE(app.command({"export", dir}, 1e6)) << app.last_error();
+  for (const char* f : {"panel.ply", "subpanel_0.ply", "loops.obj", "loops.json", "view.png"})
+    EXPECT_TRUE(fs::exists(dir + "/" + f)) << f;
+  // The panel and the sub-panel together are the cut mesh: every face, the whole area; the sub-panel moved out by
+  // its move-out along its normal.
+  auto panel = g::load_mesh(dir + "/panel.ply");
+  auto sub = g::load_mesh(dir + "/subpanel_0.ply");
+  ASSERT_TRUE(panel && sub);
+  const auto& mesh = *app.derived().mesh;
+  EXPECT_EQ(panel->mesh.n_faces() + sub->mesh.n_faces(), mesh.n_faces());
+  EXPECT_NEAR(g::surface_area(panel->mesh) + g::surface_area(sub->mesh), g::surface_area(mesh), 1e-6);
+  const auto& cut = app.derived().cuts[0];
+  const auto in_place = g::extract_region(mesh, cut.result.subpanel_region);
+  ASSERT_EQ(in_place.n_vertices(), sub->mesh.n_vertices());
+  const glm::dvec3 moved = cut.result.average_normal * 40.0;
+  // PLY stores floats of the moved positions (binary PLY: doubles in, float32 out), mm.
+  constexpr double kPlyFloatMm = 1e-4;
+  for (auto v : in_place.vertices()) {
+    const glm::dvec3 want = g::to_glm(in_place.point(v)) + moved;
+    const glm::dvec3 got = g::to_glm(sub->mesh.point(g::PanelMesh::VertexHandle(v.idx())));
+    ASSERT_LT(glm::length(got - want), kPlyFloatMm) << "vertex " << v.idx();
+  }
+  EXPECT_TRUE(app.document().cuts.size() == 1u);  // exporting changed nothing
 }
 
 TEST(ReviewApp, FailedCommandsLeaveTheDocumentAsItWas) {

@@ -35,6 +35,12 @@ json pieces_json(const PlanarCurve& curve) {
   return out;
 }
 
+}  // namespace
+
+std::string planar_curve_to_json(const PlanarCurve& curve) { return pieces_json(curve).dump(); }
+
+namespace {
+
 // The optional "plane" object: four [x, y, z] arrays, orthonormal and right-handed.
 tl::expected<ImagingPlane, std::string> parse_plane(const json& p, const std::string& name) {
   if (!p.is_object()) return bad(name, "\"plane\" must be an object with origin, right, up and forward");

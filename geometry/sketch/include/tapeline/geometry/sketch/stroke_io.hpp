@@ -52,6 +52,10 @@ tl::expected<std::vector<Stroke>, std::string> read_strokes_json(const std::stri
 // One entry per stroke: its candidates, or the reason it was refused.
 using BeautifyResult = tl::expected<CandidateList, std::string>;
 // `chosen` (optional, one per stroke): the index of the candidate the sketch accepted, written as "chosen".
+// A curve's exact pieces as JSON text: [{"line": [[x0, y0], [x1, y1]]} | {"arc": {"center": [x, y], "radius_mm",
+// "start_deg", "sweep_deg"}}, ...] (mm, degrees; the same as the candidates file's "pieces").
+std::string planar_curve_to_json(const PlanarCurve& curve);
+
 std::string candidates_to_json(const std::vector<BeautifyResult>& results,
                                const std::vector<std::size_t>* chosen = nullptr);
 std::string strokes_to_json(const std::vector<Stroke>& strokes);
