@@ -30,7 +30,8 @@ constexpr std::array kCommands{
     CommandSpec{"undo", ValueKind::none, "undo the last change of the document"},
     CommandSpec{"redo", ValueKind::none, "redo what was undone"},
     CommandSpec{"save", ValueKind::text, "save the session to this path (atomic)"},
-    CommandSpec{"export", ValueKind::text, "export panel, sub-panels (PLY), loops (OBJ, JSON) and the view (PNG) to DIR"},
+    CommandSpec{"export", ValueKind::text,
+                "export panel, sub-panels (PLY), loops (OBJ, JSON) and the view (PNG) to DIR"},
     CommandSpec{"driver_view", ValueKind::none, "back to the driver's view (the imaging plane)"},
     CommandSpec{"orbit", ValueKind::none, "an orbit view around the panel"},
 };
