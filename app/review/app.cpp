@@ -47,7 +47,10 @@ tl::expected<std::unique_ptr<App>, std::string> App::open(const AppOptions& opti
     o.session_path = o.autosave_path;
     app->m_recovered = true;
   }
+  auto step = [&o](const char* name, double done) { return !o.progress || o.progress(name, done); };
+  const auto cancelled = [] { return tl::unexpected(std::string("cancelled")); };
   Document doc;
+  if (!step("reading the session", 0.0)) return cancelled();
   if (!o.session_path.empty()) {
     auto s = read_session(o.session_path);
     if (!s) return tl::unexpected(s.error());
@@ -67,6 +70,7 @@ tl::expected<std::unique_ptr<App>, std::string> App::open(const AppOptions& opti
   }
   auto scale = unit_scale(doc.mesh_units);
   if (!scale) return tl::unexpected(scale.error());
+  if (!step("hashing the panel", 0.02)) return cancelled();
   auto hash = sha256_file(doc.mesh_path);
   if (!hash) return tl::unexpected(hash.error());
   if (!o.session_path.empty() && *hash != doc.mesh_sha256)
@@ -74,16 +78,19 @@ tl::expected<std::unique_ptr<App>, std::string> App::open(const AppOptions& opti
                           " has changed since it was saved (SHA-256 " + hash->substr(0, 12) + "..., the session has " +
                           doc.mesh_sha256.substr(0, 12) + "...)");
   doc.mesh_sha256 = *hash;
+  if (!step("loading the panel", 0.1)) return cancelled();
   auto mesh = std::make_shared<g::PanelMesh>();
   if (auto ok = g::load_mesh_into(doc.mesh_path, *mesh); !ok) return tl::unexpected(ok.error());
   if (*scale != 1.0) {
     for (auto v : mesh->vertices()) mesh->set_point(v, mesh->point(v) * *scale);
     g::update_normals(*mesh);
   }
+  if (!step(doc.curves_path.empty() ? "extracting feature curves" : "reading feature curves", 0.4)) return cancelled();
   auto inputs = std::make_unique<SketchInputs>();
   auto features = load_feature_set(doc.curves_path, doc.mesh_path, mesh.get());
   if (!features) return tl::unexpected(features.error());
   inputs->features = std::move(*features);
+  if (!step("building the visibility index", 0.75)) return cancelled();
   {
     const g::VisibilityIndex index(*mesh, doc.plane);
     inputs->targets = g::visible_targets(inputs->features, doc.plane, mesh.get(), &index);
@@ -91,7 +98,9 @@ tl::expected<std::unique_ptr<App>, std::string> App::open(const AppOptions& opti
   app->m_box = g::bounding_box(*mesh);
   inputs->mesh = std::move(mesh);
   app->m_inputs = std::move(inputs);
+  if (!step("reading the strokes", 0.9)) return cancelled();
   auto derived = derive_state(*app->m_inputs, doc, nullptr, nullptr);
+  if (!step("ready", 1.0)) return cancelled();
   if (!derived)
     return tl::unexpected((o.session_path.empty() ? doc.mesh_path : o.session_path) + ": " + derived.error());
   app->m_doc = std::move(doc);
@@ -242,6 +251,15 @@ tl::expected<void, std::string> App::run_command(const CommandInput& c, double /
     m_view = View{};
     return {};
   }
+  if (n == "life_size") {
+    if (!(m_options.px_per_mm > 0.0))
+      return tl::unexpected(std::string(
+          "life_size: the display's physical size is unknown (the monitor reports none; give --px-per-mm)"));
+    const bool on = !m_view.life_size;
+    m_view = View{};
+    m_view.life_size = on;
+    return {};
+  }
   if (n == "orbit") {
     m_view.mode = ViewMode::orbit;
     return {};
@@ -367,6 +385,7 @@ bool App::key(const KeyInput& k, double t_ms) {
   if (k.key == "D") return run("driver_view");
   if (k.key == "O") return run("orbit");
   if (k.key == "E") return run("edit_offset");
+  if (k.key == "L") return run("life_size");
   return false;
 }
 

@@ -38,6 +38,10 @@ struct AppOptions {
   double autosave_interval_s = 2.0;  // at most this often while changes keep coming, seconds
   bool recover = false;              // start from the autosave when one exists (after a crash)
   float ui_scale = 1.0f;             // ImGui scale (HiDPI / pen display), 1 = 100 %
+  double px_per_mm = 0.0;            // the display's pixels per millimetre of glass (life-size mode); 0: unknown
+  // Called between the steps of open() (loading the panel, feature curves, visibility, the strokes) with the
+  // step's name and the share done (0..1), from the thread open() runs on; returning false cancels open().
+  std::function<bool(const char* step, double done)> progress;
 };
 
 enum class ViewMode { driver, orbit };
@@ -87,6 +91,7 @@ class App {
     float azimuth_deg = -30.0f, elevation_deg = 20.0f;
     float zoom = 1.0f;       // 1 frames the panel
     glm::vec2 pan_mm{0.0f};  // of the view centre on the plane
+    bool life_size = false;  // driver's view at AppOptions::px_per_mm: a millimetre on the panel is one on the glass
   };
 
  private:

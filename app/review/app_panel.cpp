@@ -221,8 +221,12 @@ void App::build_panel() {
   ImGui::BeginDisabled(redo_depth() == 0);
   if (ImGui::Button("Redo", ImVec2(-FLT_MIN, 0.0f))) run("redo");
   ImGui::EndDisabled();
-  if (ImGui::Button(m_view.mode == ViewMode::driver ? "Orbit view" : "Driver's view", full))
+  if (ImGui::Button(m_view.mode == ViewMode::driver ? "Orbit view" : "Driver's view", ImVec2(0.48f * w, 0.0f)))
     run(m_view.mode == ViewMode::driver ? "orbit" : "driver_view");
+  ImGui::SameLine();
+  ImGui::BeginDisabled(!(m_options.px_per_mm > 0.0));
+  if (ImGui::Button(m_view.life_size ? "Fit panel" : "Life size", ImVec2(-FLT_MIN, 0.0f))) run("life_size");
+  ImGui::EndDisabled();
   if (!m_options.autosave_path.empty() && ImGui::Button("Save", full)) run("save", m_options.autosave_path);
   if (!m_last_error.empty()) {
     ImGui::PushStyleColor(ImGuiCol_Text, ImVec4(0.75f, 0.05f, 0.05f, 1.0f));

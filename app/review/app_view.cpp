@@ -52,6 +52,13 @@ engine::Camera App::camera() const {
   // The panel fills the part of the window left of the ImGui panel: the framed box is widened to the right by
   // the panel's share of the window (a copy of the box shifted along `right`).
   c += m_view.pan_mm.x * right + m_view.pan_mm.y * up;
+  if (m_view.life_size && m_options.px_per_mm > 0.0) {
+    // The window's pixels at the display's own density: the view is as many mm wide as the glass it covers.
+    engine::Camera cam = engine::imaging_plane_camera({c - half, c + half}, right, up, forward, aspect);
+    cam.proj[0][0] = float(2.0 * m_options.px_per_mm / double(m_width));
+    cam.proj[1][1] = -float(2.0 * m_options.px_per_mm / double(m_height));  // Vulkan's y points down
+    return cam;
+  }
   engine::Bounds framed{c - half, c + half};
   const float panel_px = (kPanelWidthPx + 2.0f * kPanelMarginPx) * m_options.ui_scale;
   const float free_px = float(m_width) - panel_px;

@@ -15,7 +15,9 @@
 #include <chrono>
 #include <csignal>
 #include <deque>
+#include <future>
 #include <iostream>
+#include <mutex>
 
 namespace tapeline::app {
 
@@ -121,6 +123,79 @@ void install_callbacks(GLFWwindow* window, Queued& queued) {
   });
 }
 
+// The app's options completed from the window: the UI scale from the monitor's content scale (HiDPI) and the
+// display's pixels per mm of glass (life-size mode) from its physical size, unless given.
+AppOptions app_options_for(GLFWwindow* window, AppOptions o) {
+  float xs = 1.0f, ys = 1.0f;
+  glfwGetWindowContentScale(window, &xs, &ys);
+  if (o.ui_scale == 1.0f && xs > 0.0f) o.ui_scale = xs;
+  GLFWmonitor* monitor = glfwGetWindowMonitor(window);
+  if (!monitor) monitor = glfwGetPrimaryMonitor();
+  int wmm = 0, hmm = 0;
+  if (monitor) glfwGetMonitorPhysicalSize(monitor, &wmm, &hmm);
+  const GLFWvidmode* mode = monitor ? glfwGetVideoMode(monitor) : nullptr;
+  if (o.px_per_mm <= 0.0 && wmm > 0 && mode) o.px_per_mm = double(mode->width) / double(wmm);
+  return o;
+}
+
+// Opens the App on a worker thread while the window keeps drawing a progress bar with the step's name; Esc (or
+// closing the window) cancels between steps.
+tl::expected<std::unique_ptr<App>, std::string> load_in_background(GLFWwindow* window, engine::Renderer& renderer,
+                                                                   AppOptions options) {
+  struct Shared {
+    std::mutex mutex;
+    std::string step = "starting";
+    double done = 0.0;
+    std::atomic<bool> cancel{false};
+  } shared;
+  options.progress = [&shared](const char* step, double done) {
+    std::lock_guard lock(shared.mutex);
+    shared.step = step;
+    shared.done = done;
+    return !shared.cancel.load();
+  };
+  struct Loaded {
+    std::unique_ptr<App> app;
+    std::string error;
+  };
+  auto job = std::async(std::launch::async, [options] {
+    auto opened = App::open(options);
+    return opened ? Loaded{std::move(*opened), {}} : Loaded{nullptr, opened.error()};
+  });
+  engine::Frame f;
+  f.camera = engine::imaging_plane_camera({{0, 0, -1}, {1, 1, 1}}, {1, 0, 0}, {0, 1, 0}, {0, 0, -1}, 1.0f, 0.0f);
+  while (job.wait_for(std::chrono::milliseconds(15)) != std::future_status::ready) {
+    glfwPollEvents();
+    if (glfwWindowShouldClose(window) || glfwGetKey(window, GLFW_KEY_ESCAPE) == GLFW_PRESS || g_quit.load())
+      shared.cancel.store(true);
+    std::string step;
+    double done = 0.0;
+    {
+      std::lock_guard lock(shared.mutex);
+      step = shared.step;
+      done = shared.done;
+    }
+    glfwSetWindowTitle(window, ("Tapeline: " + step + " (Esc cancels)").c_str());
+    int fw = 0, fh = 0;
+    glfwGetFramebufferSize(window, &fw, &fh);
+    if (fw <= 0 || fh <= 0) continue;
+    f.camera = engine::imaging_plane_camera({{0, 0, -1}, {1, 1, 1}}, {1, 0, 0}, {0, 1, 0}, {0, 0, -1},
+                                            float(fw) / float(fh), 0.0f);
+    f.curves = {
+        {{{0.1f, 0.5f, 0.0f}, {0.9f, 0.5f, 0.0f}}, {0.8f, 0.82f, 0.86f, 1.0f}, 24.0f, false},
+        {{{0.1f, 0.5f, 0.0f}, {0.1f + 0.8f * float(done), 0.5f, 0.0f}}, {0.2f, 0.45f, 0.8f, 1.0f}, 24.0f, false}};
+    if (auto ok = renderer.present(f, uint32_t(fw), uint32_t(fh)); !ok) {
+      shared.cancel.store(true);
+      job.wait();
+      return tl::unexpected(ok.error());
+    }
+  }
+  glfwSetWindowTitle(window, "Tapeline");
+  Loaded loaded = job.get();
+  if (!loaded.app) return tl::unexpected(loaded.error);
+  return std::move(loaded.app);
+}
+
 // One event of a scripted flow, at the window's time `t` (shots are the headless replay's; skipped here).
 void play_scripted(App& a, const TimedEvent& e, double t, const std::string& file) {
   if (const auto* p = std::get_if<PenInput>(&e.event)) {
@@ -158,8 +233,7 @@ int run_window(const WindowArgs& args) {
     ~GlfwGuard() { glfwTerminate(); }
   } glfw_guard;
   if (!glfwVulkanSupported()) return fail("the Vulkan loader cannot present to this display");
-  auto app = App::open(args.app);
-  if (!app) return fail(app.error());
+  std::unique_ptr<App> app;  // declared before the renderer: its ImGui context outlives the renderer's backend
   auto created = create_window(args);
   if (!created) return fail(created.error());
   GLFWwindow* window = *created;
@@ -187,7 +261,12 @@ int run_window(const WindowArgs& args) {
   };
   auto renderer = engine::Renderer::create({.validation = args.validation, .window = target});
   if (!renderer) return fail(renderer.error());
-  if (auto ok = (*app)->attach(**renderer); !ok) return fail(ok.error());
+  {
+    auto loaded = load_in_background(window, **renderer, app_options_for(window, args.app));
+    if (!loaded) return fail(loaded.error());
+    app = std::move(*loaded);
+  }
+  if (auto ok = app->attach(**renderer); !ok) return fail(ok.error());
 
   std::vector<input::PenEvent> pen;
   const double start_ms = now_ms();
@@ -211,7 +290,7 @@ int run_window(const WindowArgs& args) {
       glfwWaitEventsTimeout(0.1);  // minimised
       continue;
     }
-    App& a = **app;
+    App& a = *app;
     a.set_viewport(uint32_t(fw), uint32_t(fh));
     const double t = now_ms() - start_ms;
     // Every pen sample, in order (not one per frame), mapped from the window's normalised range to pixels.
@@ -258,8 +337,8 @@ int run_window(const WindowArgs& args) {
     if (!img) return fail(img.error());
     if (auto w = engine::write_png(*img, args.screenshot); !w) return fail(w.error());
   }
-  if (auto ok = (*app)->flush_autosave(); !ok) return fail(ok.error());
-  const auto& doc = (*app)->document();
+  if (auto ok = app->flush_autosave(); !ok) return fail(ok.error());
+  const auto& doc = app->document();
   const auto messages = (*renderer)->validation_messages();
   std::cout << "presented " << presented << " frames on " << (*renderer)->device().name << "; " << doc.strokes.size()
             << " strokes, " << doc.cuts.size() << " cuts"

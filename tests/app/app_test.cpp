@@ -217,6 +217,35 @@ TEST(ReviewApp, ExportsPanelSubPanelsLoopsAndTheView) {
   EXPECT_TRUE(app.document().cuts.size() == 1u);  // exporting changed nothing
 }
 
+TEST(ReviewApp, LifeSizeModeShowsAMillimetreAsAMillimetreOfGlass) {
+  // A 27-inch 4K pen display: 3840 px across 597 mm of glass.
+  constexpr double kPxPerMm = 3840.0 / 597.0;
+  auto a = args_for("empty.jsonl");
+  a.app.px_per_mm = kPxPerMm;
+  auto r = open_replay(a);
+  ASSERT_TRUE(r);
+  App& app = r->app();
+  ASSERT_TRUE(app.command({"life_size", {}}, 0.0)) << app.last_error();
+  const glm::dvec2 p0 = app.plane_to_px({-100.0, 200.0}), p1 = app.plane_to_px({0.0, 200.0});
+  const glm::dvec2 q1 = app.plane_to_px({-100.0, 300.0});
+  // float camera matrices: 1e-4 of the width
+  EXPECT_NEAR(glm::length(p1 - p0), 100.0 * kPxPerMm, 0.1);
+  EXPECT_NEAR(glm::length(q1 - p0), 100.0 * kPxPerMm, 0.1);
+  // Pen positions map back to the same millimetres.
+  const auto back = app.px_to_plane(p1);
+  ASSERT_TRUE(back);
+  EXPECT_NEAR(back->x, 0.0, 1e-3);
+  EXPECT_NEAR(back->y, 200.0, 1e-3);
+  ASSERT_TRUE(app.command({"life_size", {}}, 1.0));  // and back to the fitted view
+  EXPECT_LT(glm::length(app.plane_to_px({0.0, 200.0}) - app.plane_to_px({-100.0, 200.0})), 100.0 * kPxPerMm);
+  // Without the display's size there is no life-size mode, and the message says why.
+  auto plain = open_replay(args_for("empty.jsonl"));
+  ASSERT_TRUE(plain);
+  auto refused = plain->app().command({"life_size", {}}, 0.0);
+  ASSERT_FALSE(refused);
+  EXPECT_NE(refused.error().find("physical size is unknown"), std::string::npos) << refused.error();
+}
+
 TEST(ReviewApp, FailedCommandsLeaveTheDocumentAsItWas) {
   auto r = open_replay(args_for("fig11_vent.jsonl"));
   ASSERT_TRUE(r);

@@ -34,6 +34,7 @@ constexpr std::array kCommands{
                 "export panel, sub-panels (PLY), loops (OBJ, JSON) and the view (PNG) to DIR"},
     CommandSpec{"driver_view", ValueKind::none, "back to the driver's view (the imaging plane)"},
     CommandSpec{"orbit", ValueKind::none, "an orbit view around the panel"},
+    CommandSpec{"life_size", ValueKind::none, "driver's view at full scale (a mm on the panel is a mm on the glass)"},
 };
 
 constexpr std::array kKeys{"Enter", "Escape", "Backspace", "Delete", "Tab",   "Left",  "Right",
