@@ -291,6 +291,9 @@ void add_review_commands(CLI::App& cli, ReviewCli& r) {
   r.replay->add_flag("--validation", rp.validation, "Enable the Khronos validation layer (any message fails)");
   r.replay->add_flag("--list-commands", r.list_commands, "List the app's named commands and stop");
   r.replay->add_flag("--realtime", rp.realtime, "Play the events at their recorded pace");
+  r.replay->add_option("--pen-recording", rp.pen_recording,
+                       "A hid-recorder file (.hid): its pen reports are pen events too, the tablet mapped onto "
+                       "the window");
   r.export_cmd = cli.add_subcommand("export", "Export a saved session: panel and sub-panels, loops, the view");
   r.export_cmd->add_option("--session", r.export_app.session_path, "The saved session")->required();
   r.export_cmd->add_option("--out", r.export_out, "Output folder")->required();
@@ -331,7 +334,8 @@ int run_review(ReviewCli& r) {
     }
     return 0;
   }
-  if (r.replay_args.events.empty()) return fail("replay: --events is required (or --list-commands)");
+  if (r.replay_args.events.empty() && r.replay_args.pen_recording.empty())
+    return fail("replay: --events or --pen-recording is required (or --list-commands)");
   auto size = app::parse_size(r.size);
   if (!size) return fail(size.error());
   r.replay_args.width = size->first;

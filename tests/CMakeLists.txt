@@ -254,3 +254,8 @@ add_test(NAME app.export_session COMMAND ${cli} export --session ${TAPELINE_TEST
   --format stl --out ${TAPELINE_TEST_OUTPUT_DIR}/export_fig9)
 set_tests_properties(app.export_session PROPERTIES FIXTURES_REQUIRED replay_fig9 ENVIRONMENT "ASAN_OPTIONS=detect_leaks=0"
   PASS_REGULAR_EXPRESSION "panel.stl.*subpanel_0.stl.*loops.obj.*loops.json.*view.png")
+# A real tablet's recording (../shared/data/hid) as the pen: decoded as a live device, mapped onto the window.
+add_test(NAME app.replay_pen_recording COMMAND ${cli} replay ${app_args} --validation
+  --pen-recording ${CMAKE_SOURCE_DIR}/../shared/data/hid/recordings/xp-pen-artist-16-pro__0003-28bd-900a__pen-coords.hid)
+set_tests_properties(app.replay_pen_recording PROPERTIES ENVIRONMENT "ASAN_OPTIONS=detect_leaks=0"
+  PASS_REGULAR_EXPRESSION "replayed 940 events: 3 strokes, 0 cuts")

@@ -22,6 +22,8 @@ struct ReplayArgs {
   bool validation = false;              // the Vulkan validation layer; any message fails the replay
   std::string device_filter;            // substring of the Vulkan device's name ("llvmpipe")
   bool realtime = false;                // play the events at their recorded pace (crash tests), not as fast as possible
+  std::string pen_recording;  // a hid-recorder file: its pen reports, decoded as a live tablet's, are pen events
+                              //   too (the tablet's area mapped onto the window, from t_ms 0), merged by time
 };
 // The headless replay as an object, for the command and for tests that look at the document between events.
 class Replay {

@@ -4,8 +4,10 @@
 
 #include "tapeline/app/session_io.hpp"
 
+#include "tapeline/input/replay.hpp"
 #include "tapeline/input/wacom_hid.hpp"
 
+#include <algorithm>
 #include <chrono>
 #include <filesystem>
 #include <iostream>
@@ -22,12 +24,59 @@ int fail(const std::string& m) {
 
 Replay::~Replay() { m_renderer.reset(); }  // the renderer's ImGui backend goes before the App's ImGui context
 
+namespace {
+
+// The pen reports of a hid-recorder file through the live decoding path, as pen events on the window: the tablet's
+// whole area onto the whole window (a pen display), time from 0.
+tl::expected<std::vector<TimedEvent>, std::string> pen_recording_events(const std::string& path, uint32_t width,
+                                                                        uint32_t height) {
+  auto source = input::ReplaySource::open(path, {.real_time = false});
+  if (!source) return tl::unexpected(source.error());
+  std::vector<input::PenEvent> raw;
+  while (!(*source)->finished()) {
+    (*source)->poll(raw);
+    std::this_thread::sleep_for(std::chrono::milliseconds(1));
+  }
+  (*source)->poll(raw);
+  std::vector<TimedEvent> out;
+  uint64_t first_us = 0;
+  bool started = false;
+  for (const auto& e : raw) {
+    if (e.kind != input::PenEventKind::sample && e.kind != input::PenEventKind::proximity_in &&
+        e.kind != input::PenEventKind::proximity_out)
+      continue;
+    const auto& s = e.sample;
+    if (!started) first_us = s.timestamp_us;
+    started = true;
+    PenInput p;
+    p.px = glm::dvec2(s.x * double(width), s.y * double(height));
+    p.pressure = std::clamp(s.pressure, 0.0, 1.0);
+    p.tip = s.tip;
+    p.barrel1 = s.barrel1;
+    p.barrel2 = s.barrel2;
+    p.in_range = e.kind != input::PenEventKind::proximity_out && s.in_range;
+    out.push_back({double(s.timestamp_us - std::min(first_us, s.timestamp_us)) * 1e-3, p, 0});
+  }
+  return out;
+}
+
+}  // namespace
+
 tl::expected<std::unique_ptr<Replay>, std::string> Replay::open(const ReplayArgs& args) {
   std::unique_ptr<Replay> r(new Replay());
   r->m_args = args;
-  auto events = read_events(args.events);
-  if (!events) return tl::unexpected(events.error());
-  r->m_events = std::move(*events);
+  if (!args.events.empty()) {
+    auto events = read_events(args.events);
+    if (!events) return tl::unexpected(events.error());
+    r->m_events = std::move(*events);
+  }
+  if (!args.pen_recording.empty()) {
+    auto pen = pen_recording_events(args.pen_recording, args.width, args.height);
+    if (!pen) return tl::unexpected(pen.error());
+    r->m_events.insert(r->m_events.end(), pen->begin(), pen->end());
+    std::stable_sort(r->m_events.begin(), r->m_events.end(),
+                     [](const TimedEvent& a, const TimedEvent& b) { return a.t_ms < b.t_ms; });
+  }
   if (!args.shots.empty()) {
     std::error_code ec;
     std::filesystem::create_directories(args.shots, ec);
