@@ -115,7 +115,7 @@ tl::expected<std::unique_ptr<App>, std::string> App::open(const AppOptions& opti
   return app;
 }
 
-tl::expected<void, std::string> App::change(Document next) {
+tl::expected<void, std::string> App::change(Document next, bool replace_last) {
   auto derived = derive_state(*m_inputs, next, &m_doc, &m_derived);
   if (!derived) {
     fail(derived.error());
@@ -124,6 +124,7 @@ tl::expected<void, std::string> App::change(Document next) {
   m_doc = std::move(next);
   m_derived = std::move(*derived);
   m_history.resize(m_history_pos + 1);
+  if (replace_last && m_history_pos > 0) m_history.pop_back();
   m_history.push_back(m_doc);
   m_history_pos = m_history.size() - 1;
   m_move_shown.resize(m_doc.cuts.size(), 0.0);
@@ -178,7 +179,10 @@ tl::expected<void, std::string> App::run_command(const CommandInput& c, double /
                             ") is not an offset or overlap");
     Document next = m_doc;
     next.strokes.back().offset_mm = *number;
-    return change(std::move(next));
+    // A drag of the distance is one undo step: its first change makes it, the others replace it.
+    const bool continues = m_ui->offset_drag == Ui::Drag::continuing;
+    if (m_ui->offset_drag == Ui::Drag::started) m_ui->offset_drag = Ui::Drag::continuing;
+    return change(std::move(next), continues);
   }
   if (n == "edit_offset") {
     if (auto ok = needs_pending(); !ok) return ok;
@@ -292,12 +296,15 @@ void App::pen(const PenInput& p, double t_ms) {
   for (int b = 0; b < 2; ++b) {
     const bool was = b == 0 ? prev.barrel1 : prev.barrel2, is = b == 0 ? now.barrel1 : now.barrel2;
     auto& press = m_ink->barrel_press[std::size_t(b)];
-    if (is && !was) press = {px, false};
+    if (is && !was) press = {px, t_ms, false};
     if (is && was) {
       if (glm::length(px - press.at) > kClickSlopPx) press.dragged = true;
       if (press.dragged) drag_view(b, px - prev.px);
     }
-    if (!is && was && !press.dragged) (void)command({b == 0 ? "next_candidate" : "previous_candidate", {}}, t_ms);
+    if (!is && was && !press.dragged) {
+      const bool previous = b == 1 || t_ms - press.t_ms >= kLongPressMs;
+      (void)command({previous ? "previous_candidate" : "next_candidate", {}}, t_ms);
+    }
   }
 
   // The tip: on the panel it draws (driver's view) or orbits; on the ImGui panel it is the ImGui mouse.

@@ -83,6 +83,9 @@ class App {
   [[nodiscard]] std::size_t undo_depth() const { return m_history_pos; }
   [[nodiscard]] std::size_t redo_depth() const { return m_history.size() - 1 - m_history_pos; }
   [[nodiscard]] double shown_move_out_mm(std::size_t cut) const;  // the animated offset now, mm
+  // Where a widget of the panel was in the last frame (px, top left and bottom right), for tests that tap it:
+  // "readings", "offset_field", "offset_drag", "accept", "cut", "undo", "redo".
+  [[nodiscard]] std::optional<std::pair<glm::dvec2, glm::dvec2>> widget_rect(const std::string& name) const;
   // Writes the autosave now if the document changed since the last one.
   tl::expected<void, std::string> flush_autosave();
 
@@ -101,7 +104,8 @@ class App {
   struct Gpu;
 
   // One document change: derive, then (only if that worked) keep it as a new undo step.
-  tl::expected<void, std::string> change(Document next);
+  // `replace_last`: the change continues the previous one (a drag of the offset) and takes its undo step.
+  tl::expected<void, std::string> change(Document next, bool replace_last = false);
   tl::expected<void, std::string> run_command(const CommandInput& c, double t_ms);
   void finish_stroke(double t_ms);
   void add_ink(glm::dvec2 px, double pressure, double t_ms);

@@ -6,6 +6,7 @@
 #include "tapeline/geometry/sketch/stroke.hpp"
 
 #include <array>
+#include <map>
 #include <string>
 #include <vector>
 
@@ -15,6 +16,9 @@ namespace tapeline::app {
 
 // A barrel button press that moves less than this before release is a click (next / previous reading), px.
 inline constexpr double kClickSlopPx = 6.0;
+// Barrel button 1 held this long without moving is a long press: the previous reading (for pens with one button),
+// ms.
+inline constexpr double kLongPressMs = 600.0;
 // Orbit speed of a barrel-button (or tip, in the orbit view) drag, degrees per pixel.
 inline constexpr float kOrbitDegPerPx = 0.3f;
 // A moved-out sub-panel travels to its place at this speed (the animation), mm per second.
@@ -36,6 +40,7 @@ struct App::Ink {
   Pointer pointer;
   struct Press {
     glm::dvec2 at{0.0};
+    double t_ms = 0.0;
     bool dragged = false;
   };
   std::array<Press, 2> barrel_press{};
@@ -46,14 +51,18 @@ struct App::Ink {
 
 struct App::Ui {
   ImGuiContext* context = nullptr;
-  std::vector<int> keys_to_release;         // key events are taps: released after the frame that saw them pressed
-  bool editing_text = false;                // a text field is active (after the last frame): keys are not shortcuts
-  bool focus_offset = false;                // put the keyboard focus into the offset field this frame
+  std::vector<int> keys_to_release;  // key events are taps: released after the frame that saw them pressed
+  bool editing_text = false;         // a text field is active (after the last frame): keys are not shortcuts
+  bool focus_offset = false;         // put the keyboard focus into the offset field this frame
+  enum class Drag { none, started, continuing };
+  Drag offset_drag = Drag::none;            // the stylus drags the distance
+  double offset_drag_value = 0.0;           // mm
   double offset_field = 0.0;                // what the offset field shows / was typed, mm
   std::size_t offset_field_for = SIZE_MAX;  // the stroke whose reading the field shows (refilled on change)
   uint64_t offset_field_generation = 0;
-  std::string message;                 // last notice (saved ...)
-  std::vector<CommandInput> deferred;  // pressed in this frame, run after it
+  std::string message;                                             // last notice (saved ...)
+  std::map<std::string, std::pair<glm::dvec2, glm::dvec2>> rects;  // of the last frame's widgets, px
+  std::vector<CommandInput> deferred;                              // pressed in this frame, run after it
   double last_frame_ms = -1.0;
   bool font_loaded = false;
 };

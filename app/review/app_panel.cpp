@@ -96,6 +96,12 @@ tl::expected<void, std::string> App::attach(engine::Renderer& renderer) {
   return renderer.init_ui();
 }
 
+std::optional<std::pair<glm::dvec2, glm::dvec2>> App::widget_rect(const std::string& name) const {
+  auto it = m_ui->rects.find(name);
+  if (it == m_ui->rects.end()) return std::nullopt;
+  return it->second;
+}
+
 bool App::over_panel(glm::dvec2 px) const {
   const double s = double(m_options.ui_scale), margin = double(kPanelMarginPx) * s;
   const double x0 = double(m_width) - double(kPanelWidthPx) * s - margin;
@@ -143,6 +149,11 @@ void App::build_panel() {
                ImGuiWindowFlags_NoMove | ImGuiWindowFlags_NoResize | ImGuiWindowFlags_NoCollapse |
                    ImGuiWindowFlags_NoSavedSettings);
   const ImVec2 full(-FLT_MIN, 0.0f);
+  m_ui->rects.clear();
+  auto keep_rect = [&](const char* name) {
+    const ImVec2 a = ImGui::GetItemRectMin(), b = ImGui::GetItemRectMax();
+    m_ui->rects[name] = {{a.x, a.y}, {b.x, b.y}};
+  };
   // Commands run after the frame: they replace the state this frame is reading.
   auto run = [&](const char* name, CommandValue v = {}) { m_ui->deferred.push_back({name, std::move(v)}); };
   ImGui::TextWrapped("%s", std::filesystem::path(m_doc.mesh_path).filename().c_str());
@@ -160,12 +171,15 @@ void App::build_panel() {
     for (std::size_t k = 0; k < reading.list.candidates.size(); ++k) {
       ImGui::PushID(int(k));
       const bool selected = k == reading.list.current;
-      const std::string label = std::to_string(k + 1) + ". " + reading.list.candidates[k].label;
+      // The chosen reading as shown (at the typed distance when one was typed).
+      const std::string label =
+          std::to_string(k + 1) + ". " + (selected ? reading.shown.label : reading.list.candidates[k].label);
       if (ImGui::Selectable(label.c_str(), selected, 0, ImVec2(0.0f, kTargetPx * 0.8f * s)) && !selected)
         run("choose", double(k));
       ImGui::PopID();
     }
     ImGui::EndChild();
+    keep_rect("readings");
     if (is_offset(reading.shown)) {
       if (m_ui->offset_field_for != si || m_ui->offset_field_generation != m_generation) {
         m_ui->offset_field = m_doc.strokes.back().offset_mm.value_or(reading.shown.param("offset_mm"));
@@ -184,9 +198,20 @@ void App::build_panel() {
                                  ImGuiInputTextFlags_AutoSelectAll) ||
           ImGui::IsItemDeactivatedAfterEdit())
         run("set_offset", m_ui->offset_field);
+      keep_rect("offset_field");
       m_ui->editing_text = ImGui::IsItemActive();
+      // Or dragged with the stylus: the curve follows as the distance changes (one undo step per drag).
+      if (m_ui->offset_drag == Ui::Drag::none) m_ui->offset_drag_value = m_ui->offset_field;
+      ImGui::SetNextItemWidth(-FLT_MIN);
+      if (ImGui::DragScalar("##offset_drag", ImGuiDataType_Double, &m_ui->offset_drag_value, 0.05f, nullptr, nullptr,
+                            "drag: %.2f mm"))
+        run("set_offset", m_ui->offset_drag_value);
+      keep_rect("offset_drag");
+      if (ImGui::IsItemActivated()) m_ui->offset_drag = Ui::Drag::started;
+      if (ImGui::IsItemDeactivated()) m_ui->offset_drag = Ui::Drag::none;
     }
     if (ImGui::Button("Accept", ImVec2(0.48f * w, 0.0f))) run("accept");
+    keep_rect("accept");
     ImGui::SameLine();
     if (ImGui::Button("Discard", ImVec2(-FLT_MIN, 0.0f))) run("discard");
   } else {
@@ -204,6 +229,7 @@ void App::build_panel() {
     ImGui::TextWrapped("%zu curve(s) accepted in this loop", m_derived.open_curves.size());
   ImGui::BeginDisabled(curves < 1);
   if (ImGui::Button("Cut", full)) run("cut");
+  keep_rect("cut");
   ImGui::EndDisabled();
   if (!m_doc.cuts.empty()) {
     const auto& c = m_doc.cuts.back();
@@ -216,10 +242,12 @@ void App::build_panel() {
   ImGui::Separator();
   ImGui::BeginDisabled(undo_depth() == 0);
   if (ImGui::Button("Undo", ImVec2(0.48f * w, 0.0f))) run("undo");
+  keep_rect("undo");
   ImGui::EndDisabled();
   ImGui::SameLine();
   ImGui::BeginDisabled(redo_depth() == 0);
   if (ImGui::Button("Redo", ImVec2(-FLT_MIN, 0.0f))) run("redo");
+  keep_rect("redo");
   ImGui::EndDisabled();
   if (ImGui::Button(m_view.mode == ViewMode::driver ? "Orbit view" : "Driver's view", ImVec2(0.48f * w, 0.0f)))
     run(m_view.mode == ViewMode::driver ? "orbit" : "driver_view");

@@ -5,6 +5,7 @@
 
 #include "tapeline/app/session_io.hpp"
 #include "tapeline/geometry/mesh/mesh_io.hpp"
+#include "tapeline/geometry/sketch/stroke_io.hpp"
 
 #include "golden.hpp"
 #include "test_paths.hpp"
@@ -244,6 +245,107 @@ TEST(ReviewApp, LifeSizeModeShowsAMillimetreAsAMillimetreOfGlass) {
   auto refused = plain->app().command({"life_size", {}}, 0.0);
   ASSERT_FALSE(refused);
   EXPECT_NE(refused.error().find("physical size is unknown"), std::string::npos) << refused.error();
+}
+
+TEST(ReviewApp, BarrelButtonsClickLongPressAndDrag) {
+  auto r = open_replay(args_for("empty.jsonl"));
+  ASSERT_TRUE(r);
+  App& app = r->app();
+  auto strokes = g::read_stroke_file(src("tests/data/sketch/hood_loop.json"));
+  ASSERT_TRUE(strokes) << strokes.error();
+  double t = 0.0;
+  auto pen = [&](glm::dvec2 px, bool tip, bool b1 = false, bool b2 = false) {
+    PenInput p;
+    p.px = px;
+    p.tip = tip;
+    p.barrel1 = b1;
+    p.barrel2 = b2;
+    app.pen(p, t);
+    app.ui_frame(t);
+  };
+  for (const auto& s : strokes->strokes[0].samples) {
+    pen(app.plane_to_px(s.position), true);
+    t += 5.0;
+  }
+  const glm::dvec2 rest = app.plane_to_px(strokes->strokes[0].samples.back().position);
+  pen(rest, false);
+  ASSERT_EQ(app.document().strokes.size(), 1u);
+  const std::size_t n = app.derived().readings[0].list.candidates.size();
+  ASSERT_GE(n, 3u);
+  // A click (press and release within the slop): the next reading.
+  pen(rest, false, true);
+  t += 100.0;
+  pen(rest, false, false);
+  EXPECT_EQ(app.document().strokes[0].choice, 1u);
+  // A long press of the same button: the previous one; the second button: the previous one too.
+  pen(rest, false, true);
+  t += 800.0;
+  pen(rest, false, false);
+  EXPECT_EQ(app.document().strokes[0].choice, 0u);
+  pen(rest, false, false, true);
+  t += 100.0;
+  pen(rest, false, false, false);
+  EXPECT_EQ(app.document().strokes[0].choice, n - 1) << "wraps from the first to the last";
+  // A drag with barrel 1 orbits and changes no reading.
+  pen(rest, false, true);
+  for (int i = 1; i <= 10; ++i) {
+    t += 16.0;
+    pen(rest + glm::dvec2(8.0 * i, 0.0), false, true);
+  }
+  pen(rest + glm::dvec2(80.0, 0.0), false, false);
+  EXPECT_EQ(app.view_mode(), ViewMode::orbit);
+  EXPECT_EQ(app.document().strokes[0].choice, n - 1);
+}
+
+// The stylus on the panel's widgets, as on screen: a tap into the offset field and typed text; a drag of the
+// distance (the curve follows, one undo step); a tap on Cut.
+TEST(ReviewApp, StylusTapsTheOffsetFieldAndDragsTheDistance) {
+  auto r = open_replay(args_for("fig9_hood.jsonl"));
+  ASSERT_TRUE(r);
+  App& app = r->app();
+  ASSERT_TRUE(r->play_until_shot("fig9_stroke0"));
+  double t = 1e5;
+  auto pen = [&](glm::dvec2 px, bool tip) {
+    PenInput p;
+    p.px = px;
+    p.tip = tip;
+    app.pen(p, t);
+    app.ui_frame(t);
+    t += 16.0;
+  };
+  auto field = app.widget_rect("offset_field");
+  ASSERT_TRUE(field);
+  // The text part is the left of the field (the step buttons are at its right end).
+  const glm::dvec2 in_field(field->first.x + 0.25 * (field->second.x - field->first.x),
+                            0.5 * (field->first.y + field->second.y));
+  pen(in_field, false);
+  pen(in_field, true);
+  pen(in_field, false);
+  app.key({"A", true}, t);  // select all, as a user would before typing
+  app.ui_frame(t);
+  app.text({"20"}, t);
+  app.ui_frame(t);
+  app.key({"Enter"}, t);
+  app.ui_frame(t);
+  app.ui_frame(t + 16.0);
+  ASSERT_TRUE(app.document().strokes[0].offset_mm);
+  EXPECT_EQ(*app.document().strokes[0].offset_mm, 20.0);
+  EXPECT_FALSE(app.document().strokes[0].accepted);
+  // Drag the distance 100 px to the right in ten moves: 0.05 mm a pixel.
+  const std::size_t undo = app.undo_depth();
+  auto drag = app.widget_rect("offset_drag");
+  ASSERT_TRUE(drag);
+  const glm::dvec2 at = 0.5 * (drag->first + drag->second);
+  pen(at, false);
+  pen(at, true);
+  for (int i = 1; i <= 10; ++i) pen(at + glm::dvec2(10.0 * i, 0.0), true);
+  pen(at + glm::dvec2(100.0, 0.0), false);
+  ASSERT_TRUE(app.document().strokes[0].offset_mm);
+  EXPECT_NEAR(*app.document().strokes[0].offset_mm, 25.0, 1.0);
+  EXPECT_EQ(app.derived().readings[0].shown.param("offset_mm"), *app.document().strokes[0].offset_mm);
+  EXPECT_EQ(app.undo_depth(), undo + 1) << "one drag, one undo step";
+  ASSERT_TRUE(app.command({"undo", {}}, t));
+  EXPECT_EQ(*app.document().strokes[0].offset_mm, 20.0);
 }
 
 TEST(ReviewApp, FailedCommandsLeaveTheDocumentAsItWas) {
