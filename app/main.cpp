@@ -267,6 +267,8 @@ void add_app_options(CLI::App* c, app::AppOptions& o) {
   c->add_option("--autosave", o.autosave_path, "Write the session here after every change (atomic)");
   c->add_option("--ui-scale", o.ui_scale, "ImGui scale (HiDPI, pen displays)")->capture_default_str();
   c->add_flag("--recover", o.recover, "Start from the --autosave file when one exists (after a crash)");
+  c->add_option("--mapping", o.mapping_path,
+                "Tablet-to-screen mapping and calibration JSON (read when it exists; the calibration writes it)");
   c->add_option("--px-per-mm", o.px_per_mm,
                 "The display's pixels per mm of glass, for life-size mode (the window reads the monitor's)");
 }

@@ -108,6 +108,11 @@ tl::expected<std::unique_ptr<App>, std::string> App::open(const AppOptions& opti
   app->m_history = {app->m_doc};
   app->m_move_shown.assign(app->m_doc.cuts.size(), 0.0);
   for (std::size_t k = 0; k < app->m_doc.cuts.size(); ++k) app->m_move_shown[k] = app->m_doc.cuts[k].move_out_mm;
+  if (!o.mapping_path.empty() && std::filesystem::exists(o.mapping_path)) {
+    auto mapping = input::read_mapping(o.mapping_path);
+    if (!mapping) return tl::unexpected(mapping.error());
+    app->m_mapping = *mapping;
+  }
   app->m_ink = std::make_unique<Ink>();
   app->m_ui = std::make_unique<Ui>();
   app->m_gpu = std::make_unique<Gpu>();
@@ -255,6 +260,12 @@ tl::expected<void, std::string> App::run_command(const CommandInput& c, double /
     m_view = View{};
     return {};
   }
+  if (n == "calibrate") {
+    m_calibration_taps.emplace();  // the targets are shown; the next four taps measure them
+    m_ink->drawing = false;
+    m_ink->samples.clear();
+    return {};
+  }
   if (n == "life_size") {
     if (!(m_options.px_per_mm > 0.0))
       return tl::unexpected(std::string(
@@ -286,7 +297,18 @@ tl::expected<void, std::string> App::flush_autosave() {
 void App::pen(const PenInput& p, double t_ms) {
   ImGui::SetCurrentContext(m_ui->context);
   m_now_ms = std::max(m_now_ms, t_ms);
-  const glm::dvec2 px = p.px.value_or(m_ink->pointer.px);
+  // A tablet position goes through the display mapping and its calibration; the calibration itself measures where
+  // the uncalibrated mapping puts the tip.
+  glm::dvec2 measured = p.px.value_or(m_ink->pointer.px);
+  glm::dvec2 px = measured;
+  if (p.tablet) {
+    input::DisplayMapping raw = m_mapping;
+    raw.calibration = {1, 0, 0, 0, 1, 0};
+    const auto m = raw.map({p.tablet->x, p.tablet->y});
+    const auto c = m_mapping.map({p.tablet->x, p.tablet->y});
+    measured = {m.x, m.y};
+    px = {c.x, c.y};
+  }
   Pointer& prev = m_ink->pointer;
   Pointer now{px, p.tip && p.in_range, p.barrel1 && p.in_range, p.barrel2 && p.in_range, p.in_range};
   ImGuiIO& io = ImGui::GetIO();
@@ -307,6 +329,12 @@ void App::pen(const PenInput& p, double t_ms) {
     }
   }
 
+  // While calibrating, a tip-down is a tap on the target shown.
+  if (m_calibration_taps) {
+    if (now.tip && !prev.tip) calibration_tap(measured);
+    prev = now;
+    return;
+  }
   // The tip: on the panel it draws (driver's view) or orbits; on the ImGui panel it is the ImGui mouse.
   if (now.tip && !prev.tip) {
     m_ink->ui_captured = over_panel(px);
@@ -325,6 +353,27 @@ void App::pen(const PenInput& p, double t_ms) {
     if (m_ink->drawing) finish_stroke(t_ms);
   }
   prev = now;
+}
+
+std::array<glm::dvec2, 4> App::calibration_targets() const {
+  const double w = double(m_width), h = double(m_height);
+  return {glm::dvec2(0.1 * w, 0.1 * h), glm::dvec2(0.9 * w, 0.1 * h), glm::dvec2(0.9 * w, 0.9 * h),
+          glm::dvec2(0.1 * w, 0.9 * h)};
+}
+
+void App::calibration_tap(glm::dvec2 measured) {
+  auto& taps = *m_calibration_taps;
+  const auto targets = calibration_targets();
+  const glm::dvec2 expected = targets[taps.size()];
+  taps.push_back({{expected.x, expected.y}, {measured.x, measured.y}});
+  if (taps.size() < targets.size()) return;
+  auto result = input::calibrate(taps);
+  m_calibration_taps.reset();
+  if (!result) return fail("calibration: " + result.error());
+  m_mapping.calibration = result->affine;
+  m_ui->message = geometry::detail::fmt("calibrated: %.2f px rms, %.2f px at most", result->rms_px, result->max_px);
+  if (!m_options.mapping_path.empty())
+    if (auto ok = input::write_mapping(m_mapping, m_options.mapping_path); !ok) fail("calibration: " + ok.error());
 }
 
 void App::add_ink(glm::dvec2 px, double pressure, double t_ms) {

@@ -15,6 +15,7 @@
 #include "tapeline/app/document.hpp"
 #include "tapeline/app/events.hpp"
 #include "tapeline/engine/renderer.hpp"
+#include "tapeline/input/display_mapping.hpp"
 
 #include "derived_state.hpp"
 
@@ -38,7 +39,9 @@ struct AppOptions {
   double autosave_interval_s = 2.0;  // at most this often while changes keep coming, seconds
   bool recover = false;              // start from the autosave when one exists (after a crash)
   float ui_scale = 1.0f;             // ImGui scale (HiDPI / pen display), 1 = 100 %
-  double px_per_mm = 0.0;            // the display's pixels per millimetre of glass (life-size mode); 0: unknown
+  std::string mapping_path;  // the tablet-to-screen mapping and calibration (input/display_mapping.hpp); read when it
+                             //   exists, written by the calibration; empty: the tablet's area onto the window
+  double px_per_mm = 0.0;    // the display's pixels per millimetre of glass (life-size mode); 0: unknown
   // Called between the steps of open() (loading the panel, feature curves, visibility, the strokes) with the
   // step's name and the share done (0..1), from the thread open() runs on; returning false cancels open().
   std::function<bool(const char* step, double done)> progress;
@@ -80,6 +83,10 @@ class App {
   [[nodiscard]] ViewMode view_mode() const { return m_view.mode; }
   [[nodiscard]] const std::string& last_error() const { return m_last_error; }
   [[nodiscard]] bool recovered() const { return m_recovered; }  // started from the autosave
+  [[nodiscard]] const input::DisplayMapping& display_mapping() const { return m_mapping; }
+  [[nodiscard]] bool calibrating() const { return m_calibration_taps.has_value(); }
+  // The calibration's targets (px), in the order they are shown: 10 % in from each corner of the window.
+  [[nodiscard]] std::array<glm::dvec2, 4> calibration_targets() const;
   [[nodiscard]] std::size_t undo_depth() const { return m_history_pos; }
   [[nodiscard]] std::size_t redo_depth() const { return m_history.size() - 1 - m_history_pos; }
   [[nodiscard]] double shown_move_out_mm(std::size_t cut) const;  // the animated offset now, mm
@@ -108,6 +115,7 @@ class App {
   tl::expected<void, std::string> change(Document next, bool replace_last = false);
   tl::expected<void, std::string> run_command(const CommandInput& c, double t_ms);
   void finish_stroke(double t_ms);
+  void calibration_tap(glm::dvec2 measured_px);
   void add_ink(glm::dvec2 px, double pressure, double t_ms);
   void drag_view(int button, glm::dvec2 delta_px);  // 0: orbit, 1: pan
   void init_ui();
@@ -133,6 +141,8 @@ class App {
   std::vector<double> m_move_shown;  // per cut, animated towards the document's move_out_mm
   bool m_autosave_dirty = false;
   bool m_recovered = false;
+  input::DisplayMapping m_mapping;                                       // tablet -> window pixels
+  std::optional<std::vector<input::CalibrationTap>> m_calibration_taps;  // while calibrating
   double m_last_autosave_ms = -1e300;
   uint64_t m_generation = 0;  // bumps when the derived mesh changes
 };

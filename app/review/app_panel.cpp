@@ -256,6 +256,19 @@ void App::build_panel() {
   if (ImGui::Button(m_view.life_size ? "Fit panel" : "Life size", ImVec2(-FLT_MIN, 0.0f))) run("life_size");
   ImGui::EndDisabled();
   if (!m_options.autosave_path.empty() && ImGui::Button("Save", full)) run("save", m_options.autosave_path);
+  if (m_calibration_taps) {
+    // The target to tap, over everything.
+    const auto target = calibration_targets()[m_calibration_taps->size()];
+    ImDrawList* d = ImGui::GetForegroundDrawList();
+    const ImVec2 c(float(target.x), float(target.y));
+    const float r = 18.0f * s;
+    const ImU32 red = IM_COL32(200, 30, 30, 255);
+    d->AddCircle(c, r, red, 32, 3.0f * s);
+    d->AddLine(ImVec2(c.x - 1.6f * r, c.y), ImVec2(c.x + 1.6f * r, c.y), red, 2.0f * s);
+    d->AddLine(ImVec2(c.x, c.y - 1.6f * r), ImVec2(c.x, c.y + 1.6f * r), red, 2.0f * s);
+    ImGui::TextWrapped("Calibration: tap the centre of target %zu of 4 with the pen.", m_calibration_taps->size() + 1);
+  }
+  if (ImGui::Button("Calibrate pen", full)) run("calibrate");
   if (!m_last_error.empty()) {
     ImGui::PushStyleColor(ImGuiCol_Text, ImVec4(0.75f, 0.05f, 0.05f, 1.0f));
     ImGui::TextWrapped("%s", m_last_error.c_str());

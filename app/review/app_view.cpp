@@ -94,6 +94,7 @@ std::optional<glm::dvec2> App::px_to_plane(glm::dvec2 px) const {
 void App::set_viewport(uint32_t width, uint32_t height) {
   m_width = std::max(width, 1u);
   m_height = std::max(height, 1u);
+  m_mapping.target = {0.0, 0.0, double(m_width), double(m_height)};  // the tablet's area onto the window
 }
 
 tl::expected<engine::Frame, std::string> App::scene(engine::Renderer& renderer) {

@@ -26,10 +26,9 @@ Replay::~Replay() { m_renderer.reset(); }  // the renderer's ImGui backend goes 
 
 namespace {
 
-// The pen reports of a hid-recorder file through the live decoding path, as pen events on the window: the tablet's
-// whole area onto the whole window (a pen display), time from 0.
-tl::expected<std::vector<TimedEvent>, std::string> pen_recording_events(const std::string& path, uint32_t width,
-                                                                        uint32_t height) {
+// The pen reports of a hid-recorder file through the live decoding path, as tablet positions (the app maps them
+// onto the window through its display mapping), time from 0.
+tl::expected<std::vector<TimedEvent>, std::string> pen_recording_events(const std::string& path) {
   auto source = input::ReplaySource::open(path, {.real_time = false});
   if (!source) return tl::unexpected(source.error());
   std::vector<input::PenEvent> raw;
@@ -49,7 +48,7 @@ tl::expected<std::vector<TimedEvent>, std::string> pen_recording_events(const st
     if (!started) first_us = s.timestamp_us;
     started = true;
     PenInput p;
-    p.px = glm::dvec2(s.x * double(width), s.y * double(height));
+    p.tablet = glm::dvec2(s.x, s.y);
     p.pressure = std::clamp(s.pressure, 0.0, 1.0);
     p.tip = s.tip;
     p.barrel1 = s.barrel1;
@@ -71,7 +70,7 @@ tl::expected<std::unique_ptr<Replay>, std::string> Replay::open(const ReplayArgs
     r->m_events = std::move(*events);
   }
   if (!args.pen_recording.empty()) {
-    auto pen = pen_recording_events(args.pen_recording, args.width, args.height);
+    auto pen = pen_recording_events(args.pen_recording);
     if (!pen) return tl::unexpected(pen.error());
     r->m_events.insert(r->m_events.end(), pen->begin(), pen->end());
     std::stable_sort(r->m_events.begin(), r->m_events.end(),

@@ -300,7 +300,12 @@ int run_window(const WindowArgs& args) {
     for (const auto& e : pen) {
       const auto& s = e.sample;
       PenInput p;
-      p.px = glm::dvec2(s.x * fw, s.y * fh);
+      // The mouse reports window-relative positions; tablets their own 0..1 range, which the app maps (and calibrates)
+      // onto the window.
+      if (e.device == 0)
+        p.px = glm::dvec2(s.x * fw, s.y * fh);
+      else
+        p.tablet = glm::dvec2(s.x, s.y);
       p.pressure = s.pressure;
       p.tip = s.tip;
       p.barrel1 = s.barrel1;

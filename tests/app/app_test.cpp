@@ -348,6 +348,50 @@ TEST(ReviewApp, StylusTapsTheOffsetFieldAndDragsTheDistance) {
   EXPECT_EQ(*app.document().strokes[0].offset_mm, 20.0);
 }
 
+// Four taps on the calibration targets with a tablet that reads 2 % large and shifted (a pen display's parallax
+// and mounting): afterwards its samples land where the pen is, and the calibration is saved and read back.
+TEST(ReviewApp, TabletCalibrationByFourTaps) {
+  fs::create_directories(out(""));
+  const std::string mapping = out("display_mapping.json");
+  fs::remove(mapping);
+  auto a = args_for("empty.jsonl");
+  a.app.mapping_path = mapping;
+  auto r = open_replay(a);
+  ASSERT_TRUE(r);
+  App& app = r->app();
+  const glm::dvec2 size(a.width, a.height);
+  // Where the tablet reports a pen that touches window pixel q.
+  auto reads = [&](glm::dvec2 q) { return (q / size - 0.5) * 1.02 + 0.5 + glm::dvec2(0.011, -0.007); };
+  double t = 0.0;
+  auto tap = [&](glm::dvec2 tablet) {
+    for (bool tip : {false, true, false}) {
+      PenInput p;
+      p.tablet = tablet;
+      p.tip = tip;
+      app.pen(p, t += 20.0);
+      app.ui_frame(t);
+    }
+  };
+  ASSERT_TRUE(app.command({"calibrate", {}}, t));
+  EXPECT_TRUE(app.calibrating());
+  for (const auto& target : app.calibration_targets()) tap(reads(target));
+  EXPECT_FALSE(app.calibrating());
+  EXPECT_TRUE(app.document().strokes.empty()) << "calibration taps draw nothing";
+  // The pen at (300, 500) px now maps there (an affine error is corrected exactly; float-free arithmetic).
+  constexpr double kCalibratedPx = 1e-6;
+  for (const glm::dvec2 q : {glm::dvec2(300, 500), glm::dvec2(1000, 100), glm::dvec2(640, 400)}) {
+    const glm::dvec2 t2 = reads(q);
+    const auto m = app.display_mapping().map({t2.x, t2.y});
+    EXPECT_NEAR(m.x, q.x, kCalibratedPx);
+    EXPECT_NEAR(m.y, q.y, kCalibratedPx);
+  }
+  // Saved, and read back by the next start.
+  ASSERT_TRUE(fs::exists(mapping));
+  auto again = open_replay(a);
+  ASSERT_TRUE(again);
+  EXPECT_EQ(again->app().display_mapping().calibration, app.display_mapping().calibration);
+}
+
 TEST(ReviewApp, FailedCommandsLeaveTheDocumentAsItWas) {
   auto r = open_replay(args_for("fig11_vent.jsonl"));
   ASSERT_TRUE(r);

@@ -19,7 +19,9 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
     if (const auto* c = std::get_if<tapeline::app::CommandInput>(&e.event))
       if (!tapeline::app::check_command(*c)) __builtin_trap();
     if (const auto* p = std::get_if<tapeline::app::PenInput>(&e.event))
-      if (p->uv_mm.has_value() == p->px.has_value() || p->pressure < 0.0 || p->pressure > 1.0) __builtin_trap();
+      if (int(p->uv_mm.has_value()) + int(p->px.has_value()) + int(p->tablet.has_value()) != 1 || p->pressure < 0.0 ||
+          p->pressure > 1.0)
+        __builtin_trap();
   }
   return 0;
 }

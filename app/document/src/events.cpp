@@ -34,6 +34,7 @@ constexpr std::array kCommands{
                 "export panel, sub-panels (PLY), loops (OBJ, JSON) and the view (PNG) to DIR"},
     CommandSpec{"driver_view", ValueKind::none, "back to the driver's view (the imaging plane)"},
     CommandSpec{"orbit", ValueKind::none, "an orbit view around the panel"},
+    CommandSpec{"calibrate", ValueKind::none, "tablet-to-screen calibration: tap the four targets shown"},
     CommandSpec{"life_size", ValueKind::none, "driver's view at full scale (a mm on the panel is a mm on the glass)"},
 };
 
@@ -67,11 +68,15 @@ PenInput pen_of(const json& j) {
   PenInput p;
   const bool has_uv = j.contains("u_mm") || j.contains("v_mm");
   const bool has_px = j.contains("x_px") || j.contains("y_px");
-  if (has_uv == has_px) throw Bad{"a pen event needs either u_mm and v_mm or x_px and y_px"};
+  const bool has_tablet = j.contains("x_tablet") || j.contains("y_tablet");
+  if (int(has_uv) + int(has_px) + int(has_tablet) != 1)
+    throw Bad{"a pen event needs one of u_mm and v_mm, x_px and y_px, or x_tablet and y_tablet"};
   if (has_uv)
     p.uv_mm = glm::dvec2(finite(j, "u_mm"), finite(j, "v_mm"));
-  else
+  else if (has_px)
     p.px = glm::dvec2(finite(j, "x_px"), finite(j, "y_px"));
+  else
+    p.tablet = glm::dvec2(finite(j, "x_tablet"), finite(j, "y_tablet"));
   if (j.contains("pressure")) {
     p.pressure = finite(j, "pressure");
     if (p.pressure < 0.0 || p.pressure > 1.0) throw Bad{"\"pressure\" is outside 0..1"};

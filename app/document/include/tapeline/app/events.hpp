@@ -18,9 +18,11 @@
 namespace tapeline::app {
 
 struct PenInput {
-  std::optional<glm::dvec2> uv_mm;  // a point on the imaging plane, mm (mapped through the current view)
-  std::optional<glm::dvec2> px;     // or a window position, pixels from the top left
-  double pressure = 1.0;            // 0..1
+  std::optional<glm::dvec2> uv_mm;   // a point on the imaging plane, mm (mapped through the current view)
+  std::optional<glm::dvec2> px;      // or a window position, pixels from the top left
+  std::optional<glm::dvec2> tablet;  // or a tablet position, 0..1 over its active area (y down): mapped onto the
+                                     //   window through the display mapping and its calibration
+  double pressure = 1.0;             // 0..1
   bool tip = false, barrel1 = false, barrel2 = false;
   bool in_range = true;
 };
