@@ -215,16 +215,27 @@ tl::expected<void, std::string> App::run_command(const CommandInput& c, double /
     if (next.strokes.size() == first)
       return tl::unexpected(std::string("cut: draw the loop first (no curve since the last cut)"));
     next.cuts.push_back({first, next.strokes.size(), 0.0, false});
-    return change(std::move(next));
+    auto ok = change(std::move(next));
+    if (ok) m_selected_cut = m_doc.cuts.size() - 1;  // the new sub-panel is the one moved next
+    return ok;
   }
   if (n == "move_out" || n == "put_back" || n == "toggle_subpanel") {
     if (m_doc.cuts.empty()) return tl::unexpected(n + ": nothing is cut yet");
     Document next = m_doc;
-    auto& cut = next.cuts.back();
+    auto& cut = next.cuts[selected_cut()];
     if (n == "move_out") cut.move_out_mm += *number;
     if (n == "put_back") cut.move_out_mm = 0.0;
     if (n == "toggle_subpanel") cut.hidden = !cut.hidden;
     return change(std::move(next));
+  }
+  if (n == "select_subpanel") {
+    const auto k = std::size_t(*number);
+    if (k >= m_doc.cuts.size())
+      return tl::unexpected("select_subpanel " + std::to_string(k) + ": there are " +
+                            std::to_string(m_doc.cuts.size()) + " sub-panels (0 to " +
+                            std::to_string(m_doc.cuts.size()) + " - 1)");
+    m_selected_cut = k;
+    return {};
   }
   if (n == "undo" || n == "redo") {
     if (n == "undo" ? m_history_pos == 0 : m_history_pos + 1 >= m_history.size())

@@ -90,6 +90,10 @@ class App {
   [[nodiscard]] std::size_t undo_depth() const { return m_history_pos; }
   [[nodiscard]] std::size_t redo_depth() const { return m_history.size() - 1 - m_history_pos; }
   [[nodiscard]] double shown_move_out_mm(std::size_t cut) const;  // the animated offset now, mm
+  // The sub-panel that move_out, put_back and toggle_subpanel act on (select_subpanel; a new cut selects itself).
+  [[nodiscard]] std::size_t selected_cut() const {
+    return m_doc.cuts.empty() ? 0 : std::min(m_selected_cut, m_doc.cuts.size() - 1);
+  }
   // Where a widget of the panel was in the last frame (px, top left and bottom right), for tests that tap it:
   // "readings", "offset_field", "offset_drag", "accept", "cut", "undo", "redo".
   [[nodiscard]] std::optional<std::pair<glm::dvec2, glm::dvec2>> widget_rect(const std::string& name) const;
@@ -141,6 +145,7 @@ class App {
   std::vector<double> m_move_shown;  // per cut, animated towards the document's move_out_mm
   bool m_autosave_dirty = false;
   bool m_recovered = false;
+  std::size_t m_selected_cut = SIZE_MAX;                                 // view state, not in the document
   input::DisplayMapping m_mapping;                                       // tablet -> window pixels
   std::optional<std::vector<input::CalibrationTap>> m_calibration_taps;  // while calibrating
   double m_last_autosave_ms = -1e300;

@@ -231,9 +231,19 @@ void App::build_panel() {
   if (ImGui::Button("Cut", full)) run("cut");
   keep_rect("cut");
   ImGui::EndDisabled();
+  // Every sub-panel: a tap selects it; the buttons act on the selected one.
+  for (std::size_t k = 0; k < m_doc.cuts.size(); ++k) {
+    const auto& c = m_doc.cuts[k];
+    ImGui::PushID(int(k) + 1000);
+    const std::string row = "Sub-panel " + std::to_string(k + 1) + ": out " +
+                            geometry::detail::fmt("%.1f", c.move_out_mm) + " mm" + (c.hidden ? " (hidden)" : "");
+    if (ImGui::Selectable(row.c_str(), k == selected_cut(), 0, ImVec2(0.0f, kTargetPx * 0.8f * s)) &&
+        k != selected_cut())
+      run("select_subpanel", double(k));
+    ImGui::PopID();
+  }
   if (!m_doc.cuts.empty()) {
-    const auto& c = m_doc.cuts.back();
-    ImGui::Text("Sub-panel %zu: out %.1f mm%s", m_doc.cuts.size(), c.move_out_mm, c.hidden ? " (hidden)" : "");
+    const auto& c = m_doc.cuts[selected_cut()];
     if (ImGui::Button("Move out 20 mm", ImVec2(0.48f * w, 0.0f))) run("move_out", 20.0);
     ImGui::SameLine();
     if (ImGui::Button("Put back", ImVec2(-FLT_MIN, 0.0f))) run("put_back");

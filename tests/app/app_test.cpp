@@ -392,6 +392,39 @@ TEST(ReviewApp, TabletCalibrationByFourTaps) {
   EXPECT_EQ(again->app().display_mapping().calibration, app.display_mapping().calibration);
 }
 
+TEST(ReviewApp, TwoSubPanelsEachMovedOnItsOwn) {
+  auto r = open_replay(args_for("fig11_vent.jsonl"));
+  ASSERT_TRUE(r);
+  ASSERT_TRUE(r->play_all());
+  App& app = r->app();
+  // A second vent beside the first, drawn with the pen.
+  double t = 1e5;
+  for (int i = 0; i <= 200; ++i) {
+    const double a = 2.0 * std::numbers::pi * i / 190.0;  // a little past the start, as a hand closes a circle
+    PenInput p;
+    p.px = app.plane_to_px({560.0 + 35.0 * std::cos(a), 215.0 + 35.0 * std::sin(a)});
+    p.tip = true;
+    app.pen(p, t += 5.0);
+  }
+  PenInput up;
+  up.tip = false;
+  app.pen(up, t += 5.0);
+  app.ui_frame(t);
+  ASSERT_EQ(app.document().strokes.size(), 2u);
+  ASSERT_TRUE(app.command({"cut", {}}, t)) << app.last_error();
+  ASSERT_EQ(app.derived().cuts.size(), 2u);
+  EXPECT_EQ(app.selected_cut(), 1u) << "a new cut selects itself";
+  ASSERT_TRUE(app.command({"select_subpanel", 0.0}, t));
+  ASSERT_TRUE(app.command({"move_out", 10.0}, t));
+  ASSERT_TRUE(app.command({"toggle_subpanel", {}}, t));
+  EXPECT_EQ(app.document().cuts[0].move_out_mm, 35.0);
+  EXPECT_TRUE(app.document().cuts[0].hidden);
+  EXPECT_EQ(app.document().cuts[1].move_out_mm, 0.0);
+  EXPECT_FALSE(app.document().cuts[1].hidden);
+  EXPECT_FALSE(app.command({"select_subpanel", 2.0}, t));
+  for (const auto& c : app.derived().cuts) expect_cut_area_matches_loop(c);
+}
+
 TEST(ReviewApp, FailedCommandsLeaveTheDocumentAsItWas) {
   auto r = open_replay(args_for("fig11_vent.jsonl"));
   ASSERT_TRUE(r);
