@@ -27,7 +27,8 @@ void BM_AppFrameWhileDrawing1080p(benchmark::State& state) {
   }
   app::App& a = **opened;
   a.set_viewport(1920, 1080);
-  auto renderer = engine::Renderer::create({.msaa_samples = uint32_t(state.range(0))});
+  auto renderer = engine::Renderer::create(
+      {.msaa_samples = uint32_t(state.range(0)), .msaa_samples_on_cpu = uint32_t(state.range(0))});
   if (!renderer) {
     state.SkipWithError(renderer.error().c_str());
     return;

@@ -13,6 +13,10 @@
 
 namespace tapeline::app {
 
+// The app renders without multisampling on a CPU Vulkan device (lavapipe): at 1080p it costs ~60 % of the frame
+// there (97 ms against 38 ms for the bundled panel, bench/app_benchmarks.cpp); GPUs keep 4x.
+inline constexpr uint32_t kAppMsaaOnCpu = 1;
+
 struct ReplayArgs {
   AppOptions app;
   std::string events;                   // the events file (README "Events file")

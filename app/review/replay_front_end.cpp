@@ -89,7 +89,8 @@ tl::expected<std::unique_ptr<Replay>, std::string> Replay::open(const ReplayArgs
   if (!app) return tl::unexpected(app.error());
   r->m_app = std::move(*app);
   r->m_app->set_viewport(args.width, args.height);
-  auto renderer = engine::Renderer::create({.validation = args.validation, .device_filter = args.device_filter});
+  auto renderer = engine::Renderer::create(
+      {.validation = args.validation, .device_filter = args.device_filter, .msaa_samples_on_cpu = kAppMsaaOnCpu});
   if (!renderer) return tl::unexpected(renderer.error());
   r->m_renderer = std::move(*renderer);
   if (auto ok = r->m_app->attach(*r->m_renderer); !ok) return tl::unexpected(ok.error());

@@ -259,7 +259,8 @@ int run_window(const WindowArgs& args) {
     if (glfwCreateWindowSurface(instance, window, nullptr, &surface) != VK_SUCCESS) return VkSurfaceKHR(VK_NULL_HANDLE);
     return surface;
   };
-  auto renderer = engine::Renderer::create({.validation = args.validation, .window = target});
+  auto renderer =
+      engine::Renderer::create({.validation = args.validation, .msaa_samples_on_cpu = kAppMsaaOnCpu, .window = target});
   if (!renderer) return fail(renderer.error());
   {
     auto loaded = load_in_background(window, **renderer, app_options_for(window, args.app));

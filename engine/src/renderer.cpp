@@ -327,7 +327,9 @@ tl::expected<std::unique_ptr<Renderer>, std::string> Renderer::create(const Rend
   auto counts = props.limits.framebufferColorSampleCounts & props.limits.framebufferDepthSampleCounts;
   uint32_t s = 1;
   for (uint32_t want : {8u, 4u, 2u}) {
-    if (want <= options.msaa_samples && (counts & static_cast<vk::SampleCountFlagBits>(want))) {
+    const uint32_t asked =
+        impl->info.is_cpu && options.msaa_samples_on_cpu > 0 ? options.msaa_samples_on_cpu : options.msaa_samples;
+    if (want <= asked && (counts & static_cast<vk::SampleCountFlagBits>(want))) {
       s = want;
       break;
     }
@@ -421,12 +423,14 @@ tl::expected<uint32_t, std::string> Renderer::Impl::record_scene(const Frame& fr
       for (const auto& k : corners) curve_vertices.push_back({a, b, glm::vec4(k.x, k.y, c.width_px, 0), c.color});
     }
   }
-  I.curve_buffer = detail::Buffer{};
+  // The curve vertices go into one host buffer kept between frames (grown when a frame needs more).
   if (!curve_vertices.empty()) {
-    auto cb =
-        I.ctx->make_host_buffer(curve_vertices.size() * sizeof(CurveVertex), vk::BufferUsageFlagBits::eVertexBuffer);
-    if (!cb) return tl::unexpected(cb.error());
-    curve_buffer = std::move(*cb);
+    if (I.curve_buffer.size < curve_vertices.size() * sizeof(CurveVertex)) {
+      auto cb = I.ctx->make_host_buffer(2 * curve_vertices.size() * sizeof(CurveVertex),
+                                        vk::BufferUsageFlagBits::eVertexBuffer);
+      if (!cb) return tl::unexpected(cb.error());
+      curve_buffer = std::move(*cb);
+    }
     void* p = curve_buffer.memory.mapMemory(0, curve_vertices.size() * sizeof(CurveVertex));
     std::memcpy(p, curve_vertices.data(), curve_vertices.size() * sizeof(CurveVertex));
     curve_buffer.memory.unmapMemory();

@@ -87,6 +87,8 @@ struct RendererOptions {
   bool validation = false;             // load VK_LAYER_KHRONOS_validation and count its messages
   std::string device_filter;           // substring of the device name to require ("llvmpipe"); empty = prefer a GPU
   uint32_t msaa_samples = 4;           // requested; clamped to what the device supports (1 = off)
+  uint32_t msaa_samples_on_cpu = 0;    // requested instead on a CPU device (lavapipe), where multisampling is the
+                                       //   largest cost of a frame; 0 = msaa_samples
   std::optional<WindowTarget> window;  // also present to a window surface (swapchain)
 };
 
