@@ -23,6 +23,10 @@ constexpr glm::vec4 kRawInkColor{0.35f, 0.35f, 0.38f, 0.45f};
 constexpr glm::vec4 kInkColor{0.10f, 0.10f, 0.12f, 1.0f};
 constexpr glm::vec4 kLoopColor{0.10f, 0.60f, 0.20f, 1.0f};
 constexpr glm::vec4 kSeamColor{0.65f, 0.10f, 0.10f, 1.0f};
+constexpr glm::vec4 kGapColor{0.85f, 0.10f, 0.10f, 1.0f};
+// A free end of an open loop is marked by a ring of this radius on the plane, mm, drawn with this many sides.
+constexpr double kGapMarkMm = 4.0;
+constexpr int kGapMarkSides = 24;
 constexpr glm::vec3 kSubpanelAlbedo{0.80f, 0.66f, 0.52f};
 // Curves on the plane are drawn this far in front of the panel's nearest point, so the driver's view shows them
 // over the surface, mm.
@@ -35,6 +39,31 @@ std::vector<glm::vec3> lifted(const g::ImagingPlane& plane, double depth, const 
   std::vector<glm::vec3> out;
   out.reserve(uv.size());
   for (const auto& p : uv) out.emplace_back(plane.from_plane(p) + depth * plane.forward);
+  return out;
+}
+
+// The ends of the open loop's curves that no other curve comes within the gap tolerance of: where it does not close.
+std::vector<glm::dvec2> free_ends(const std::vector<g::AcceptedCurve>& curves, double tolerance_mm) {
+  std::vector<glm::dvec2> out;
+  for (std::size_t i = 0; i < curves.size(); ++i) {
+    const auto& c = curves[i].curve;
+    if (c.closed || c.pieces.empty()) continue;
+    for (const glm::dvec2 end : {c.pieces.front().a, c.pieces.back().b}) {
+      bool near = false;
+      for (std::size_t j = 0; j < curves.size() && !near; ++j)
+        near = j != i && !curves[j].curve.pieces.empty() && curves[j].curve.closest(end).distance <= tolerance_mm;
+      if (!near) out.push_back(end);
+    }
+  }
+  return out;
+}
+
+std::vector<glm::dvec2> ring(glm::dvec2 c, double r) {
+  std::vector<glm::dvec2> out;
+  for (int k = 0; k < kGapMarkSides; ++k) {
+    const double a = 2.0 * 3.14159265358979323846 * k / kGapMarkSides;
+    out.push_back(c + r * glm::dvec2(std::cos(a), std::sin(a)));
+  }
   return out;
 }
 
@@ -151,6 +180,10 @@ tl::expected<engine::Frame, std::string> App::scene(engine::Renderer& renderer) 
     for (const auto& a : m_derived.open_curves)
       f.curves.push_back(
           {lifted(plane, depth, a.curve.polygon(kLoopChordToleranceMm)), kAcceptedColor, 3.0f * s, a.curve.closed});
+    // Where the loop does not close yet (with two or more curves: one alone is still being drawn).
+    if (m_derived.open_curves.size() >= 2)
+      for (const auto& e : free_ends(m_derived.open_curves, m_inputs->options.loop.gap_tolerance_mm))
+        f.curves.push_back({lifted(plane, depth, ring(e, kGapMarkMm)), kGapColor, 2.5f * s, true});
   }
   if (!m_doc.strokes.empty() && !m_doc.strokes.back().accepted) {
     std::vector<glm::dvec2> raw;

@@ -122,6 +122,19 @@ TEST(ReviewApp, Fig9FlowOffsetsTypedClosedCutMovedOut) {
   expect_no_validation_messages(*r);
 }
 
+TEST(ReviewApp, AnOpenLoopSaysWhyAndShowsWhere) {
+  auto r = open_replay(args_for("open_loop.jsonl"));
+  ASSERT_TRUE(r);
+  ASSERT_TRUE(r->play_all());
+  App& app = r->app();
+  ASSERT_EQ(app.derived().open_curves.size(), 2u);
+  EXPECT_FALSE(app.derived().open_loop);
+  EXPECT_NE(app.derived().open_loop_problem.find("dangles"), std::string::npos) << app.derived().open_loop_problem;
+  EXPECT_FALSE(app.command({"cut", {}}, 1e6)) << "an open loop does not cut";
+  expect_golden(*r, "open_loop");  // the four free ends ringed in red
+  expect_no_validation_messages(*r);
+}
+
 TEST(ReviewApp, Fig11CircleOnAFlatFaceCutsAnAirVent) {
   auto r = open_replay(args_for("fig11_vent.jsonl"));
   ASSERT_TRUE(r);

@@ -138,7 +138,20 @@ def undo_redo():
             ['Undo and redo across a cut (made by make_events.py from tests/data/sketch/hood_loop.json)'])
 
 
+def open_loop():
+    """Two of the Fig. 9 strokes accepted: the loop does not close, its free ends are marked."""
+    f = Flow()
+    s = strokes_of('hood_loop')
+    for k in (0, 1):
+        f.stroke(s[k]['points'])
+    f.command('accept')
+    f.shot('open_loop')
+    f.write('tests/data/app/open_loop.jsonl',
+            ['Two strokes that do not close a loop (made by make_events.py from tests/data/sketch/hood_loop.json)'])
+
+
 if __name__ == '__main__':
+    open_loop()
     fig9()
     fig11()
     undo_redo()
