@@ -11,8 +11,13 @@ args=(--mesh "$src/assets/panel/panel.ply" --curves "$src/assets/panel/ground_tr
 "$cli" replay "${args[@]}" --events "$src/tests/data/app/fig9_hood.jsonl" --autosave "$work/autosave.json" --realtime --shots "$work/shots" \
   > "$work/killed.log" 2>&1 &
 pid=$!
-# Wait until the first autosave exists, then a little longer (a stroke or two more), then kill.
-for _ in $(seq 1 200); do [ -f "$work/autosave.json" ] && break; sleep 0.05; done
+# Wait until the first autosave exists (the first stroke is drawn; under the sanitizers, with other tests running,
+# opening the panel can take tens of seconds), then a little longer (a stroke or two more), then kill.
+for _ in $(seq 1 2400); do
+  [ -f "$work/autosave.json" ] && break
+  kill -0 $pid 2>/dev/null || { echo "the replay ended before its first autosave:"; cat "$work/killed.log"; exit 1; }
+  sleep 0.05
+done
 [ -f "$work/autosave.json" ] || { echo "no autosave appeared"; kill -9 $pid; exit 1; }
 sleep 2.5
 kill -9 $pid
