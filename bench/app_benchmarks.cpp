@@ -1,7 +1,8 @@
 // The review app's frame while drawing: a pen sample into the App, its ImGui frame, the scene and an offscreen
 // render at 1920x1080 of the bundled 60k-face panel with its feature curves, the ink and the panel — what the
 // window does per frame, without the swapchain. Counter pen_to_ink_ms: from the sample's arrival to the finished
-// frame that shows it (offscreen; a window adds the wait for its vsync slot and the compositor).
+// frame that shows it (offscreen; a window adds the wait for its vsync slot and the compositor). Counter
+// scene_passes_per_frame: the share of frames that drew the panel (the others started from the kept scene).
 #include "review/app.hpp"
 
 #include <benchmark/benchmark.h>
@@ -27,8 +28,9 @@ void BM_AppFrameWhileDrawing1080p(benchmark::State& state) {
   }
   app::App& a = **opened;
   a.set_viewport(1920, 1080);
-  auto renderer = engine::Renderer::create(
-      {.msaa_samples = uint32_t(state.range(0)), .msaa_samples_on_cpu = uint32_t(state.range(0))});
+  auto renderer = engine::Renderer::create({.msaa_samples = uint32_t(state.range(0)),
+                                            .msaa_samples_on_cpu = uint32_t(state.range(0)),
+                                            .reuse_scene = state.range(1) != 0});
   if (!renderer) {
     state.SkipWithError(renderer.error().c_str());
     return;
@@ -72,10 +74,21 @@ void BM_AppFrameWhileDrawing1080p(benchmark::State& state) {
     }
   }
   state.counters["pen_to_ink_ms"] = frames ? latency_sum / double(frames) : 0.0;
+  const auto& stats = (*renderer)->stats();
+  state.counters["scene_passes_per_frame"] = stats.frames ? double(stats.scene_passes) / double(stats.frames) : 0.0;
   renderer->reset();  // before the App's ImGui context
 }
-// Argument: MSAA samples (4: what the app uses; 1: without multisampling, lavapipe's largest cost at 1080p).
-BENCHMARK(BM_AppFrameWhileDrawing1080p)->Arg(4)->Arg(1)->Unit(benchmark::kMillisecond)->UseRealTime()->MinTime(3.0);
+// Arguments: MSAA samples (4: what the app asks for on a GPU; 1: what it asks for on lavapipe, where multisampling
+// is the largest cost at 1080p), then whether the renderer keeps the scene between frames (1, the app's way: a frame
+// while drawing draws only curves and UI over it; 0: every frame draws the panel too, the cost of a frame while
+// orbiting or moving a sub-panel out).
+BENCHMARK(BM_AppFrameWhileDrawing1080p)
+    ->Args({4, 1})
+    ->Args({1, 1})
+    ->Args({1, 0})
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime()
+    ->MinTime(3.0);
 
 }  // namespace
 }  // namespace tapeline::bench

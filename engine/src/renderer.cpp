@@ -52,13 +52,32 @@ struct GpuMesh {
   uint32_t index_count = 0;
 };
 
+// What the scene pass drew: a frame with the same key reuses the scene images.
+struct SceneKey {
+  glm::mat4 view{1.0f}, proj{1.0f};
+  glm::vec3 to_viewer{0.0f}, up{0.0f};
+  glm::vec4 background{0.0f};
+  std::vector<MeshDraw> meshes;
+  uint64_t mesh_generation = 0;
+};
+bool same_draw(const MeshDraw& a, const MeshDraw& b) {
+  return a.mesh == b.mesh && a.albedo == b.albedo && a.offset == b.offset && a.wireframe == b.wireframe;
+}
+bool same_scene(const SceneKey& a, const SceneKey& b) {
+  return a.view == b.view && a.proj == b.proj && a.to_viewer == b.to_viewer && a.up == b.up &&
+         a.background == b.background && a.mesh_generation == b.mesh_generation &&
+         std::equal(a.meshes.begin(), a.meshes.end(), b.meshes.begin(), b.meshes.end(), same_draw);
+}
+
 struct Target {
   uint32_t width = 0, height = 0;
-  vk::raii::Image color{nullptr}, depth{nullptr}, resolve{nullptr};
-  vk::raii::DeviceMemory color_mem{nullptr}, depth_mem{nullptr}, resolve_mem{nullptr};
-  vk::raii::ImageView color_view{nullptr}, depth_view{nullptr}, resolve_view{nullptr};
-  vk::raii::Framebuffer framebuffer{nullptr};
+  // The scene images (kept between frames) and the frame's own colour (and its resolve when multisampled).
+  vk::raii::Image scene_color{nullptr}, scene_depth{nullptr}, color{nullptr}, resolve{nullptr};
+  vk::raii::DeviceMemory scene_color_mem{nullptr}, scene_depth_mem{nullptr}, color_mem{nullptr}, resolve_mem{nullptr};
+  vk::raii::ImageView scene_color_view{nullptr}, scene_depth_view{nullptr}, color_view{nullptr}, resolve_view{nullptr};
+  vk::raii::Framebuffer scene_framebuffer{nullptr}, framebuffer{nullptr};
   detail::Buffer readback;
+  std::optional<SceneKey> scene;  // what the scene images hold; empty = nothing yet
 };
 }  // namespace
 
@@ -66,7 +85,10 @@ struct Renderer::Impl {
   std::unique_ptr<detail::Context> ctx;
   DeviceInfo info;
   vk::SampleCountFlagBits samples = vk::SampleCountFlagBits::e1;
-  vk::raii::RenderPass render_pass{nullptr};
+  vk::raii::RenderPass scene_pass{nullptr}, render_pass{nullptr};  // render_pass: the overlay (curves, ImGui)
+  bool reuse_scene = true;
+  uint64_t mesh_generation = 0;  // bumped by every upload and release
+  RenderStats stats;
   vk::raii::PipelineLayout mesh_layout{nullptr}, curve_layout{nullptr};
   vk::raii::Pipeline mesh_fill{nullptr}, mesh_fill_biased{nullptr}, mesh_wire{nullptr}, curve{nullptr};
   std::map<MeshId, GpuMesh> meshes;
@@ -84,6 +106,7 @@ struct Renderer::Impl {
 
   tl::expected<void, std::string> ensure_swapchain(uint32_t w, uint32_t h);
   tl::expected<uint32_t, std::string> record_scene(const Frame& frame, uint32_t width, uint32_t height);
+  void record_scene_pass(const Frame& frame, uint32_t width, uint32_t height, glm::vec3 key);
 
   void create_render_pass();
   void create_pipelines();
@@ -103,43 +126,68 @@ vk::raii::ShaderModule make_module(const vk::raii::Device& device, const uint32_
 }
 }  // namespace
 
+// Two passes a frame. The scene pass clears and draws the meshes into the scene images (colour, depth), which are
+// kept: a frame whose camera and meshes are those of the previous one skips it. The overlay pass starts from a copy
+// of the scene colour, tests curves against the kept scene depth (it never writes depth) and draws curves and the
+// ImGui frame; its colour (resolved when multisampled) ends in TRANSFER_SRC for the readback or the blit.
 void Renderer::Impl::create_render_pass() {
   const bool msaa = samples != vk::SampleCountFlagBits::e1;
-  std::vector<vk::AttachmentDescription> attachments;
+  const auto store = vk::AttachmentStoreOp::eStore;
+  const auto dont = vk::AttachmentStoreOp::eDontCare;
+  const auto clear = vk::AttachmentLoadOp::eClear;
+  const auto load = vk::AttachmentLoadOp::eLoad;
+  const auto any = vk::AttachmentLoadOp::eDontCare;
+  const auto depth_layout = vk::ImageLayout::eDepthStencilAttachmentOptimal;
+  vk::AttachmentReference color_ref{0, vk::ImageLayout::eColorAttachmentOptimal};
+  vk::AttachmentReference depth_ref{1, depth_layout};
+  vk::AttachmentReference resolve_ref{2, vk::ImageLayout::eColorAttachmentOptimal};
+  const auto fragment_tests =
+      vk::PipelineStageFlagBits::eEarlyFragmentTests | vk::PipelineStageFlagBits::eLateFragmentTests;
+  const auto color_out = vk::PipelineStageFlagBits::eColorAttachmentOutput;
+  const auto transfer = vk::PipelineStageFlagBits::eTransfer;
+  using A = vk::AccessFlagBits;
+
   // VkAttachmentDescription fields in their declared order, one attachment per statement
   // clang-format off
-  attachments.push_back({{}, kColorFormat, samples, vk::AttachmentLoadOp::eClear,
-                         msaa ? vk::AttachmentStoreOp::eDontCare : vk::AttachmentStoreOp::eStore,
-                         vk::AttachmentLoadOp::eDontCare, vk::AttachmentStoreOp::eDontCare, vk::ImageLayout::eUndefined,
-                         msaa ? vk::ImageLayout::eColorAttachmentOptimal : vk::ImageLayout::eTransferSrcOptimal});
-  attachments.push_back({{}, kDepthFormat, samples, vk::AttachmentLoadOp::eClear, vk::AttachmentStoreOp::eDontCare,
-                         vk::AttachmentLoadOp::eDontCare, vk::AttachmentStoreOp::eDontCare, vk::ImageLayout::eUndefined,
-                         vk::ImageLayout::eDepthStencilAttachmentOptimal});
+  std::vector<vk::AttachmentDescription> scene{
+      {{}, kColorFormat, samples, clear, store, any, dont, vk::ImageLayout::eUndefined, vk::ImageLayout::eTransferSrcOptimal},
+      {{}, kDepthFormat, samples, clear, store, any, dont, vk::ImageLayout::eUndefined, depth_layout}};
+  std::vector<vk::AttachmentDescription> overlay{
+      {{}, kColorFormat, samples, load, msaa ? dont : store, any, dont, vk::ImageLayout::eTransferDstOptimal,
+       msaa ? vk::ImageLayout::eColorAttachmentOptimal : vk::ImageLayout::eTransferSrcOptimal},
+      {{}, kDepthFormat, samples, load, store, any, dont, depth_layout, depth_layout}};
   if (msaa)
-    attachments.push_back({{}, kColorFormat, vk::SampleCountFlagBits::e1, vk::AttachmentLoadOp::eDontCare,
-                           vk::AttachmentStoreOp::eStore, vk::AttachmentLoadOp::eDontCare,
-                           vk::AttachmentStoreOp::eDontCare, vk::ImageLayout::eUndefined,
-                           vk::ImageLayout::eTransferSrcOptimal});
+    overlay.push_back({{}, kColorFormat, vk::SampleCountFlagBits::e1, any, store, any, dont,
+                       vk::ImageLayout::eUndefined, vk::ImageLayout::eTransferSrcOptimal});
   // clang-format on
-  vk::AttachmentReference color_ref{0, vk::ImageLayout::eColorAttachmentOptimal};
-  vk::AttachmentReference depth_ref{1, vk::ImageLayout::eDepthStencilAttachmentOptimal};
-  vk::AttachmentReference resolve_ref{2, vk::ImageLayout::eColorAttachmentOptimal};
-  vk::SubpassDescription subpass{{},
-                                 vk::PipelineBindPoint::eGraphics,
-                                 {},
-                                 color_ref,
-                                 msaa ? resolve_ref : vk::ArrayProxyNoTemporaries<const vk::AttachmentReference>{},
-                                 &depth_ref};
-  std::array<vk::SubpassDependency, 2> deps{
+  vk::SubpassDescription scene_subpass{{}, vk::PipelineBindPoint::eGraphics, {}, color_ref, {}, &depth_ref};
+  vk::SubpassDescription overlay_subpass{
+      {},
+      vk::PipelineBindPoint::eGraphics,
+      {},
+      color_ref,
+      msaa ? resolve_ref : vk::ArrayProxyNoTemporaries<const vk::AttachmentReference>{},
+      &depth_ref};
+  // Scene: after the last frame's copy and depth tests; before this frame's copy and depth tests.
+  std::array<vk::SubpassDependency, 2> scene_deps{
       vk::SubpassDependency{
-          VK_SUBPASS_EXTERNAL, 0, vk::PipelineStageFlagBits::eTransfer,
-          vk::PipelineStageFlagBits::eColorAttachmentOutput | vk::PipelineStageFlagBits::eEarlyFragmentTests,
-          vk::AccessFlagBits::eTransferRead,
-          vk::AccessFlagBits::eColorAttachmentWrite | vk::AccessFlagBits::eDepthStencilAttachmentWrite},
-      vk::SubpassDependency{0, VK_SUBPASS_EXTERNAL, vk::PipelineStageFlagBits::eColorAttachmentOutput,
-                            vk::PipelineStageFlagBits::eTransfer, vk::AccessFlagBits::eColorAttachmentWrite,
-                            vk::AccessFlagBits::eTransferRead}};
-  render_pass = vk::raii::RenderPass(ctx->device, vk::RenderPassCreateInfo{{}, attachments, subpass, deps});
+          VK_SUBPASS_EXTERNAL,
+          0,
+          transfer | fragment_tests,
+          color_out | fragment_tests,
+          {},
+          A::eColorAttachmentWrite | A::eDepthStencilAttachmentWrite | A::eDepthStencilAttachmentRead},
+      vk::SubpassDependency{0, VK_SUBPASS_EXTERNAL, color_out | fragment_tests, transfer | fragment_tests,
+                            A::eColorAttachmentWrite | A::eDepthStencilAttachmentWrite,
+                            A::eTransferRead | A::eDepthStencilAttachmentRead}};
+  // Overlay: after the copy of the scene colour and the scene's depth writes; before the readback or blit.
+  std::array<vk::SubpassDependency, 2> overlay_deps{
+      vk::SubpassDependency{VK_SUBPASS_EXTERNAL, 0, transfer | fragment_tests, color_out | fragment_tests,
+                            A::eTransferWrite | A::eDepthStencilAttachmentWrite,
+                            A::eColorAttachmentRead | A::eColorAttachmentWrite | A::eDepthStencilAttachmentRead},
+      vk::SubpassDependency{0, VK_SUBPASS_EXTERNAL, color_out, transfer, A::eColorAttachmentWrite, A::eTransferRead}};
+  scene_pass = vk::raii::RenderPass(ctx->device, vk::RenderPassCreateInfo{{}, scene, scene_subpass, scene_deps});
+  render_pass = vk::raii::RenderPass(ctx->device, vk::RenderPassCreateInfo{{}, overlay, overlay_subpass, overlay_deps});
 }
 
 void Renderer::Impl::create_pipelines() {
@@ -212,7 +260,7 @@ void Renderer::Impl::create_pipelines() {
                                                  &blend_opaque,
                                                  &dynamic,
                                                  *mesh_layout,
-                                                 *render_pass,
+                                                 *scene_pass,
                                                  0};
     return vk::raii::Pipeline(device, nullptr, pipeline_info);
   };
@@ -276,16 +324,22 @@ tl::expected<void, std::string> Renderer::Impl::ensure_target(uint32_t w, uint32
         ctx->device, vk::ImageViewCreateInfo{
                          {}, *img, vk::ImageViewType::e2D, format, {}, vk::ImageSubresourceRange{aspect, 0, 1, 0, 1}});
   };
-  target.color =
-      make_image(kColorFormat, samples,
-                 msaa ? vk::ImageUsageFlagBits::eColorAttachment | vk::ImageUsageFlagBits::eTransientAttachment
-                      : vk::ImageUsageFlagBits::eColorAttachment | vk::ImageUsageFlagBits::eTransferSrc);
+  using U = vk::ImageUsageFlagBits;
+  target.scene_color = make_image(kColorFormat, samples, U::eColorAttachment | U::eTransferSrc);
+  target.scene_color_mem = bind_image_memory(target.scene_color);
+  target.scene_color_view = make_view(target.scene_color, kColorFormat, vk::ImageAspectFlagBits::eColor);
+  target.scene_depth = make_image(kDepthFormat, samples, U::eDepthStencilAttachment);
+  target.scene_depth_mem = bind_image_memory(target.scene_depth);
+  target.scene_depth_view = make_view(target.scene_depth, kDepthFormat, vk::ImageAspectFlagBits::eDepth);
+  std::array<vk::ImageView, 2> scene_views{*target.scene_color_view, *target.scene_depth_view};
+  target.scene_framebuffer =
+      vk::raii::Framebuffer(ctx->device, vk::FramebufferCreateInfo{{}, *scene_pass, scene_views, w, h, 1});
+  target.color = make_image(
+      kColorFormat, samples,
+      msaa ? U::eColorAttachment | U::eTransferDst : U::eColorAttachment | U::eTransferDst | U::eTransferSrc);
   target.color_mem = bind_image_memory(target.color);
   target.color_view = make_view(target.color, kColorFormat, vk::ImageAspectFlagBits::eColor);
-  target.depth = make_image(kDepthFormat, samples, vk::ImageUsageFlagBits::eDepthStencilAttachment);
-  target.depth_mem = bind_image_memory(target.depth);
-  target.depth_view = make_view(target.depth, kDepthFormat, vk::ImageAspectFlagBits::eDepth);
-  std::vector<vk::ImageView> views{*target.color_view, *target.depth_view};
+  std::vector<vk::ImageView> views{*target.color_view, *target.scene_depth_view};
   if (msaa) {
     target.resolve = make_image(kColorFormat, vk::SampleCountFlagBits::e1,
                                 vk::ImageUsageFlagBits::eColorAttachment | vk::ImageUsageFlagBits::eTransferSrc);
@@ -323,6 +377,7 @@ tl::expected<std::unique_ptr<Renderer>, std::string> Renderer::create(const Rend
   impl->info.is_cpu = props.deviceType == vk::PhysicalDeviceType::eCpu;
   impl->info.api_version = props.apiVersion;
   impl->info.validation_enabled = options.validation;
+  impl->reuse_scene = options.reuse_scene;
   impl->info.wireframe_supported = impl->ctx->fill_mode_non_solid;
   auto counts = props.limits.framebufferColorSampleCounts & props.limits.framebufferDepthSampleCounts;
   uint32_t s = 1;
@@ -352,6 +407,7 @@ tl::expected<std::unique_ptr<Renderer>, std::string> Renderer::create(const Rend
 }
 
 const DeviceInfo& Renderer::device() const { return m_impl->info; }
+const RenderStats& Renderer::stats() const { return m_impl->stats; }
 
 tl::expected<void, std::string> Renderer::init_ui() try {
   auto& I = *m_impl;
@@ -392,6 +448,7 @@ tl::expected<MeshId, std::string> Renderer::upload_mesh(std::span<const float> p
   m.indices = std::move(*ix);
   m.index_count = static_cast<uint32_t>(indices.size());
   MeshId id = m_impl->next_id++;
+  ++m_impl->mesh_generation;
   m_impl->meshes.emplace(id, std::move(m));
   return id;
 } catch (const vk::SystemError& e) {
@@ -401,9 +458,53 @@ tl::expected<MeshId, std::string> Renderer::upload_mesh(std::span<const float> p
 void Renderer::release_mesh(MeshId id) {
   m_impl->ctx->device.waitIdle();
   m_impl->meshes.erase(id);
+  ++m_impl->mesh_generation;
 }
 
-// Records the scene's render pass into `cmd` (begun, not ended); the colour result is left in the resolve (or
+// Key light: above and to the left of the eye, as in a design studio (unit, world).
+static glm::vec3 key_light(const Camera& camera) {
+  const glm::vec3 v = glm::normalize(camera.to_viewer);
+  const glm::vec3 up = glm::normalize(camera.up);
+  const glm::vec3 side = glm::normalize(glm::cross(up, v));
+  return glm::normalize(0.55f * v + 0.70f * up - 0.45f * side);
+}
+
+// Records the scene pass (clear, every mesh) into `cmd`: the scene images hold the result afterwards.
+void Renderer::Impl::record_scene_pass(const Frame& frame, uint32_t width, uint32_t height, glm::vec3 key) {
+  std::array<vk::ClearValue, 2> clears;
+  clears[0].color = vk::ClearColorValue(
+      std::array<float, 4>{frame.background.r, frame.background.g, frame.background.b, frame.background.a});
+  clears[1].depthStencil = vk::ClearDepthStencilValue{1.0f, 0};
+  cmd.beginRenderPass(
+      vk::RenderPassBeginInfo{*scene_pass, *target.scene_framebuffer, vk::Rect2D{{0, 0}, {width, height}}, clears},
+      vk::SubpassContents::eInline);
+  cmd.setViewport(0, vk::Viewport{0, 0, float(width), float(height), 0, 1});
+  cmd.setScissor(0, vk::Rect2D{{0, 0}, {width, height}});
+  const glm::mat4 vp = frame.camera.proj * frame.camera.view;
+  const glm::vec3 v = glm::normalize(frame.camera.to_viewer);
+  for (const auto& d : frame.meshes) {
+    const auto& m = meshes.at(d.mesh);
+    const bool wire = d.wireframe && *mesh_wire;
+    MeshPush push{vp, glm::vec4(d.albedo, 0), glm::vec4(d.offset, 0), glm::vec4(key, 0), glm::vec4(v, 0)};
+    cmd.bindPipeline(vk::PipelineBindPoint::eGraphics, wire ? *mesh_fill_biased : *mesh_fill);
+    cmd.bindVertexBuffers(0, {*m.positions.buffer, *m.normals.buffer}, {vk::DeviceSize{0}, vk::DeviceSize{0}});
+    cmd.bindIndexBuffer(*m.indices.buffer, 0, vk::IndexType::eUint32);
+    cmd.pushConstants<MeshPush>(*mesh_layout, vk::ShaderStageFlagBits::eVertex | vk::ShaderStageFlagBits::eFragment, 0,
+                                push);
+    cmd.drawIndexed(m.index_count, 1, 0, 0, 0);
+    if (wire) {
+      push.to_viewer.w = 1.0f;
+      cmd.bindPipeline(vk::PipelineBindPoint::eGraphics, *mesh_wire);
+      cmd.pushConstants<MeshPush>(*mesh_layout, vk::ShaderStageFlagBits::eVertex | vk::ShaderStageFlagBits::eFragment,
+                                  0, push);
+      cmd.drawIndexed(m.index_count, 1, 0, 0, 0);
+    }
+  }
+  cmd.endRenderPass();
+}
+
+// Records the frame into `cmd` (begun, not ended): the scene pass where the camera or the meshes changed, the copy
+// of the scene colour, the overlay pass; the colour result is left in the resolve (or
 // colour) image in TRANSFER_SRC layout. Returns the number of curve vertices drawn.
 tl::expected<uint32_t, std::string> Renderer::Impl::record_scene(const Frame& frame, uint32_t width, uint32_t height) {
   auto& I = *this;
@@ -436,46 +537,34 @@ tl::expected<uint32_t, std::string> Renderer::Impl::record_scene(const Frame& fr
     curve_buffer.memory.unmapMemory();
   }
 
-  const glm::mat4 vp = frame.camera.proj * frame.camera.view;
-  const glm::vec3 v = glm::normalize(frame.camera.to_viewer);
-  const glm::vec3 up = glm::normalize(frame.camera.up);
-  const glm::vec3 side = glm::normalize(glm::cross(up, v));
-  // Key light: above and to the left of the eye, as in a design studio.
-  const glm::vec3 key = glm::normalize(0.55f * v + 0.70f * up - 0.45f * side);
-
+  SceneKey key{frame.camera.view, frame.camera.proj, frame.camera.to_viewer, frame.camera.up,
+               frame.background,  frame.meshes,      I.mesh_generation};
   cmd.reset();
   cmd.begin(vk::CommandBufferBeginInfo{vk::CommandBufferUsageFlagBits::eOneTimeSubmit});
-  std::array<vk::ClearValue, 3> clears;
-  clears[0].color = vk::ClearColorValue(
-      std::array<float, 4>{frame.background.r, frame.background.g, frame.background.b, frame.background.a});
-  clears[1].depthStencil = vk::ClearDepthStencilValue{1.0f, 0};
-  clears[2].color = clears[0].color;
-  const uint32_t clear_count = I.samples == vk::SampleCountFlagBits::e1 ? 2u : 3u;
-  cmd.beginRenderPass(vk::RenderPassBeginInfo{*I.render_pass, *I.target.framebuffer,
-                                              vk::Rect2D{{0, 0}, {width, height}}, clear_count, clears.data()},
-                      vk::SubpassContents::eInline);
+  ++I.stats.frames;
+  if (!I.reuse_scene || !I.target.scene || !same_scene(*I.target.scene, key)) {
+    I.record_scene_pass(frame, width, height, key_light(frame.camera));
+    I.target.scene = std::move(key);
+    ++I.stats.scene_passes;
+  }
+  // The frame's colour starts as the scene's.
+  const vk::ImageSubresourceRange range{vk::ImageAspectFlagBits::eColor, 0, 1, 0, 1};
+  cmd.pipelineBarrier(vk::PipelineStageFlagBits::eTransfer | vk::PipelineStageFlagBits::eColorAttachmentOutput,
+                      vk::PipelineStageFlagBits::eTransfer, {}, {}, {},
+                      layout_barrier({}, vk::AccessFlagBits::eTransferWrite, vk::ImageLayout::eUndefined,
+                                     vk::ImageLayout::eTransferDstOptimal, *I.target.color, range));
+  const vk::ImageSubresourceLayers layers{vk::ImageAspectFlagBits::eColor, 0, 0, 1};
+  cmd.copyImage(*I.target.scene_color, vk::ImageLayout::eTransferSrcOptimal, *I.target.color,
+                vk::ImageLayout::eTransferDstOptimal,
+                vk::ImageCopy{layers, {0, 0, 0}, layers, {0, 0, 0}, vk::Extent3D{width, height, 1}});
+
+  cmd.beginRenderPass(
+      vk::RenderPassBeginInfo{*I.render_pass, *I.target.framebuffer, vk::Rect2D{{0, 0}, {width, height}}},
+      vk::SubpassContents::eInline);
   cmd.setViewport(0, vk::Viewport{0, 0, float(width), float(height), 0, 1});
   cmd.setScissor(0, vk::Rect2D{{0, 0}, {width, height}});
-
-  for (const auto& d : frame.meshes) {
-    const auto& m = I.meshes.at(d.mesh);
-    const bool wire = d.wireframe && *I.mesh_wire;
-    MeshPush push{vp, glm::vec4(d.albedo, 0), glm::vec4(d.offset, 0), glm::vec4(key, 0), glm::vec4(v, 0)};
-    cmd.bindPipeline(vk::PipelineBindPoint::eGraphics, wire ? *I.mesh_fill_biased : *I.mesh_fill);
-    cmd.bindVertexBuffers(0, {*m.positions.buffer, *m.normals.buffer}, {vk::DeviceSize{0}, vk::DeviceSize{0}});
-    cmd.bindIndexBuffer(*m.indices.buffer, 0, vk::IndexType::eUint32);
-    cmd.pushConstants<MeshPush>(*I.mesh_layout, vk::ShaderStageFlagBits::eVertex | vk::ShaderStageFlagBits::eFragment,
-                                0, push);
-    cmd.drawIndexed(m.index_count, 1, 0, 0, 0);
-    if (wire) {
-      push.to_viewer.w = 1.0f;
-      cmd.bindPipeline(vk::PipelineBindPoint::eGraphics, *I.mesh_wire);
-      cmd.pushConstants<MeshPush>(*I.mesh_layout, vk::ShaderStageFlagBits::eVertex | vk::ShaderStageFlagBits::eFragment,
-                                  0, push);
-      cmd.drawIndexed(m.index_count, 1, 0, 0, 0);
-    }
-  }
   if (!curve_vertices.empty()) {
+    const glm::mat4 vp = frame.camera.proj * frame.camera.view;
     CurvePush push{vp, glm::vec4(float(width), float(height), kCurveDepthPull, 0)};
     cmd.bindPipeline(vk::PipelineBindPoint::eGraphics, *I.curve);
     cmd.bindVertexBuffers(0, {*curve_buffer.buffer}, {vk::DeviceSize{0}});

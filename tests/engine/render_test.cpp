@@ -266,6 +266,62 @@ TEST_F(Render, CutSeamCloseUpInWireframe) {
   EXPECT_TRUE(g.ok) << g.message;
 }
 
+// A frame that changes only its curves starts from the kept scene (no scene pass) and gives the image a full
+// redraw gives, byte for byte: curves in front of and behind the panel, so the kept depth is tested too.
+TEST_F(Render, KeptSceneGivesTheImageOfAFullRedraw) {
+  const auto b = panel_bounds();
+  const glm::vec3 c = 0.5f * (b.min + b.max);
+  auto curve = [&](float z, float dy, glm::vec4 color) {  // across the middle 80 % of the panel, inside its outline
+    engine::CurveDraw d;
+    for (int i = 0; i <= 40; ++i) {
+      const float x = b.min.x + (b.max.x - b.min.x) * (0.1f + 0.8f * float(i) / 40.0f);
+      d.points.emplace_back(x, c.y + dy + 20.0f * std::sin(0.2f * float(i)), z);
+    }
+    d.color = color;
+    d.width_px = 3.0f;
+    return d;
+  };
+  engine::Frame f;
+  f.camera = driver(480.0f / 200.0f);
+  f.meshes.push_back({.mesh = s_panel_id});
+  f.curves.push_back(curve(b.max.z + 50.0f, 0.0f, {0.9f, 0.2f, 0.1f, 1.0f}));
+  const auto before = s_renderer->stats();
+  (void)render(f, 480, 200);
+  EXPECT_EQ(s_renderer->stats().scene_passes, before.scene_passes + 1) << "a new image size draws the scene";
+
+  f.curves = {curve(b.max.z + 50.0f, 30.0f, {0.1f, 0.6f, 0.2f, 1.0f}),    // in front of the panel
+              curve(b.min.z - 50.0f, -30.0f, {0.1f, 0.2f, 0.9f, 1.0f})};  // behind it: hidden by the kept depth
+  const auto kept = render(f, 480, 200);
+  EXPECT_EQ(s_renderer->stats().scene_passes, before.scene_passes + 1) << "only the curves changed";
+  EXPECT_EQ(s_renderer->stats().frames, before.frames + 2);
+
+  auto fresh = engine::Renderer::create({.validation = true, .device_filter = "llvmpipe", .reuse_scene = false});
+  ASSERT_TRUE(fresh.has_value()) << fresh.error();
+  const auto buffers = geometry::render_buffers(*s_panel);
+  auto id = (*fresh)->upload_mesh(buffers.positions, buffers.normals, buffers.indices);
+  ASSERT_TRUE(id.has_value()) << id.error();
+  f.meshes[0].mesh = *id;
+  auto full = (*fresh)->render(f, 480, 200);
+  ASSERT_TRUE(full.has_value()) << full.error();
+  EXPECT_TRUE(full->rgba == kept.rgba) << "the kept scene differs from a full redraw";
+  EXPECT_TRUE((*fresh)->validation_messages().empty());
+  size_t blue = 0, green = 0;
+  for (size_t i = 0; i < kept.rgba.size(); i += 4) {
+    blue += kept.rgba[i + 2] > 200 && kept.rgba[i] < 60;
+    green += kept.rgba[i + 1] > 120 && kept.rgba[i] < 60 && kept.rgba[i + 2] < 90;
+  }
+  EXPECT_GT(green, 400u) << "the curve in front of the panel shows";
+  EXPECT_EQ(blue, 0u) << "the curve behind the panel shows";
+
+  f.meshes[0].mesh = s_panel_id;
+  f.meshes[0].offset = glm::vec3(0, 0, 5);
+  (void)render(f, 480, 200);
+  EXPECT_EQ(s_renderer->stats().scene_passes, before.scene_passes + 2) << "a moved mesh draws the scene";
+  f.camera = engine::orbit_camera(b, 20.0f, 10.0f, {0, 1, 0}, {0, 0, -1}, 480.0f / 200.0f);
+  (void)render(f, 480, 200);
+  EXPECT_EQ(s_renderer->stats().scene_passes, before.scene_passes + 3) << "a new camera draws the scene";
+}
+
 TEST_F(Render, RejectsBadInput) {
   EXPECT_FALSE(s_renderer->render({}, 0, 10).has_value());
   engine::Frame f;

@@ -6,7 +6,9 @@
 // and falls back to lavapipe (llvmpipe). The Khronos validation layer can be enabled; every message it
 // sends is counted and kept so tests can fail on it.
 // and a Dear ImGui frame over it (init_ui, Frame::ui).
-// Does not support: textures, transparency sorting of meshes, on-screen swapchains (see window.hpp).
+// Frames that change only curves and the ImGui frame reuse the meshes' colour and depth of the previous frame
+// (RendererOptions::reuse_scene), so a frame while drawing costs the curves, the UI and one image copy.
+// Does not support: textures, transparency sorting of meshes.
 #pragma once
 
 #include <vulkan/vulkan_core.h>
@@ -90,6 +92,14 @@ struct RendererOptions {
   uint32_t msaa_samples_on_cpu = 0;    // requested instead on a CPU device (lavapipe), where multisampling is the
                                        //   largest cost of a frame; 0 = msaa_samples
   std::optional<WindowTarget> window;  // also present to a window surface (swapchain)
+  bool reuse_scene = true;             // draw the meshes again only when the camera, the meshes, their placement or
+                                       //   the image size changed; a frame that only changes curves and the ImGui
+                                       //   frame (drawing) starts from the kept scene images. false = every frame
+};
+
+struct RenderStats {
+  uint64_t frames = 0;        // render() and present() calls that drew a frame
+  uint64_t scene_passes = 0;  // of those, the frames that drew the meshes (the others reused the kept scene)
 };
 
 struct DeviceInfo {
@@ -123,6 +133,7 @@ class Renderer {
   tl::expected<void, std::string> init_ui();
 
   [[nodiscard]] const DeviceInfo& device() const;
+  [[nodiscard]] const RenderStats& stats() const;
   // Validation messages received so far (warnings and errors), oldest first.
   [[nodiscard]] std::vector<std::string> validation_messages() const;
 
