@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # The main job: build Tapeline and open the review app on the bundled default instrument panel.
 # With a display this opens the app window (draw with the pen or the mouse; the session autosaves to
-# out/session.json and is recovered after a crash). Without one it replays the bundled Fig. 9 demo headless (strokes
+# out/session.json, the next start goes on from it, and after a crash the next start offers to recover it). Without one it replays the bundled Fig. 9 demo headless (strokes
 # beside the hood's feature curves, a typed 15 mm offset, the loop closed, cut and moved out) and writes its
 # screenshots and session to out/demo/.
 set -euo pipefail
@@ -12,7 +12,10 @@ cmake --build build --target tapeline
 mkdir -p out
 panel=(--mesh assets/panel/panel.ply --curves assets/panel/ground_truth.json)
 if [ -n "${DISPLAY:-}" ] && build/app/tapeline app --help >/dev/null 2>&1; then
-  exec build/app/tapeline app "${panel[@]}" --autosave out/session.json --recover
+  # The last session goes on where it ended; after a crash the app offers its autosave instead (a dialog).
+  resume=()
+  if [ -f out/session.json ] && [ ! -f out/session.json.open ]; then resume=(--session out/session.json); fi
+  exec build/app/tapeline app "${panel[@]}" "${resume[@]}" --autosave out/session.json
 fi
 build/app/tapeline replay "${panel[@]}" --events tests/data/app/fig9_hood.jsonl --shots out/demo \
   --session-out out/demo/session.json

@@ -197,6 +197,7 @@ set_tests_properties(cli.sketch_extracts_curves PROPERTIES
 # The review app, headless through the replay front-end (lavapipe, validation on).
 add_executable(app_tests
   app/app_test.cpp
+  app/recovery_test.cpp
   app/session_io_test.cpp
   engine/golden.cpp)
 target_include_directories(app_tests PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/include ${CMAKE_CURRENT_SOURCE_DIR}/engine)

@@ -117,6 +117,7 @@ tl::expected<std::unique_ptr<App>, std::string> App::open(const AppOptions& opti
   app->m_ui = std::make_unique<Ui>();
   app->m_gpu = std::make_unique<Gpu>();
   app->init_ui();
+  if (auto ok = app->begin_autosaving(); !ok) return tl::unexpected(ok.error());
   return app;
 }
 
@@ -267,6 +268,7 @@ tl::expected<void, std::string> App::run_command(const CommandInput& c, double /
     m_ui->message = "exported " + std::to_string(report->files.size()) + " files to " + dir;
     return {};
   }
+  if (n == "recover_autosave" || n == "discard_autosave") return answer_recovery(n);
   if (n == "driver_view") {
     m_view = View{};
     return {};
@@ -297,6 +299,7 @@ double App::shown_move_out_mm(std::size_t cut) const { return cut < m_move_shown
 
 tl::expected<void, std::string> App::flush_autosave() {
   if (m_options.autosave_path.empty() || !m_autosave_dirty) return {};
+  if (m_offer) return {};  // the offered autosave is not overwritten before it is answered
   if (auto ok = write_session(m_doc, m_options.autosave_path); !ok) return ok;
   m_autosave_dirty = false;
   m_last_autosave_ms = m_now_ms;
@@ -348,7 +351,7 @@ void App::pen(const PenInput& p, double t_ms) {
   }
   // The tip: on the panel it draws (driver's view) or orbits; on the ImGui panel it is the ImGui mouse.
   if (now.tip && !prev.tip) {
-    m_ink->ui_captured = over_panel(px);
+    m_ink->ui_captured = over_panel(px) || m_offer.has_value();  // an open recovery offer takes every tap
     if (m_ink->ui_captured) {
       io.MouseDown[0] = true;
     } else if (m_view.mode == ViewMode::driver) {

@@ -8,7 +8,7 @@
 // next reading, barrel 2 click: previous; barrel 1 drag: orbit, barrel 2 drag: pan; the ImGui panel lists the
 // readings (a tap picks), takes the offset distance (typed or stepped), closes and cuts; the next stroke accepts
 // the shown reading; cuts, move-out (animated), put back, hide; undo/redo of every document change; sessions;
-// autosave on change.
+// autosave on change; after an unclean exit the next start offers the autosave (recovery.cpp).
 // Does not support (yet): life-size mode, tablet calibration on screen, long work off the render thread.
 #pragma once
 
@@ -95,10 +95,22 @@ class App {
     return m_doc.cuts.empty() ? 0 : std::min(m_selected_cut, m_doc.cuts.size() - 1);
   }
   // Where a widget of the panel was in the last frame (px, top left and bottom right), for tests that tap it:
-  // "readings", "offset_field", "offset_drag", "accept", "cut", "undo", "redo".
+  // "readings", "offset_field", "offset_drag", "accept", "cut", "undo", "redo"; "recover", "start_fresh" (the
+  // recovery offer).
   [[nodiscard]] std::optional<std::pair<glm::dvec2, glm::dvec2>> widget_rect(const std::string& name) const;
-  // Writes the autosave now if the document changed since the last one.
+  // Writes the autosave now if the document changed since the last one (not while a recovery offer is open).
   tl::expected<void, std::string> flush_autosave();
+  // A clean exit: the last autosave, then the autosave's "open" marker goes (recovery.cpp). Front-ends call it last.
+  tl::expected<void, std::string> close();
+
+  // The autosave a start after an unclean exit offers (recover_autosave / discard_autosave answer it).
+  struct RecoveryOffer {
+    std::string path;        // the autosave
+    std::string written_at;  // local time of its last write, "YYYY-MM-DD HH:MM:SS"
+    std::size_t strokes = 0, cuts = 0;
+    std::string problem;  // why it cannot be read; empty: it can
+  };
+  [[nodiscard]] const std::optional<RecoveryOffer>& recovery_offer() const { return m_offer; }
 
   struct View {
     ViewMode mode = ViewMode::driver;
@@ -124,6 +136,11 @@ class App {
   void drag_view(int button, glm::dvec2 delta_px);  // 0: orbit, 1: pan
   void init_ui();
   void build_panel();
+  void build_recovery_offer();
+  void keep_rect_of_last_item(const char* name);
+  [[nodiscard]] std::string marker_path() const;
+  tl::expected<void, std::string> begin_autosaving();
+  tl::expected<void, std::string> answer_recovery(const std::string& answer);
   [[nodiscard]] bool over_panel(glm::dvec2 px) const;
   [[nodiscard]] engine::Camera camera() const;
   void fail(const std::string& message);
@@ -145,6 +162,7 @@ class App {
   std::vector<double> m_move_shown;  // per cut, animated towards the document's move_out_mm
   bool m_autosave_dirty = false;
   bool m_recovered = false;
+  std::optional<RecoveryOffer> m_offer;
   std::size_t m_selected_cut = SIZE_MAX;                                 // view state, not in the document
   input::DisplayMapping m_mapping;                                       // tablet -> window pixels
   std::optional<std::vector<input::CalibrationTap>> m_calibration_taps;  // while calibrating

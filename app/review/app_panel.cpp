@@ -130,6 +130,7 @@ void App::ui_frame(double t_ms) {
   for (int pass = 0; pass < passes; ++pass) {
     ImGui::NewFrame();
     build_panel();
+    build_recovery_offer();
     ImGui::Render();
   }
   for (int code : m_ui->keys_to_release) io.KeysDown[code] = false;

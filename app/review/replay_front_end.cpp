@@ -163,12 +163,18 @@ int run_replay(const ReplayArgs& args) {
   auto replay = Replay::open(args);
   if (!replay) return fail(replay.error());
   Replay& r = **replay;
+  if (const auto& offer = r.app().recovery_offer())
+    std::cout << "the last run did not close cleanly: its autosave " << offer->path << " (" << offer->written_at << ", "
+              << offer->strokes << " strokes, " << offer->cuts << " cuts"
+              << (offer->problem.empty() ? "" : ", unreadable")
+              << ") is on offer and is not overwritten until answered (commands recover_autosave, "
+                 "discard_autosave; --recover takes it without asking)\n";
   if (auto ok = r.play_all(); !ok) return fail(ok.error());
   App& app = r.app();
   if (app.recovered()) std::cout << "recovered the autosave " << args.app.autosave_path << "\n";
   if (!args.session_out.empty())
     if (auto ok = write_session(app.document(), args.session_out); !ok) return fail(ok.error());
-  if (auto ok = app.flush_autosave(); !ok) return fail(ok.error());
+  if (auto ok = app.close(); !ok) return fail(ok.error());
   const auto& doc = app.document();
   std::cout << "replayed " << r.events_played() << " events: " << doc.strokes.size() << " strokes, " << doc.cuts.size()
             << " cuts, " << r.shots() << " shots, " << r.refused() << " commands refused";

@@ -343,7 +343,7 @@ int run_window(const WindowArgs& args) {
     if (!img) return fail(img.error());
     if (auto w = engine::write_png(*img, args.screenshot); !w) return fail(w.error());
   }
-  if (auto ok = app->flush_autosave(); !ok) return fail(ok.error());
+  if (auto ok = app->close(); !ok) return fail(ok.error());
   const auto& doc = app->document();
   const auto messages = (*renderer)->validation_messages();
   std::cout << "presented " << presented << " frames on " << (*renderer)->device().name << "; " << doc.strokes.size()

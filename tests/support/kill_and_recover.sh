@@ -3,7 +3,7 @@
 # Usage: kill_and_recover.sh TAPELINE SOURCE_DIR WORK_DIR
 # The Fig. 9 flow is replayed at its recorded pace with an autosave; after a few seconds (two or three strokes
 # drawn) the process is killed with SIGKILL. The autosave must then be a whole session (never a torn write) that
-# opens with --recover, and no more than the last autosave interval (2 s) of work may be lost.
+# is offered at the next start (and not overwritten by it), opens with --recover, and no more than the last autosave interval (2 s) of work may be lost.
 set -euo pipefail
 cli=$1; src=$2; work=$3
 rm -rf "$work"; mkdir -p "$work"
@@ -23,6 +23,13 @@ sleep 2.5
 kill -9 $pid
 wait $pid 2>/dev/null || true
 ls "$work"
+[ -f "$work/autosave.json.open" ] || { echo "the killed run left no open marker beside its autosave"; exit 1; }
+# A start without --recover offers the autosave and overwrites nothing until it is answered.
+cp "$work/autosave.json" "$work/autosave.before.json"
+"$cli" replay "${args[@]}" --autosave "$work/autosave.json" --events "$src/tests/data/app/empty.jsonl" \
+  > "$work/offered.log" 2>&1 || { cat "$work/offered.log"; exit 1; }
+grep -q "did not close cleanly" "$work/offered.log" || { echo "no recovery offer:"; cat "$work/offered.log"; exit 1; }
+cmp "$work/autosave.json" "$work/autosave.before.json" || { echo "the offered autosave was overwritten"; exit 1; }
 # No temporary file may be taken for the session, and the session parses and opens.
 "$cli" replay "${args[@]}" --autosave "$work/autosave.json" --recover --events "$src/tests/data/app/empty.jsonl" \
   --session-out "$work/recovered.json" > "$work/recovered.log" 2>&1 || { cat "$work/recovered.log"; exit 1; }

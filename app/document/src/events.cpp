@@ -38,6 +38,9 @@ constexpr std::array kCommands{
     CommandSpec{"orbit", ValueKind::none, "an orbit view around the panel"},
     CommandSpec{"calibrate", ValueKind::none, "tablet-to-screen calibration: tap the four targets shown"},
     CommandSpec{"life_size", ValueKind::none, "driver's view at full scale (a mm on the panel is a mm on the glass)"},
+    CommandSpec{"recover_autosave", ValueKind::none, "after an unclean exit: take the offered autosave in (undoable)"},
+    CommandSpec{"discard_autosave", ValueKind::none,
+                "after an unclean exit: start fresh, keeping the autosave as <autosave>.discarded.json"},
 };
 
 constexpr std::array kKeys{"Enter", "Escape", "Backspace", "Delete", "Tab",   "Left",  "Right",
