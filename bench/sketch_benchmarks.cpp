@@ -22,17 +22,23 @@ namespace {
 
 constexpr double kPi = std::numbers::pi;
 
-// The bundled panel's ground-truth feature curves as targets on the driver's plane.
-std::vector<geometry::TargetCurve> bundled_targets() {
+// The bundled panel's ground-truth feature curves as targets on the driver's plane. noisy: every point moved by up to
+// ±0.02 mm in the plane first (as a scan's extracted curves are): no straight run is one piece any more.
+std::vector<geometry::TargetCurve> bundled_targets(bool noisy = false) {
   auto set = geometry::read_feature_curves(TAPELINE_SOURCE_DIR "/assets/panel/ground_truth.json");
   if (!set) throw std::runtime_error(set.error());
+  std::mt19937 rng(201);
+  std::uniform_real_distribution<double> jitter(-0.02, 0.02);
+  if (noisy)
+    for (auto& c : set->curves)
+      for (auto& q : c.points) q += glm::dvec3(jitter(rng), jitter(rng), 0.0);
   return geometry::visible_targets(*set, geometry::ImagingPlane{});
 }
 
 // 200 targets: the bundled 16 and 184 runs of 150 mm cut from them at random and moved about the panel by up to
 // ±300 × ±100 mm (a scan's extraction gives many shorter curves, not 200 whole outlines).
-std::vector<geometry::TargetCurve> two_hundred_targets() {
-  auto base = bundled_targets();
+std::vector<geometry::TargetCurve> two_hundred_targets(bool noisy) {
+  auto base = bundled_targets(noisy);
   std::vector<geometry::TargetCurve> out = base;
   std::mt19937 rng(200);
   std::uniform_real_distribution<double> shift(-300.0, 300.0), where(0.0, 1.0);
@@ -60,7 +66,8 @@ std::vector<glm::dvec2> hood_stroke() {
 }
 
 void BM_ConstrainedCandidates(benchmark::State& state) {
-  const auto targets = state.range(0) == 0 ? bundled_targets() : two_hundred_targets();
+  const bool noisy = state.range(1) != 0;
+  const auto targets = state.range(0) == 0 ? bundled_targets(noisy) : two_hundred_targets(noisy);
   std::vector<geometry::PlanarCurve> curves;
   for (const auto& t : targets) curves.push_back(t.curve);
   const geometry::OffsetTargets indexed(curves);
@@ -75,7 +82,13 @@ void BM_ConstrainedCandidates(benchmark::State& state) {
   state.counters["targets"] = double(targets.size());
   state.counters["offsets"] = double(found);
 }
-BENCHMARK(BM_ConstrainedCandidates)->Arg(0)->Arg(200)->Unit(benchmark::kMillisecond);
+// Arguments: 0 = the bundled 16 curves, 200 = the 200; then 0 = as read, 1 = with the ±0.02 mm noise.
+BENCHMARK(BM_ConstrainedCandidates)
+    ->Args({0, 0})
+    ->Args({200, 0})
+    ->Args({0, 1})
+    ->Args({200, 1})
+    ->Unit(benchmark::kMillisecond);
 
 // The whole ranked list of one stroke (template readings too) against the bundled panel's curves.
 void BM_SketchBeautify(benchmark::State& state) {

@@ -8,6 +8,7 @@
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -322,6 +323,63 @@ TEST(PlanarCurve, OffsetsOfRealStrokes) {
   std::printf("real strokes: %zu strokes (%d not crossing themselves), %d offsets, worst distance error %.2e mm\n",
               picked.size(), simple_strokes, offsets, worst);
   EXPECT_GE(offsets, 6 * 300);
+}
+
+// $1 strokes with integer pixel coordinates: exactly collinear pieces and repeated vertices make boundary pieces of
+// the neighbourhood lie on one line or circle with a raw piece. Before the crossings knew that (their end points
+// cut the raw piece), these offsets kept parts inside the neighbourhood (up to 12.8 mm off); on the whole $1 set
+// at 12 distances that was 55 of 31,896 offsets, now 5. Each of these strokes and distances failed.
+TEST(PlanarCurve, OffsetsWhereBoundaryPiecesShareALineOrCircle) {
+  const std::filesystem::path root = std::filesystem::path(tapeline::test::kSharedDataDir) / "strokes";
+  const std::map<std::string, std::vector<double>> failed{
+      {"s05/medium/left_curly_brace05.xml", {0.5, 1.0, 2.5, 15.0}},
+      {"s06/medium/left_sq_bracket07.xml", {-1.0, -5.0, -15.0, -40.0}},
+      {"s04/fast/caret06.xml", {1.0, 2.5}},
+      {"s10/fast/circle04.xml", {-1.0, -2.5, -40.0}}};
+  int checked = 0;
+  for (const auto& cs : tapeline::test::load_dollar1(root, [](const std::string&) { return true; })) {
+    const auto it = std::find_if(failed.begin(), failed.end(), [&](const auto& f) {
+      return cs.path.size() >= f.first.size() &&
+             cs.path.compare(cs.path.size() - f.first.size(), f.first.size(), f.first) == 0;
+    });
+    if (it == failed.end()) continue;
+    std::vector<glm::dvec2> pts;
+    for (const auto& smp : cs.stroke.samples) pts.push_back(smp.position);
+    const PlanarCurve c = polyline_curve(pts, false);
+    for (const double d : it->second) {
+      const auto o = offset_curve(c, d);
+      ASSERT_TRUE(o) << cs.path << ": " << o.error();
+      EXPECT_LE(distance_error(*o, c, d), kExactMm) << cs.path << " d " << d;
+      ++checked;
+    }
+  }
+  EXPECT_EQ(checked, 13) << "the strokes were not all found under " << root;
+}
+
+// Straight runs become one segment; bends, turn-backs and the ends stay; nothing moves by more than the tolerance.
+TEST(PlanarCurve, DropCollinearPointsKeepsTheShape) {
+  std::vector<glm::dvec2> pts;
+  for (int i = 0; i <= 100; ++i) pts.push_back({0.1 * i, 0.0});  // a straight run, 0.1 mm apart
+  for (int i = 1; i <= 90; ++i)                                  // a quarter circle of radius 5 up to (15, 5)
+    pts.push_back({10.0 + 5.0 * std::sin(i * kPi / 180.0), 5.0 - 5.0 * std::cos(i * kPi / 180.0)});
+  pts.push_back({15.0, 7.0});  // on along the arc's end tangent ...
+  pts.push_back({15.0, 9.0});
+  pts.push_back({15.0, 6.0});  // ... and back along it: a turn-back is kept
+  const auto kept = drop_collinear_points(pts, 1e-9);
+  ASSERT_GE(kept.size(), 2u);
+  EXPECT_EQ(kept.front(), pts.front());
+  EXPECT_EQ(kept.back(), pts.back());
+  EXPECT_EQ(kept[1], glm::dvec2(10.0, 0.0)) << "the straight run is one segment";
+  // (0, 0), (10, 0), the 90 arc points (each bends the polyline far more than 1e-9 mm), the turn-back, the end.
+  EXPECT_EQ(kept.size(), 2u + 90u + 2u);
+  EXPECT_NE(std::find(kept.begin(), kept.end(), glm::dvec2(15.0, 9.0)), kept.end()) << "the turn-back";
+  EXPECT_EQ(std::find(kept.begin(), kept.end(), glm::dvec2(15.0, 7.0)), kept.end()) << "on the line to the turn-back";
+  // Within the tolerance both ways: every dropped point lies on the kept polyline.
+  const PlanarCurve simplified = polyline_curve(kept, false), original = polyline_curve(pts, false);
+  for (const auto& q : pts) EXPECT_LE(simplified.closest(q).distance, 1e-9);
+  for (const auto& q : kept) EXPECT_LE(original.closest(q).distance, 1e-12);
+  EXPECT_NEAR(simplified.length(), original.length(), 1e-9);
+  EXPECT_EQ(drop_collinear_points(std::vector<glm::dvec2>{{0, 0}, {1, 1}}, 1e-9).size(), 2u);
 }
 
 TEST(PlanarCurve, OffsetRefusesBadInput) {

@@ -174,6 +174,10 @@ tl::expected<std::vector<OffsetCandidate>, std::string> offset_candidates(std::s
     // A target whose box lies farther than the search radius from the stroke's has no foot for any sample.
     const auto [tlo, thi] = indexed.box(t);
     if (sketch_steps::box_gap2(tlo, thi, s.lo, s.hi) > sketch_steps::sq(2.0 * o.parallel_tolerance_mm)) continue;
+    // Each sample's distance to the target's box is at most its foot distance: their mean bounds d_avg from below.
+    double box_sum = 0.0;
+    for (const auto& q : s.points) box_sum += std::sqrt(sketch_steps::box_gap2(tlo, thi, q, q));
+    if (box_sum > o.parallel_tolerance_mm * double(s.points.size())) continue;
     const Proximity p = measure(s, indexed.index(t), o);
     if (!p.near || p.mean > o.parallel_tolerance_mm || std::abs(p.direction_cos) < o.min_direction_cos) continue;
     const bool overlap = p.mean < o.overlap_tolerance_mm;

@@ -158,6 +158,16 @@ std::vector<CurvePiece> neighbourhood_boundary(const PlanarCurve& c, double d, c
   return out;
 }
 
+// Whether two pieces lie on one line or one circle (within eps, mm).
+bool same_carrier(const CurvePiece& p, const CurvePiece& q, double eps) {
+  if (p.arc != q.arc) return false;
+  if (p.arc) return glm::length(p.center - q.center) <= eps && std::abs(p.radius - q.radius) <= eps;
+  const glm::dvec2 r = p.b - p.a;
+  const double l = glm::length(r);
+  if (!(l > 0)) return false;
+  return std::abs(cross2(r, q.a - p.a)) <= eps * l && std::abs(cross2(r, q.b - p.a)) <= eps * l;
+}
+
 // 2. Every raw piece's crossings with the neighbourhood's boundary, as arc-length parameters strictly inside
 // it.
 std::vector<std::vector<double>> crossings(const std::vector<CurvePiece>& raw, const std::vector<CurvePiece>& boundary,
@@ -166,12 +176,21 @@ std::vector<std::vector<double>> crossings(const std::vector<CurvePiece>& raw, c
   const PieceGrid grid(boundary, cell);
   for (std::size_t i = 0; i < raw.size(); ++i) {
     const auto [lo, hi] = raw[i].bounds();
+    const double length = raw[i].length();
     grid.visit(lo, hi, [&](uint32_t j) {
       for (const glm::dvec2 x : carrier_crossings(raw[i], boundary[j])) {
         double si = 0, sj = 0;
         if (!parameter_on(raw[i], x, si) || !parameter_on(boundary[j], x, sj)) continue;
-        if (si > eps && si < raw[i].length() - eps) cuts[i].push_back(si);
+        if (si > eps && si < length - eps) cuts[i].push_back(si);
       }
+      // A boundary piece on the same line or circle (integer pen coordinates give exactly collinear pieces and
+      // repeated vertices) has no crossing with it, but the neighbourhood may begin or end where that piece ends:
+      // its end points inside the raw piece cut it too.
+      if (same_carrier(raw[i], boundary[j], eps))
+        for (const glm::dvec2 q : {boundary[j].a, boundary[j].b}) {
+          double si = 0;
+          if (parameter_on(raw[i], q, si) && si > eps && si < length - eps) cuts[i].push_back(si);
+        }
     });
   }
   for (auto& c : cuts) std::sort(c.begin(), c.end());
@@ -203,8 +222,9 @@ std::vector<CurvePiece> valid_parts(const std::vector<CurvePiece>& raw, const st
     return ok;
   };
   std::vector<CurvePiece> kept;
+  std::vector<double> s;
   for (std::size_t i = 0; i < raw.size(); ++i) {
-    std::vector<double> s{0.0};
+    s.assign(1, 0.0);
     s.insert(s.end(), cuts[i].begin(), cuts[i].end());
     s.push_back(raw[i].length());
     for (std::size_t k = 0; k + 1 < s.size(); ++k) {

@@ -35,8 +35,8 @@ bool parameter_on(const CurvePiece& p, glm::dvec2 q, double& s) {
   return true;
 }
 
-std::vector<glm::dvec2> carrier_crossings(const CurvePiece& p, const CurvePiece& q) {
-  std::vector<glm::dvec2> out;
+UpToTwo<glm::dvec2> carrier_crossings(const CurvePiece& p, const CurvePiece& q) {
+  UpToTwo<glm::dvec2> out;
   if (!p.arc && !q.arc) {
     const glm::dvec2 r = p.b - p.a, s = q.b - q.a;
     const double den = cross2(r, s);
@@ -68,8 +68,8 @@ std::vector<glm::dvec2> carrier_crossings(const CurvePiece& p, const CurvePiece&
   return out;
 }
 
-std::vector<PieceCrossing> piece_crossings(const CurvePiece& p, const CurvePiece& q) {
-  std::vector<PieceCrossing> out;
+UpToTwo<PieceCrossing> piece_crossings(const CurvePiece& p, const CurvePiece& q) {
+  UpToTwo<PieceCrossing> out;
   for (const glm::dvec2 x : carrier_crossings(p, q)) {
     PieceCrossing c{.point = x};
     if (parameter_on(p, x, c.s_p) && parameter_on(q, x, c.s_q)) out.push_back(c);

@@ -6,7 +6,8 @@
 
 #include <glm/glm.hpp>
 
-#include <vector>
+#include <array>
+#include <cstddef>
 
 namespace tapeline::geometry::sketch_steps {
 
@@ -25,14 +26,29 @@ inline double box_gap2(glm::dvec2 a_lo, glm::dvec2 a_hi, glm::dvec2 b_lo, glm::d
 // Arc-length parameter of point q (known to lie on the piece's line or circle) if it lies on the piece.
 bool parameter_on(const CurvePiece& p, glm::dvec2 q, double& s);
 
+// At most two values, kept in place (the crossing searches ask millions of times: no allocation).
+template <typename T>
+class UpToTwo {
+ public:
+  void push_back(const T& v) { m_v[m_n++] = v; }
+  [[nodiscard]] const T* begin() const { return m_v.data(); }
+  [[nodiscard]] const T* end() const { return m_v.data() + m_n; }
+  [[nodiscard]] std::size_t size() const { return m_n; }
+  [[nodiscard]] bool empty() const { return m_n == 0; }
+
+ private:
+  std::array<T, 2> m_v{};
+  std::size_t m_n = 0;
+};
+
 // Points common to the lines / circles of two pieces (0, 1 or 2).
-std::vector<glm::dvec2> carrier_crossings(const CurvePiece& p, const CurvePiece& q);
+UpToTwo<glm::dvec2> carrier_crossings(const CurvePiece& p, const CurvePiece& q);
 
 struct PieceCrossing {
   glm::dvec2 point{0.0};
   double s_p = 0.0, s_q = 0.0;  // arc length on each piece, mm
 };
 // Where two pieces cross (their carriers' common points that lie on both pieces).
-std::vector<PieceCrossing> piece_crossings(const CurvePiece& p, const CurvePiece& q);
+UpToTwo<PieceCrossing> piece_crossings(const CurvePiece& p, const CurvePiece& q);
 
 }  // namespace tapeline::geometry::sketch_steps

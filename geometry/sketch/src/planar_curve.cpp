@@ -245,6 +245,47 @@ PlanarCurve PlanarCurve::trimmed(double s0, double s1) const {
   return out;
 }
 
+std::vector<glm::dvec2> drop_collinear_points(std::span<const glm::dvec2> points, double tolerance_mm) {
+  const std::size_t n = points.size();
+  if (n < 3) return {points.begin(), points.end()};
+  std::vector<char> keep(n, 0);
+  keep.front() = keep.back() = 1;
+  for (std::size_t k = 1; k + 1 < n; ++k)
+    if (glm::dot(points[k] - points[k - 1], points[k + 1] - points[k]) <= 0.0) keep[k] = 1;  // turns back
+  // Distance from q to the segment [a, b], mm.
+  auto to_segment = [](glm::dvec2 q, glm::dvec2 a, glm::dvec2 b) {
+    const glm::dvec2 ab = b - a;
+    const double l2 = glm::dot(ab, ab);
+    const double t = l2 > 0 ? std::clamp(glm::dot(q - a, ab) / l2, 0.0, 1.0) : 0.0;
+    return glm::length(q - (a + t * ab));
+  };
+  std::vector<std::pair<std::size_t, std::size_t>> spans;
+  for (std::size_t i = 0, j = 1; j < n; ++j)
+    if (keep[j]) {
+      spans.emplace_back(i, j);
+      i = j;
+    }
+  while (!spans.empty()) {
+    const auto [i, j] = spans.back();
+    spans.pop_back();
+    std::size_t worst = i;
+    double worst_d = tolerance_mm;
+    for (std::size_t k = i + 1; k < j; ++k)
+      if (const double d = to_segment(points[k], points[i], points[j]); d > worst_d) {
+        worst_d = d;
+        worst = k;
+      }
+    if (worst == i) continue;  // every point between lies within the tolerance: dropped
+    keep[worst] = 1;
+    spans.emplace_back(i, worst);
+    spans.emplace_back(worst, j);
+  }
+  std::vector<glm::dvec2> out;
+  for (std::size_t k = 0; k < n; ++k)
+    if (keep[k]) out.push_back(points[k]);
+  return out;
+}
+
 PlanarCurve polyline_curve(std::span<const glm::dvec2> points, bool closed) {
   PlanarCurve c{.pieces = {}, .closed = closed};
   std::vector<glm::dvec2> p;

@@ -25,7 +25,7 @@ std::vector<bool> point_visibility(const FeatureCurve& c, const ImagingPlane& pl
 void add_run(const FeatureCurve& c, const std::vector<glm::dvec2>& uv, bool closed, std::size_t& runs,
              const VisibleTargetOptions& o, std::vector<TargetCurve>& out) {
   if (uv.size() < 2) return;
-  PlanarCurve curve = polyline_curve(uv, closed);
+  PlanarCurve curve = polyline_curve(drop_collinear_points(uv, o.collinear_tolerance_mm), closed);
   if (curve.pieces.empty() || curve.length() < o.min_run_mm) return;
   out.push_back({.feature_id = c.id, .type = c.type, .run = runs++, .curve = std::move(curve)});
 }

@@ -84,6 +84,12 @@ struct PlanarCurve {
 // A polyline's exact curve: one line piece per segment (repeated points skipped; closed: the closing segment).
 PlanarCurve polyline_curve(std::span<const glm::dvec2> points, bool closed);
 
+// points (n × 2, mm) without the ones that lie within tolerance_mm of the segment between the points kept around
+// them (Douglas-Peucker within each run that does not turn back): a straight run becomes two points. The result
+// stays within tolerance_mm of the polyline and the polyline within tolerance_mm of it; the first and last points,
+// and every point where the polyline turns back (consecutive segments at 90° or more), are kept.
+std::vector<glm::dvec2> drop_collinear_points(std::span<const glm::dvec2> points, double tolerance_mm);
+
 struct OffsetOptions {
   double coincide_mm = 1e-6;  // end points this close are one point (chaining; crossings this near a
                               //   piece end are that end), mm

@@ -42,14 +42,18 @@ struct TargetCurve {
   int feature_id = 0;                               // the curve's id in the curves file
   FeatureCurveType type = FeatureCurveType::sharp;  // what it is
   std::size_t run = 0;                              // which visible run of that feature (0 when all of it shows)
-  PlanarCurve curve;                                // mm on the plane, as a polyline of its points
+  PlanarCurve curve;  // mm on the plane, as a polyline of its points (collinear runs as one piece)
 };
 
 struct VisibleTargetOptions {
-  double occlusion_tolerance_mm = 0.5;  // a curve point is hidden when the first surface hit lies this much nearer
-                                        //   the viewer than the point (the curves' points lie on the mesh to
-                                        //   ~0.1 mm; what hides a point is a part of the panel in front), mm
-  double min_run_mm = 5.0;              // visible runs shorter than this are no targets, mm
+  double occlusion_tolerance_mm = 0.5;   // a curve point is hidden when the first surface hit lies this much nearer
+                                         //   the viewer than the point (the curves' points lie on the mesh to
+                                         //   ~0.1 mm; what hides a point is a part of the panel in front), mm
+  double min_run_mm = 5.0;               // visible runs shorter than this are no targets, mm
+  double collinear_tolerance_mm = 1e-9;  // a curve point within this of the segment between its neighbours is
+                                         //   dropped (drop_collinear_points): a straight run is one line piece, the
+                                         //   same curve to rounding, and the offset search's cost falls with the
+                                         //   number of pieces (the bundled panel's 34,212 pieces become 5,787), mm
 };
 
 // The feature curves projected onto `plane`, split into their visible runs (a point is visible when no surface
