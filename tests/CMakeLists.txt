@@ -198,6 +198,7 @@ set_tests_properties(cli.sketch_extracts_curves PROPERTIES
 add_executable(app_tests
   app/app_test.cpp
   app/recovery_test.cpp
+  app/background_change_test.cpp
   app/session_io_test.cpp
   engine/golden.cpp)
 target_include_directories(app_tests PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/include ${CMAKE_CURRENT_SOURCE_DIR}/engine)
@@ -211,7 +212,7 @@ set(app_data ${CMAKE_CURRENT_SOURCE_DIR}/data/app)
 add_test(NAME app.xvfb_window_fig11 COMMAND xvfb-run -a -s "-screen 0 1600x1000x24" ${cli} app ${app_args}
   --events ${app_data}/fig11_vent.jsonl --validation --screenshot ${TAPELINE_TEST_OUTPUT_DIR}/app_window.png)
 set_tests_properties(app.xvfb_window_fig11 PROPERTIES RUN_SERIAL TRUE TIMEOUT 300
-  PASS_REGULAR_EXPRESSION "presented [0-9]+ frames on llvmpipe.*1 strokes, 1 cuts, validation messages: 0"
+  PASS_REGULAR_EXPRESSION "presented [0-9]+ frames \\([0-9]+ while a cut was made\\) on llvmpipe.*1 strokes, 1 cuts, validation messages: 0"
   ENVIRONMENT "ASAN_OPTIONS=detect_leaks=0")
 add_test(NAME app.replay_fig9 COMMAND ${cli} replay ${app_args} --events ${app_data}/fig9_hood.jsonl --validation
   --shots ${TAPELINE_TEST_OUTPUT_DIR}/replay_shots --session-out ${TAPELINE_TEST_OUTPUT_DIR}/replay_fig9.json)

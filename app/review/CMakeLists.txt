@@ -10,7 +10,8 @@ add_library(tapeline_review
   replay_front_end.cpp
   window_front_end.cpp
   export_document.cpp
-  recovery.cpp)
+  recovery.cpp
+  background_change.cpp)
 add_library(tapeline::review ALIAS tapeline_review)
 target_include_directories(tapeline_review PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/..)
 target_link_libraries(tapeline_review

@@ -122,22 +122,7 @@ tl::expected<std::unique_ptr<App>, std::string> App::open(const AppOptions& opti
 }
 
 tl::expected<void, std::string> App::change(Document next, bool replace_last) {
-  auto derived = derive_state(*m_inputs, next, &m_doc, &m_derived);
-  if (!derived) {
-    fail(derived.error());
-    return tl::unexpected(derived.error());
-  }
-  m_doc = std::move(next);
-  m_derived = std::move(*derived);
-  m_history.resize(m_history_pos + 1);
-  if (replace_last && m_history_pos > 0) m_history.pop_back();
-  m_history.push_back(m_doc);
-  m_history_pos = m_history.size() - 1;
-  m_move_shown.resize(m_doc.cuts.size(), 0.0);
-  m_autosave_dirty = true;
-  m_last_error.clear();
-  ++m_generation;
-  return {};
+  return derive_then_adopt(std::move(next), replace_last ? ChangeKind::continue_last : ChangeKind::push, 0);
 }
 
 void App::fail(const std::string& message) { m_last_error = message; }
@@ -147,6 +132,13 @@ tl::expected<void, std::string> App::command(const CommandInput& c, double t_ms)
   if (auto ok = check_command(c); !ok) {
     fail(ok.error());
     return ok;
+  }
+  const bool view =
+      c.name == "orbit" || c.name == "driver_view" || c.name == "life_size" || c.name == "select_subpanel";
+  if (m_pending && !view) {
+    const std::string busy = c.name + ": wait, the panel is being cut";
+    fail(busy);
+    return tl::unexpected(busy);
   }
   auto ok = run_command(c, t_ms);
   if (!ok) fail(ok.error());
@@ -216,9 +208,7 @@ tl::expected<void, std::string> App::run_command(const CommandInput& c, double /
     if (next.strokes.size() == first)
       return tl::unexpected(std::string("cut: draw the loop first (no curve since the last cut)"));
     next.cuts.push_back({first, next.strokes.size(), 0.0, false});
-    auto ok = change(std::move(next));
-    if (ok) m_selected_cut = m_doc.cuts.size() - 1;  // the new sub-panel is the one moved next
-    return ok;
+    return change(std::move(next));  // (adopting it selects the new sub-panel)
   }
   if (n == "move_out" || n == "put_back" || n == "toggle_subpanel") {
     if (m_doc.cuts.empty()) return tl::unexpected(n + ": nothing is cut yet");
@@ -242,15 +232,8 @@ tl::expected<void, std::string> App::run_command(const CommandInput& c, double /
     if (n == "undo" ? m_history_pos == 0 : m_history_pos + 1 >= m_history.size())
       return tl::unexpected(n + ": nothing to " + n);
     const std::size_t to = n == "undo" ? m_history_pos - 1 : m_history_pos + 1;
-    auto derived = derive_state(*m_inputs, m_history[to], &m_doc, &m_derived);
-    if (!derived) return tl::unexpected(n + ": " + derived.error());
-    m_history_pos = to;
-    m_doc = m_history[to];
-    m_derived = std::move(*derived);
-    m_move_shown.resize(m_doc.cuts.size(), 0.0);
-    m_autosave_dirty = true;
-    m_last_error.clear();
-    ++m_generation;
+    if (auto ok = derive_then_adopt(m_history[to], ChangeKind::history, to); !ok)
+      return tl::unexpected(n + ": " + ok.error());
     return {};
   }
   if (n == "save") {
@@ -351,7 +334,8 @@ void App::pen(const PenInput& p, double t_ms) {
   }
   // The tip: on the panel it draws (driver's view) or orbits; on the ImGui panel it is the ImGui mouse.
   if (now.tip && !prev.tip) {
-    m_ink->ui_captured = over_panel(px) || m_offer.has_value();  // an open recovery offer takes every tap
+    // An open recovery offer or a cut being made takes every tap (nothing is drawn meanwhile).
+    m_ink->ui_captured = over_panel(px) || m_offer.has_value() || m_pending != nullptr;
     if (m_ink->ui_captured) {
       io.MouseDown[0] = true;
     } else if (m_view.mode == ViewMode::driver) {

@@ -38,6 +38,8 @@ struct AppOptions {
   std::string autosave_path;         // written (atomically) after every change; empty: no autosave
   double autosave_interval_s = 2.0;  // at most this often while changes keep coming, seconds
   bool recover = false;              // start from the autosave when one exists (after a crash)
+  bool background_cuts = false;      // derive a change that cuts the panel on a worker thread (the window: it keeps
+                                     //   drawing while a 4M-face scan is cut, ~3 s); false: at once (replay, tests)
   float ui_scale = 1.0f;             // ImGui scale (HiDPI / pen display), 1 = 100 %
   std::string mapping_path;  // the tablet-to-screen mapping and calibration (input/display_mapping.hpp); read when it
                              //   exists, written by the calibration; empty: the tablet's area onto the window
@@ -98,6 +100,10 @@ class App {
   // "readings", "offset_field", "offset_drag", "accept", "cut", "undo", "redo"; "recover", "start_fresh" (the
   // recovery offer).
   [[nodiscard]] std::optional<std::pair<glm::dvec2, glm::dvec2>> widget_rect(const std::string& name) const;
+  // A change being derived on the worker (AppOptions::background_cuts): the pen does not draw and commands other than
+  // the views are refused until it is taken in (by ui_frame, once it is ready, or finish_pending).
+  [[nodiscard]] bool busy() const { return m_pending != nullptr; }
+  void finish_pending();  // waits for the worker's change, then takes it in (or shows why it failed)
   // Writes the autosave now if the document changed since the last one (not while a recovery offer is open).
   tl::expected<void, std::string> flush_autosave();
   // A clean exit: the last autosave, then the autosave's "open" marker goes (recovery.cpp). Front-ends call it last.
@@ -129,6 +135,12 @@ class App {
   // One document change: derive, then (only if that worked) keep it as a new undo step.
   // `replace_last`: the change continues the previous one (a drag of the offset) and takes its undo step.
   tl::expected<void, std::string> change(Document next, bool replace_last = false);
+  enum class ChangeKind { push, continue_last, history };  // history: undo/redo to m_history[history_to]
+  // background_change.cpp: derives `next` (on the worker where it cuts and background_cuts is on), then adopts it.
+  tl::expected<void, std::string> derive_then_adopt(Document next, ChangeKind kind, std::size_t history_to);
+  void adopt(Document next, ChangeKind kind, std::size_t history_to, DerivedState derived);
+  void poll_pending();
+  struct PendingChange;
   tl::expected<void, std::string> run_command(const CommandInput& c, double t_ms);
   void finish_stroke(double t_ms);
   void calibration_tap(glm::dvec2 measured_px);
@@ -167,7 +179,8 @@ class App {
   input::DisplayMapping m_mapping;                                       // tablet -> window pixels
   std::optional<std::vector<input::CalibrationTap>> m_calibration_taps;  // while calibrating
   double m_last_autosave_ms = -1e300;
-  uint64_t m_generation = 0;  // bumps when the derived mesh changes
+  uint64_t m_generation = 0;                 // bumps when the derived mesh changes
+  std::unique_ptr<PendingChange> m_pending;  // last: destroyed first, waiting for its worker, which reads m_inputs
 };
 
 }  // namespace tapeline::app

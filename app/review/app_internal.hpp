@@ -6,6 +6,8 @@
 #include "tapeline/geometry/sketch/stroke.hpp"
 
 #include <array>
+#include <chrono>
+#include <future>
 #include <map>
 #include <string>
 #include <vector>
@@ -72,6 +74,15 @@ struct App::Gpu {
   uint64_t generation = UINT64_MAX;  // of the derived mesh uploaded
   engine::MeshId panel = 0;
   std::vector<engine::MeshId> subpanels;  // per cut
+};
+
+// A change being derived on the worker (background_change.cpp).
+struct App::PendingChange {
+  Document next;
+  ChangeKind kind = ChangeKind::push;
+  std::size_t history_to = 0;
+  std::chrono::steady_clock::time_point started;
+  std::future<tl::expected<DerivedState, std::string>> result;
 };
 
 // The ImGui key index of a key name of the events file (GLFW's key codes, which ImGui's KeyMap points into); -1

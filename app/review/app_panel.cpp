@@ -111,6 +111,7 @@ bool App::over_panel(glm::dvec2 px) const {
 void App::ui_frame(double t_ms) {
   ImGui::SetCurrentContext(m_ui->context);
   m_now_ms = std::max(m_now_ms, t_ms);
+  poll_pending();
   const double dt_ms = m_ui->last_frame_ms < 0.0 ? 16.0 : std::max(m_now_ms - m_ui->last_frame_ms, 0.0);
   m_ui->last_frame_ms = m_now_ms;
   // The sub-panels travel to their places.
@@ -161,6 +162,7 @@ void App::build_panel() {
   ImGui::TextDisabled("%zu faces, %zu feature curves", size_t(m_inputs->mesh->n_faces()),
                       m_inputs->features.curves.size());
   ImGui::Separator();
+  if (busy()) ImGui::TextColored(ImVec4(0.1f, 0.3f, 0.8f, 1.0f), "Cutting the panel ...");
 
   const bool pending = !m_doc.strokes.empty() && !m_doc.strokes.back().accepted;
   m_ui->editing_text = false;

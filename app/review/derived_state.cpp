@@ -75,6 +75,10 @@ std::size_t reusable_cuts(const Document& doc, const Document* prev_doc, const D
 
 }  // namespace
 
+bool derivation_cuts(const Document& doc, const Document* previous_doc, const DerivedState* previous) {
+  return reusable_cuts(doc, previous_doc, previous) < doc.cuts.size();
+}
+
 tl::expected<DerivedState, std::string> derive_state(const SketchInputs& in, const Document& doc,
                                                      const Document* previous_doc, const DerivedState* previous) {
   DerivedState out;

@@ -59,6 +59,10 @@ struct DerivedState {
 tl::expected<DerivedState, std::string> derive_state(const SketchInputs& in, const Document& doc,
                                                      const Document* previous_doc, const DerivedState* previous);
 
+// Whether deriving `doc` after `previous` cuts the panel (a copy of the mesh, its index and the scissor: the long
+// part, ~1 s a cut at 1M faces), rather than re-using every cut `previous` has.
+bool derivation_cuts(const Document& doc, const Document* previous_doc, const DerivedState* previous);
+
 // The loop's polygon strays at most this far from its exact pieces (inside the cut's 0.01 mm), mm.
 inline constexpr double kLoopChordToleranceMm = 0.002;
 

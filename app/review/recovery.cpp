@@ -74,6 +74,7 @@ tl::expected<void, std::string> App::begin_autosaving() {
 }
 
 tl::expected<void, std::string> App::close() {
+  finish_pending();
   if (m_options.autosave_path.empty() || m_offer) return {};  // an unanswered offer is offered again next time
   if (auto ok = flush_autosave(); !ok) return ok;
   std::error_code ec;
@@ -105,10 +106,13 @@ tl::expected<void, std::string> App::answer_recovery(const std::string& answer) 
     return tl::unexpected("recover_autosave: " + m_offer->path +
                           " was made with other feature curves, unit or view; start with --session " + m_offer->path);
   doc->mesh_path = m_doc.mesh_path;  // the file as found at this start (same bytes)
+  const std::string message = "recovered " + std::to_string(doc->strokes.size()) + " strokes and " +
+                              std::to_string(doc->cuts.size()) + " cuts from " + m_offer->path;
   if (auto ok = change(std::move(*doc)); !ok) return tl::unexpected("recover_autosave: " + ok.error());
-  for (std::size_t k = 0; k < m_doc.cuts.size(); ++k) m_move_shown[k] = m_doc.cuts[k].move_out_mm;
-  m_ui->message = "recovered " + std::to_string(m_doc.strokes.size()) + " strokes and " +
-                  std::to_string(m_doc.cuts.size()) + " cuts from " + m_offer->path;
+  // Sub-panels stand where they were (taken in at once; a recovery cut on the worker animates out instead).
+  for (std::size_t k = 0; k < m_doc.cuts.size() && k < m_move_shown.size(); ++k)
+    m_move_shown[k] = m_doc.cuts[k].move_out_mm;
+  m_ui->message = message;
   m_offer.reset();
   m_recovered = true;
   return {};

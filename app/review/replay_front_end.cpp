@@ -117,6 +117,7 @@ tl::expected<bool, std::string> Replay::step() {
     if (due > wall) std::this_thread::sleep_for(std::chrono::microseconds(int64_t((due - wall) * 1e3)));
   }
   App& app = *m_app;
+  app.finish_pending();  // a replay plays its events in order: a cut on the worker is taken in first
   if (const auto* p = std::get_if<PenInput>(&e.event)) {
     PenInput q = *p;
     if (q.uv_mm) q.px = app.plane_to_px(*q.uv_mm);

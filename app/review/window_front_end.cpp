@@ -263,7 +263,9 @@ int run_window(const WindowArgs& args) {
       engine::Renderer::create({.validation = args.validation, .msaa_samples_on_cpu = kAppMsaaOnCpu, .window = target});
   if (!renderer) return fail(renderer.error());
   {
-    auto loaded = load_in_background(window, **renderer, app_options_for(window, args.app));
+    AppOptions options = app_options_for(window, args.app);
+    options.background_cuts = true;  // the window keeps drawing while the panel is cut
+    auto loaded = load_in_background(window, **renderer, options);
     if (!loaded) return fail(loaded.error());
     app = std::move(*loaded);
   }
@@ -271,9 +273,10 @@ int run_window(const WindowArgs& args) {
 
   std::vector<input::PenEvent> pen;
   const double start_ms = now_ms();
-  const double script_start = script.empty() ? 0.0 : script.front().t_ms;
+  double script_start = script.empty() ? 0.0 : script.front().t_ms;
+  double busy_since = -1.0;  // the scripted flow waits while a cut is being made, as a user would
   std::size_t next_scripted = 0;
-  int presented = 0;
+  int presented = 0, presented_while_cutting = 0;
   tl::expected<engine::Frame, std::string> last_frame = tl::unexpected(std::string("no frame"));
   // With a scripted flow and no frame count, the window closes a few frames after the flow's last event.
   constexpr int kFramesAfterScript = 10;
@@ -326,8 +329,13 @@ int run_window(const WindowArgs& args) {
       if (const auto* x = std::get_if<TextInput>(&e)) a.text(*x, t);
       a.ui_frame(t);
     }
-    // The scripted flow, on the window's clock.
-    while (next_scripted < script.size() && script[next_scripted].t_ms - script_start <= t)
+    // The scripted flow, on the window's clock (held while a cut is being made).
+    if (a.busy() && busy_since < 0.0) busy_since = t;
+    if (!a.busy() && busy_since >= 0.0) {
+      script_start -= t - busy_since;
+      busy_since = -1.0;
+    }
+    while (!a.busy() && next_scripted < script.size() && script[next_scripted].t_ms - script_start <= t)
       play_scripted(a, script[next_scripted++], t, args.events);
     a.ui_frame(t);
     last_frame = a.scene(**renderer);
@@ -335,6 +343,7 @@ int run_window(const WindowArgs& args) {
     auto ok = (*renderer)->present(*last_frame, uint32_t(fw), uint32_t(fh));
     if (!ok) return fail(ok.error());
     if (*ok) ++presented;
+    if (*ok && a.busy()) ++presented_while_cutting;
   }
   if (!args.screenshot.empty() && last_frame) {
     int fw = 0, fh = 0;
@@ -346,8 +355,8 @@ int run_window(const WindowArgs& args) {
   if (auto ok = app->close(); !ok) return fail(ok.error());
   const auto& doc = app->document();
   const auto messages = (*renderer)->validation_messages();
-  std::cout << "presented " << presented << " frames on " << (*renderer)->device().name << "; " << doc.strokes.size()
-            << " strokes, " << doc.cuts.size() << " cuts"
+  std::cout << "presented " << presented << " frames (" << presented_while_cutting << " while a cut was made) on "
+            << (*renderer)->device().name << "; " << doc.strokes.size() << " strokes, " << doc.cuts.size() << " cuts"
             << (args.validation ? ", validation messages: " + std::to_string(messages.size()) : std::string()) << "\n";
   if (args.validation && !messages.empty()) return fail("validation: " + messages.front());
   return 0;
