@@ -179,6 +179,7 @@ void App::build_panel() {
           std::to_string(k + 1) + ". " + (selected ? reading.shown.label : reading.list.candidates[k].label);
       if (ImGui::Selectable(label.c_str(), selected, 0, ImVec2(0.0f, kTargetPx * 0.8f * s)) && !selected)
         run("choose", double(k));
+      if (ImGui::IsItemHovered()) ImGui::SetTooltip("%s", label.c_str());  // (long labels are cut at the edge)
       ImGui::PopID();
     }
     ImGui::EndChild();

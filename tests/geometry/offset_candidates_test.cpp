@@ -106,7 +106,8 @@ struct Reading {
 using Reader = std::function<std::vector<Reading>(const std::vector<glm::dvec2>&)>;
 
 struct Band {
-  int strokes = 0, top1 = 0, top3 = 0, nearest = 0, nearest_top1 = 0, nearest_top3 = 0, as_alternative = 0;
+  int strokes = 0, top1 = 0, top3 = 0, own_top3 = 0, nearest = 0, nearest_top1 = 0, nearest_top3 = 0,
+      as_alternative = 0;
   double worst_measured = 0.0, worst_overlap = 0.0;
 };
 
@@ -136,10 +137,10 @@ std::map<double, Band> sweep(const std::vector<Target>& targets, const Reader& r
           Band& b = bands[d];
           ++b.strokes;
           // Is the intended target the nearest to this stroke?
-          const double own = mean_distance(stroke, indices[ti]);
+          const double own_mm = mean_distance(stroke, indices[ti]);
           bool nearest = true;
           for (std::size_t k = 0; k < curves.size(); ++k)
-            if (k != ti && mean_distance(stroke, indices[k]) < own) nearest = false;
+            if (k != ti && mean_distance(stroke, indices[k]) < own_mm) nearest = false;
           b.nearest += nearest;
           const bool overlap = d < 1.0;
           auto intended = [&](const Reading& c) {
@@ -155,26 +156,30 @@ std::map<double, Band> sweep(const std::vector<Target>& targets, const Reader& r
               std::printf("  miss %s d %.1f side %d: #%zu target %zu overlap %d side %d mean %.2f\n",
                           targets[ti].source.c_str(), d, side, r, list[r].target, int(list[r].overlap), list[r].side,
                           list[r].mean_mm);
-          for (std::size_t r = 0; r < list.size() && r < 3; ++r)
-            if (!intended(list[r]) && named(list[r])) {
-              b.top3 += 1;
-              b.nearest_top3 += nearest;
-              b.as_alternative += 1;
-              break;
-            } else if (intended(list[r])) {
-              b.top3 += 1;
-              b.nearest_top3 += nearest;
-              if (r == 0) {
-                b.top1 += 1;
-                b.nearest_top1 += nearest;
-              }
-              const auto& c = list[r];
-              b.worst_measured = std::max(b.worst_measured, std::abs(c.mean_mm - own));
-              if (c.overlap)
-                for (const auto& q : c.curve.sample(0.5))
-                  b.worst_overlap = std::max(b.worst_overlap, t.closest(q).distance);
-              break;
+          // The intended reading as a candidate of its own among the first three, else named by one of them.
+          std::size_t own = 3, by_name = 3;
+          for (std::size_t r = 0; r < list.size() && r < 3 && own == 3; ++r) {
+            if (intended(list[r])) own = r;
+            if (by_name == 3 && named(list[r])) by_name = r;
+          }
+          if (own < 3) {
+            b.top3 += 1;
+            b.own_top3 += 1;
+            b.nearest_top3 += nearest;
+            if (own == 0) {
+              b.top1 += 1;
+              b.nearest_top1 += nearest;
             }
+            const auto& c = list[own];
+            b.worst_measured = std::max(b.worst_measured, std::abs(c.mean_mm - own_mm));
+            if (c.overlap)
+              for (const auto& q : c.curve.sample(0.5))
+                b.worst_overlap = std::max(b.worst_overlap, t.closest(q).distance);
+          } else if (by_name < 3) {
+            b.top3 += 1;
+            b.nearest_top3 += nearest;
+            b.as_alternative += 1;
+          }
         }
       }
   }
@@ -184,11 +189,11 @@ std::map<double, Band> sweep(const std::vector<Target>& targets, const Reader& r
 void check_bands(const std::map<double, Band>& bands, const char* what) {
   for (const auto& [d, b] : bands) {
     std::printf(
-        "%s, offset %4.1f mm: %d strokes, intended first %d (%.1f%%), in top 3 %d (%.1f%%, %d of them as the named "
-        "alternative reference of a nearer feature's same offset); nearest to its own feature %d, of those first %d, "
+        "%s, offset %4.1f mm: %d strokes, intended first %d (%.1f%%), in top 3 %d (%.1f%%: %d as a reading of its "
+        "own, %d only named by a nearer feature's same offset); nearest to its own feature %d, of those first %d, "
         "in top 3 %d; worst |measured - mean| %.4f mm, worst overlap %.4f mm\n",
-        what, d, b.strokes, b.top1, 100.0 * b.top1 / b.strokes, b.top3, 100.0 * b.top3 / b.strokes, b.as_alternative,
-        b.nearest, b.nearest_top1, b.nearest_top3, b.worst_measured, b.worst_overlap);
+        what, d, b.strokes, b.top1, 100.0 * b.top1 / b.strokes, b.top3, 100.0 * b.top3 / b.strokes, b.own_top3,
+        b.as_alternative, b.nearest, b.nearest_top1, b.nearest_top3, b.worst_measured, b.worst_overlap);
     EXPECT_LE(b.worst_measured, kMeasuredMm) << what << " offset " << d;
     EXPECT_LE(b.worst_overlap, kOverlapMm) << what << " offset " << d;
     EXPECT_GE(double(b.nearest_top1), 0.95 * b.nearest) << what << " offset " << d;
@@ -260,6 +265,39 @@ TEST(OffsetCandidates, AStrokeAcrossAFeatureIsNoOffset) {
   const auto none = offset_candidates(far, std::vector<PlanarCurve>{line});
   ASSERT_TRUE(none);
   EXPECT_TRUE(none->empty());
+}
+
+// A stroke beside two parallel curves (the two boundaries of a fillet, 6 mm apart) reads first as the offset of the
+// nearer one and then as the same curve measured from the farther one (paper Fig. 4): a typed distance on that
+// second reading is a distance from the farther curve. Beside an overlap the other curve is only named.
+TEST(OffsetCandidates, AParallelCurveIsOfferedAsTheAlternativeReference) {
+  const PlanarCurve near_line = polyline_curve(std::vector<glm::dvec2>{{0, 6}, {200, 6}}, false);
+  const PlanarCurve far_line = polyline_curve(std::vector<glm::dvec2>{{0, 0}, {200, 0}}, false);
+  const std::vector<PlanarCurve> targets{far_line, near_line};
+  std::vector<glm::dvec2> stroke;
+  for (int k = 0; k <= 100; ++k) stroke.push_back({50.0 + k, 16.0 + 0.2 * std::sin(k / 10.0)});
+  const auto list = offset_candidates(stroke, targets);
+  ASSERT_TRUE(list);
+  ASSERT_EQ(list->size(), 2u);
+  const OffsetCandidate &first = (*list)[0], &second = (*list)[1];
+  EXPECT_EQ(first.target, 1u) << "the nearer curve first";
+  EXPECT_NEAR(first.offset_mm, 10.0, kMeasuredMm);
+  EXPECT_FALSE(first.same_curve_as);
+  EXPECT_EQ(first.same_as, std::vector<std::size_t>{0});
+  EXPECT_EQ(second.target, 0u);
+  ASSERT_TRUE(second.same_curve_as);
+  EXPECT_EQ(*second.same_curve_as, 0u);
+  EXPECT_NEAR(second.offset_mm, 16.0, kMeasuredMm);
+  for (const auto& q : second.curve.sample(1.0)) EXPECT_NEAR(first.curve.closest(q).distance, 0.0, kMeasuredMm);
+  const auto typed = set_offset(second, far_line, 20.0);
+  ASSERT_TRUE(typed);
+  for (const auto& q : typed->curve.sample(1.0)) EXPECT_NEAR(q.y, 20.0, 1e-9) << "20 mm from the farther curve";
+  // Drawn on the nearer curve: its overlap, the farther curve named only.
+  for (auto& q : stroke) q.y -= 10.0;
+  const auto on = offset_candidates(stroke, targets);
+  ASSERT_TRUE(on && !on->empty());
+  EXPECT_TRUE(on->front().overlap);
+  EXPECT_EQ(on->size(), 1u);
 }
 
 TEST(OffsetCandidates, SetOffsetTypesAnExactDistanceAndSwitchesSides) {

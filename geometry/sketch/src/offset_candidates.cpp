@@ -212,25 +212,37 @@ tl::expected<std::vector<OffsetCandidate>, std::string> offset_candidates(std::s
   // (a parallel feature's, at its own distance) is that one's alternative reference, not a candidate of its own.
   std::vector<OffsetCandidate> out;
   out.reserve(readings.size());  // the indices below refer to the kept curves: no reallocation
-  std::vector<std::unique_ptr<PlanarCurveIndex>> kept_index;
+  std::vector<std::unique_ptr<PlanarCurveIndex>> kept_index;  // of the readings that are no other's same curve
+  std::vector<std::size_t> kept_at;                           // their places in out
   for (auto& r : readings) {
     std::size_t same = 0;
-    for (; same < out.size(); ++same) {
+    for (; same < kept_index.size(); ++same) {
       const auto& index = *kept_index[same];
       if (std::all_of(r.predicted.begin(), r.predicted.end(),
                       [&](glm::dvec2 q) { return index.closest(q, o.duplicate_mm).has_value(); }))
         break;
     }
-    if (same < out.size()) {
-      out[same].same_as.push_back(r.c.target);
+    const bool same_curve = same < kept_index.size();
+    if (same_curve) out[kept_at[same]].same_as.push_back(r.c.target);
+    // Beside an overlap (the stroke is that curve) a parallel feature's reading is that overlap, not a curve of
+    // its own: named only; and a curve is offered from at most max_alternatives other references (the best).
+    if (same_curve &&
+        (out[kept_at[same]].overlap || r.c.overlap || out[kept_at[same]].same_as.size() > o.max_alternatives))
       continue;
-    }
     const double d = r.c.side * r.c.offset_mm;
     auto curve = trimmed_offset(targets[r.c.target], d, r.c, reach_of(r.c, d));
     if (!curve) continue;
     r.c.curve = std::move(*curve);
+    if (same_curve) {
+      // The same curve as a better reading's offset, measured from another curve: offered too, after it (a typed
+      // distance is a distance from this curve), as that one's alternative reference.
+      r.c.same_curve_as = kept_at[same];
+      out.push_back(std::move(r.c));
+      continue;
+    }
     out.push_back(std::move(r.c));
     kept_index.push_back(std::make_unique<PlanarCurveIndex>(out.back().curve));
+    kept_at.push_back(out.size() - 1);
   }
   return out;
 }

@@ -36,6 +36,7 @@ ExtraCandidate offset_reading(const OffsetCandidate& oc, const CurveRef& ref, co
   c.label = oc.overlap
                 ? "overlap with " + ref.name()
                 : detail::fmt("offset %.1f mm %s of ", oc.offset_mm, oc.side > 0 ? "left" : "right") + ref.name();
+  if (oc.same_curve_as) c.label += ", same curve";  // as the better reading of also.front()
   c.closed = oc.curve.closed;
   c.params = {{"curve_id", double(ref.id)}, {"side", double(oc.side)},
               {"offset_mm", oc.offset_mm},  {"mean_distance_mm", oc.mean_distance_mm},
@@ -112,13 +113,17 @@ tl::expected<CandidateList, std::string> SketchState::beautify(const Stroke& str
     for (auto i : ids) out.push_back(f(i));
     return out;
   };
+  // An alternative reference of a better reading names that reading's curve.
+  auto also = [&](const std::vector<OffsetCandidate>& found, const OffsetCandidate& oc, auto&& f) {
+    return oc.same_curve_as ? std::vector<CurveRef>{f(found[*oc.same_curve_as].target)} : refs(oc.same_as, f);
+  };
   if (auto found = offset_candidates(pts, *m_target_index, o.offset))
-    for (const auto& oc : *found) extra.push_back(offset_reading(oc, feature(oc.target), refs(oc.same_as, feature), o));
+    for (const auto& oc : *found) extra.push_back(offset_reading(oc, feature(oc.target), also(*found, oc, feature), o));
   const Referable r = referable(m_accepted, m_targets, *m_target_index);
   if (!r.accepted.empty())
     if (auto found = offset_candidates(pts, r.accepted, o.offset))
       for (const auto& oc : *found)
-        extra.push_back(offset_reading(oc, stroke_ref(oc.target), refs(oc.same_as, stroke_ref), o));
+        extra.push_back(offset_reading(oc, stroke_ref(oc.target), also(*found, oc, stroke_ref), o));
   if (auto conn = connection_reading(pts, r, o)) {
     if (!extra.empty()) conn->complexity += o.connection_beside_penalty;
     extra.push_back(std::move(*conn));

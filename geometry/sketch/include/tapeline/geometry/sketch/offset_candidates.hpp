@@ -13,10 +13,10 @@
 // it was drawn (against the target's direction too).
 // Supports: open and closed targets, targets of many short pieces, strokes drawn either way, several targets or
 // both sides qualifying (several candidates, best first; readings of parallel features that give the same curve
-// are one candidate, the others named in same_as), strokes drawn all round a closed target (its whole closed
-// offset). Does not support: strokes beside a target over only
-// part of their length (rejected: not every sample is near it), offsets measured on the surface (the paper's
-// choice: on the imaging plane, as the driver sees them).
+// are listed after the best of them as its alternative references — same_curve_as — and named in its same_as, so a
+// click can switch which curve a typed distance is measured from), strokes drawn all round a closed target (its whole
+// closed offset). Does not support: strokes beside a target over only part of their length (rejected: not every sample
+// is near it), offsets measured on the surface (the paper's choice: on the imaging plane, as the driver sees them).
 #pragma once
 
 #include "tapeline/geometry/sketch/planar_curve.hpp"
@@ -24,6 +24,7 @@
 #include <glm/glm.hpp>
 #include <tl/expected.hpp>
 
+#include <optional>
 #include <span>
 #include <string>
 #include <vector>
@@ -49,6 +50,8 @@ struct OffsetCandidateOptions {
                               //   the same curve (a parallel feature's offset at its own distance): it is listed
                               //   as that candidate's alternative reference (same_as), not offered again; T_o, the
                               //   distance within which the paper calls two curves one, mm
+  std::size_t max_alternatives = 2;  // of those, at most this many (the best) are offered as candidates of their
+                                     //   own, after it (alternative references); the rest are only named
 };
 
 struct OffsetCandidate {
@@ -68,6 +71,8 @@ struct OffsetCandidate {
   bool against = false;                       // drawn against the target's direction
   double score = 0.0;                         // lower is better (OffsetCandidateOptions says how it is made)
   std::vector<std::size_t> same_as;           // targets whose offset (at their own distance) is this same curve
+  std::optional<std::size_t> same_curve_as;   // this reading's curve is that (better) candidate's, measured from
+                                              //   another target (index into the same result)
   std::vector<glm::dvec2> beside;             // the target's offset at the measured mean distance on the stroke's
                                               //   side, at the stroke's samples: what the stroke follows (an
                                               //   overlap's fit to the drawing is judged against it), mm

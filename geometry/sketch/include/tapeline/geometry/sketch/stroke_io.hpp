@@ -10,7 +10,8 @@
 //                    "candidates": [ { "kind", "label", "score", "closed", "quality": {rms_mm, max_mm, coverage},
 //                    "params": {...}, "joins": [...] and "segments": [...] (composite only),
 //                    "curve": "feature 7" | "stroke 2" (offset, overlap), "same_as": ["feature 4", ...] (other curves
-//                    whose offset is the same curve), "joints": [{curve, s_mm, along_curve,
+//                    whose offset is the same curve; for an alternative reference, the better reading's curve),
+//                    "joints": [{curve, s_mm, along_curve,
 //                    at: "start" | "end", angle_deg}] (connection), "pieces": [{"line": [[x, y], [x, y]]} |
 //                    {"arc": {center, radius_mm, start_deg, sweep_deg}}] (offset, overlap, connection: exact),
 //                    "spline": {degree, knots, control} (free-form only), "points": [[x, y], ...] } ] } ] }
