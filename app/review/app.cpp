@@ -145,6 +145,21 @@ tl::expected<void, std::string> App::command(const CommandInput& c, double t_ms)
   return ok;
 }
 
+tl::expected<void, std::string> App::play(const TimedEvent& e, double t_ms) {
+  if (const auto* p = std::get_if<PenInput>(&e.event)) {
+    PenInput q = *p;
+    if (q.uv_mm) q.px = plane_to_px(*q.uv_mm);
+    pen(q, t_ms);
+  } else if (const auto* k = std::get_if<KeyInput>(&e.event)) {
+    key(*k, t_ms);
+  } else if (const auto* x = std::get_if<TextInput>(&e.event)) {
+    text(*x, t_ms);
+  } else if (const auto* c = std::get_if<CommandInput>(&e.event)) {
+    return command(*c, t_ms);
+  }
+  return {};
+}
+
 tl::expected<void, std::string> App::run_command(const CommandInput& c, double /*t_ms*/) {
   const std::string& n = c.name;
   const double* number = std::get_if<double>(&c.value);

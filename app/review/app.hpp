@@ -67,6 +67,10 @@ class App {
   // Runs a named command (events.hpp lists them). On error the document is unchanged and the message is also
   // shown in the panel.
   tl::expected<void, std::string> command(const CommandInput& c, double t_ms);
+  // One line of an events file: a pen (u_mm/v_mm mapped to pixels), key, text or command input, as the matching
+  // call above; returns a refused command's reason. Shots are the front-end's (ignored here). Both front-ends play
+  // events files through this.
+  tl::expected<void, std::string> play(const TimedEvent& e, double t_ms);
 
   // --- frames
   // Advances animations to t_ms and builds the ImGui frame (NewFrame .. Render) for the current input.

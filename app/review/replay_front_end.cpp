@@ -118,25 +118,16 @@ tl::expected<bool, std::string> Replay::step() {
   }
   App& app = *m_app;
   app.finish_pending();  // a replay plays its events in order: a cut on the worker is taken in first
-  if (const auto* p = std::get_if<PenInput>(&e.event)) {
-    PenInput q = *p;
-    if (q.uv_mm) q.px = app.plane_to_px(*q.uv_mm);
-    app.pen(q, m_t);
-  } else if (const auto* k = std::get_if<KeyInput>(&e.event)) {
-    app.key(*k, m_t);
-  } else if (const auto* x = std::get_if<TextInput>(&e.event)) {
-    app.text(*x, m_t);
-  } else if (const auto* c = std::get_if<CommandInput>(&e.event)) {
-    if (auto ok = app.command(*c, m_t); !ok) {
-      ++m_refused;
-      std::cout << m_args.events << ":" << e.line << ": " << c->name << ": " << ok.error() << "\n";
-    }
-  } else if (const auto* s = std::get_if<ShotInput>(&e.event)) {
+  if (const auto* s = std::get_if<ShotInput>(&e.event)) {
     auto image = render();
     if (!image) return tl::unexpected(image.error());
     const auto path = (std::filesystem::path(m_args.shots) / (s->name + ".png")).string();
     if (auto ok = engine::write_png(*image, path); !ok) return tl::unexpected(ok.error());
     ++m_shots;
+  } else if (auto ok = app.play(e, m_t); !ok) {
+    ++m_refused;
+    std::cout << m_args.events << ":" << e.line << ": " << std::get<CommandInput>(e.event).name << ": " << ok.error()
+              << "\n";
   }
   app.ui_frame(m_t);
   return true;

@@ -198,17 +198,7 @@ tl::expected<std::unique_ptr<App>, std::string> load_in_background(GLFWwindow* w
 
 // One event of a scripted flow, at the window's time `t` (shots are the headless replay's; skipped here).
 void play_scripted(App& a, const TimedEvent& e, double t, const std::string& file) {
-  if (const auto* p = std::get_if<PenInput>(&e.event)) {
-    PenInput q = *p;
-    if (q.uv_mm) q.px = a.plane_to_px(*q.uv_mm);
-    a.pen(q, t);
-  } else if (const auto* k = std::get_if<KeyInput>(&e.event)) {
-    a.key(*k, t);
-  } else if (const auto* x = std::get_if<TextInput>(&e.event)) {
-    a.text(*x, t);
-  } else if (const auto* c = std::get_if<CommandInput>(&e.event)) {
-    if (auto ok = a.command(*c, t); !ok) std::cout << file << ":" << e.line << ": " << ok.error() << "\n";
-  }
+  if (auto ok = a.play(e, t); !ok) std::cout << file << ":" << e.line << ": " << ok.error() << "\n";
   a.ui_frame(t);
 }
 
