@@ -58,7 +58,7 @@ void BM_RenderFrame1080p(benchmark::State& state) {
   const auto& mesh = panel(size_t(state.range(0)));
   static std::unique_ptr<engine::Renderer> renderer;
   if (!renderer) {
-    auto r = engine::Renderer::create({});
+    auto r = engine::Renderer::create({.reuse_scene = false});  // every frame draws the panel (a view that moves)
     if (!r) {
       state.SkipWithError(r.error().c_str());
       return;
