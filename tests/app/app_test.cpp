@@ -8,6 +8,7 @@
 #include "tapeline/geometry/sketch/stroke_io.hpp"
 
 #include "golden.hpp"
+#include "pen_driver.hpp"
 #include "test_paths.hpp"
 
 #include <gtest/gtest.h>
@@ -317,15 +318,9 @@ TEST(ReviewApp, StylusTapsTheOffsetFieldAndDragsTheDistance) {
   ASSERT_TRUE(r);
   App& app = r->app();
   ASSERT_TRUE(r->play_until_shot("fig9_stroke0"));
-  double t = 1e5;
-  auto pen = [&](glm::dvec2 px, bool tip) {
-    PenInput p;
-    p.px = px;
-    p.tip = tip;
-    app.pen(p, t);
-    app.ui_frame(t);
-    t += 16.0;
-  };
+  test_support::PenDriver driver{app};
+  double& t = driver.t;
+  auto pen = [&](glm::dvec2 px, bool tip) { driver.at(px, tip); };
   auto field = app.widget_rect("offset_field");
   ASSERT_TRUE(field);
   // The text part is the left of the field (the step buttons are at its right end).

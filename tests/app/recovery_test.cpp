@@ -5,6 +5,7 @@
 #include "review/front_ends.hpp"
 
 #include "golden.hpp"
+#include "pen_driver.hpp"
 #include "test_paths.hpp"
 
 #include <fcntl.h>
@@ -58,26 +59,7 @@ Document run_and_crash(const std::string& autosave) {
   return (*r)->app().document();
 }
 
-struct Pen {
-  App& app;
-  double t = 1e5;
-  void at(glm::dvec2 px, bool tip) {
-    PenInput p;
-    p.px = px;
-    p.tip = tip;
-    app.pen(p, t);
-    app.ui_frame(t);
-    t += 16.0;
-  }
-  void tap(const std::string& widget) {
-    auto rect = app.widget_rect(widget);
-    ASSERT_TRUE(rect) << widget << " is not shown";
-    const glm::dvec2 c = 0.5 * (rect->first + rect->second);
-    at(c, false);
-    at(c, true);
-    at(c, false);
-  }
-};
+using Pen = test_support::PenDriver;
 
 TEST(Recovery, AfterACrashTheAutosaveIsOfferedAndRecoveredByATap) {
   const std::string autosave = std::string(test::kOutputDir) + "/app/recovery_crash/autosave.json";
