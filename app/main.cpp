@@ -38,6 +38,7 @@ int fail(const std::string& message) {
 }
 
 struct RenderArgs {
+  std::string units = "mm";
   std::string mesh, curves, view = "driver", size = "1600x900", out, device;
   bool wireframe = false, validation = false;
 };
@@ -48,7 +49,7 @@ int run_render(const RenderArgs& a) {
   auto size = app::parse_size(a.size);
   if (!size) return fail(size.error());
   geometry::PanelMesh mesh;
-  if (auto loaded = geometry::load_mesh_into(a.mesh, mesh); !loaded) return fail(loaded.error());
+  if (auto loaded = app::load_command_mesh(a.mesh, a.units, mesh); !loaded) return fail(loaded.error());
   std::vector<engine::CurveDraw> curves;
   if (!a.curves.empty()) {
     auto c = app::load_curves(a.curves);
@@ -74,7 +75,7 @@ int run_render(const RenderArgs& a) {
 }
 
 struct CutArgs {
-  std::string mesh, loop, out;
+  std::string mesh, loop, out, units = "mm";
   double move_out = 0.0;
   bool has_move_out = false;
   double snap = 0.05;
@@ -83,7 +84,7 @@ struct CutArgs {
 int run_cut(const CutArgs& a) {
   namespace fs = std::filesystem;
   geometry::PanelMesh mesh;
-  if (auto loaded = geometry::load_mesh_into(a.mesh, mesh); !loaded) return fail(loaded.error());
+  if (auto loaded = app::load_command_mesh(a.mesh, a.units, mesh); !loaded) return fail(loaded.error());
   auto loop = geometry::read_loop_json(a.loop);
   if (!loop) return fail(loop.error());
   std::error_code ec;
@@ -135,13 +136,13 @@ int run_cut(const CutArgs& a) {
 }
 
 struct FeaturesArgs {
-  std::string mesh, out, png, import_file, mode = "auto";
+  std::string mesh, out, png, import_file, mode = "auto", units = "mm";
   double snap_tolerance = 1.0;
 };
 
 int run_features(const FeaturesArgs& a) {
   geometry::PanelMesh mesh;
-  if (auto loaded = geometry::load_mesh_into(a.mesh, mesh); !loaded) return fail(loaded.error());
+  if (auto loaded = app::load_command_mesh(a.mesh, a.units, mesh); !loaded) return fail(loaded.error());
   geometry::FeatureCurveSet set;
   if (!a.import_file.empty()) {
     auto r = geometry::import_feature_curves(a.import_file, mesh, {.snap_tolerance_mm = a.snap_tolerance});
@@ -218,9 +219,9 @@ int run_bench(const std::string& filter, bool list, const std::string& out) {
 }
 
 // `tapeline info`: the validation report of a mesh (repaired with --repair).
-int run_info(const std::string& path, bool repair, bool json, double weld) {
+int run_info(const std::string& path, const std::string& units, bool repair, bool json, double weld) {
   geometry::PanelMesh mesh;
-  auto report = geometry::load_mesh_into(path, mesh, {.repair = repair, .weld_tolerance_mm = weld});
+  auto report = app::load_command_mesh(path, units, mesh, {.repair = repair, .weld_tolerance_mm = weld});
   if (!report) return fail(report.error());
   std::cout << (json ? report->to_json() + "\n" : report->to_text());
   return 0;
@@ -256,6 +257,13 @@ struct ReviewCli {
   CLI::App* app = nullptr;
   CLI::App* replay = nullptr;
 };
+
+// --units on every command that reads a mesh: the file's unit (the mesh and every output are in mm).
+void add_units_option(CLI::App* c, std::string& units) {
+  c->add_option("--units", units, "The mesh file's unit: mm, cm, m or in (converted to mm on load)")
+      ->check(CLI::IsMember({"mm", "cm", "m", "in"}))
+      ->capture_default_str();
+}
 
 void add_app_options(CLI::App* c, app::AppOptions& o) {
   c->add_option("--mesh", o.mesh_path, "The panel (PLY, OBJ, STL, OFF)");
@@ -362,11 +370,7 @@ void add_bench_command(CLI::App& cli, BenchCli& b) {
 
 }  // namespace
 
-int main(int argc, char** argv) {
-  CLI::App cli{"Tapeline: sketch-based configuration design of instrument panels (all lengths in mm)"};
-  cli.require_subcommand(1);
-
-  RenderArgs ra;
+CLI::App* add_render_command(CLI::App& cli, RenderArgs& ra) {
   auto* render = cli.add_subcommand("render", "Render a mesh (and optional curves) offscreen to a PNG");
   render->add_option("--mesh", ra.mesh, "Mesh file (.obj .ply .stl .off)")->required();
   render->add_option("--curves", ra.curves, "Curves JSON ({\"curves\": [{\"type\", \"closed\", \"points\"}]})");
@@ -376,8 +380,17 @@ int main(int argc, char** argv) {
   render->add_option("--device", ra.device, "Require a Vulkan device whose name contains this (e.g. llvmpipe)");
   render->add_flag("--validation", ra.validation, "Enable the Khronos validation layer");
   render->add_option("--out", ra.out, "Output PNG")->required();
+  return render;
+}
 
-  std::string info_mesh;
+int main(int argc, char** argv) {
+  CLI::App cli{"Tapeline: sketch-based configuration design of instrument panels (all lengths in mm)"};
+  cli.require_subcommand(1);
+
+  RenderArgs ra;
+  auto* render = add_render_command(cli, ra);
+
+  std::string info_mesh, info_units = "mm";
   bool info_repair = false, info_json = false;
   double weld = 1e-6;
   auto* info = cli.add_subcommand("info", "Load a mesh and print its validation report");
@@ -487,6 +500,11 @@ int main(int argc, char** argv) {
   BenchCli bench;
   add_bench_command(cli, bench);
 
+  // --units on every command that reads a mesh.
+  for (auto [c, units] : {std::pair{render, &ra.units}, std::pair{info, &info_units}, std::pair{view, &va.units},
+                          std::pair{cut, &ca.units}, std::pair{features, &fa.units}, std::pair{beautify, &ba.units},
+                          std::pair{sketch, &sa.units}})
+    add_units_option(c, *units);
   CLI11_PARSE(cli, argc, argv);
 
   if (bench.command->parsed()) return run_bench(bench.filter, bench.list, bench.out);
@@ -501,7 +519,7 @@ int main(int argc, char** argv) {
     ca.has_move_out = move_opt->count() > 0;
     return run_cut(ca);
   }
-  if (info->parsed()) return run_info(info_mesh, info_repair, info_json, weld);
+  if (info->parsed()) return run_info(info_mesh, info_units, info_repair, info_json, weld);
   if (generate->parsed()) return run_generate(gen, gen_tri, gen_out);
   if (pen_describe->parsed()) return app::pen_describe(pen_file);
   if (pen_replay->parsed()) return app::pen_replay(pen_file, pen_json, pen_realtime, pen_speed);

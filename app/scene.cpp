@@ -4,6 +4,7 @@
 
 #include <cmath>
 #include <fstream>
+#include <iostream>
 #include <sstream>
 
 namespace tapeline::app {
@@ -49,6 +50,19 @@ glm::vec4 curve_color(const std::string& type) {
   if (type == "outline") return {0.12f, 0.12f, 0.14f, 1.0f};
   if (type == "imported") return {0.55f, 0.20f, 0.70f, 1.0f};
   return {0.95f, 0.55f, 0.05f, 1.0f};
+}
+
+tl::expected<geometry::MeshReport, std::string> load_command_mesh(const std::string& path, const std::string& units,
+                                                                  geometry::PanelMesh& mesh,
+                                                                  geometry::LoadOptions options) {
+  auto unit = geometry::parse_mesh_unit(units);
+  if (!unit) return tl::unexpected(unit.error());
+  options.unit = *unit;
+  auto report = geometry::load_mesh_into(path, mesh, options);
+  if (!report) return report;
+  const auto size = geometry::implausible_size_warning(glm::length(report->bounds.max - report->bounds.min), *unit);
+  if (!size.empty()) std::cerr << "tapeline: " << path << ": warning: " << size << "\n";
+  return report;
 }
 
 tl::expected<std::vector<engine::CurveDraw>, std::string> load_curves(const std::string& path) {

@@ -2,6 +2,7 @@
 // plane) and the target curves; beautify every stroke against the state the earlier ones left, accept the chosen
 // reading; close the loop; project it onto the panel; write candidates.json, loop.json, loop3d.json, report.json.
 #include "sketch_commands.hpp"
+#include "scene.hpp"
 
 #include "review/feature_set.hpp"
 
@@ -102,15 +103,16 @@ struct Inputs {
   std::vector<g::TargetCurve> targets;
 };
 
-tl::expected<void, std::string> load_inputs(const std::string& mesh_path, const std::string& curves,
-                                            const std::string& strokes, const std::string& mode, Inputs& in) {
+tl::expected<void, std::string> load_inputs(const std::string& mesh_path, const std::string& units,
+                                            const std::string& curves, const std::string& strokes,
+                                            const std::string& mode, Inputs& in) {
   auto file = g::read_stroke_file(strokes);
   if (!file) return tl::unexpected(file.error());
   in.strokes = std::move(*file);
   in.plane = in.strokes.plane.value_or(g::ImagingPlane{});
   const bool with_mesh = !mesh_path.empty();
   if (with_mesh) {
-    if (auto loaded = g::load_mesh_into(mesh_path, in.mesh); !loaded) return tl::unexpected(loaded.error());
+    if (auto loaded = load_command_mesh(mesh_path, units, in.mesh); !loaded) return tl::unexpected(loaded.error());
     in.index.emplace(in.mesh, in.plane);
   }
   auto set = load_feature_set(curves, mesh_path, with_mesh ? &in.mesh : nullptr, mode);
@@ -125,7 +127,7 @@ int run_beautify(const BeautifyArgs& a) {
   Inputs in;
   if (!a.curves.empty() || !a.mesh.empty()) {
     if (a.curves.empty()) return fail("beautify: --mesh needs --curves (the target curves on that mesh)");
-    if (auto ok = load_inputs(a.mesh, a.curves, a.strokes, "auto", in); !ok) return fail(ok.error());
+    if (auto ok = load_inputs(a.mesh, a.units, a.curves, a.strokes, "auto", in); !ok) return fail(ok.error());
   } else {
     auto file = g::read_stroke_file(a.strokes);
     if (!file) return fail(file.error());
@@ -158,7 +160,7 @@ int run_beautify(const BeautifyArgs& a) {
 int run_sketch(const SketchArgs& a) {
   namespace fs = std::filesystem;
   Inputs in;
-  if (auto ok = load_inputs(a.mesh, a.curves, a.strokes, a.mode, in); !ok) return fail(ok.error());
+  if (auto ok = load_inputs(a.mesh, a.units, a.curves, a.strokes, a.mode, in); !ok) return fail(ok.error());
   const auto choose = parse_pairs<std::size_t>(a.choose, "--choose");
   if (!choose) return fail(choose.error());
   const auto offsets = parse_pairs<double>(a.offsets, "--offset");

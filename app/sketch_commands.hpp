@@ -9,13 +9,15 @@ namespace tapeline::app {
 
 struct BeautifyArgs {
   std::string strokes, out;
-  std::string curves;  // optional: target curves (curves JSON or OBJ)
-  std::string mesh;    // optional: visibility of the curves (and snapping them to it)
+  std::string curves;        // optional: target curves (curves JSON or OBJ)
+  std::string mesh;          // optional: visibility of the curves (and snapping them to it)
+  std::string units = "mm";  // the mesh file's unit
 };
 int run_beautify(const BeautifyArgs& a);
 
 struct SketchArgs {
   std::string mesh, curves, strokes, out;
+  std::string units = "mm";          // the mesh file's unit
   std::vector<std::string> choose;   // "STROKE:CANDIDATE"
   std::vector<std::string> offsets;  // "STROKE:MM"
   std::string mode = "auto";         // feature extraction when no curves are given

@@ -7,6 +7,7 @@ namespace tapeline::app {
 
 struct ViewerArgs {
   std::string mesh;
+  std::string units = "mm";  // the mesh file's unit
   std::string curves;
   int frames = 0;          // > 0: present this many frames, then exit (tests, demos)
   std::string screenshot;  // when set: write the last frame to this PNG on exit

@@ -14,6 +14,7 @@ PACKAGES=(
   libgtest-dev libgmock-dev libbenchmark-dev              # tests, benchmarks
   xvfb xauth                                              # window tests without a display
   glmark2-data                                            # the Stanford bunny, a real scan for the tests
+  libcgal-demo                                            # CGAL's data meshes (real CAD meshes) for the tests
   time bc                                                 # peak-memory figures in the benchmark
   clang-format universal-ctags                            # the style check (scripts/check_style.sh)
 )

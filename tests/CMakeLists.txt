@@ -1,5 +1,12 @@
 set(TAPELINE_TEST_OUTPUT_DIR ${CMAKE_BINARY_DIR}/test-output)
 file(MAKE_DIRECTORY ${TAPELINE_TEST_OUTPUT_DIR})
+# CGAL's data meshes (Debian libcgal-demo, installed by scripts/install-deps.sh): real CAD meshes this project did not
+# make, for the feature-curve tests. The tests fail (naming the package) when they are missing.
+set(TAPELINE_CGAL_DATA_TAR /usr/share/doc/libcgal-dev/data.tar.gz)
+set(TAPELINE_CGAL_MESHES ${CMAKE_BINARY_DIR}/cgal-data/data/meshes)
+if(EXISTS ${TAPELINE_CGAL_DATA_TAR} AND NOT EXISTS ${TAPELINE_CGAL_MESHES}/fandisk.off)
+  file(ARCHIVE_EXTRACT INPUT ${TAPELINE_CGAL_DATA_TAR} DESTINATION ${CMAKE_BINARY_DIR}/cgal-data PATTERNS "data/meshes/*.off")
+endif()
 configure_file(support/test_paths.hpp.in ${CMAKE_CURRENT_BINARY_DIR}/include/test_paths.hpp @ONLY)
 
 # One test executable per library; the files mirror the public headers.
@@ -12,6 +19,7 @@ add_executable(geometry_tests
   geometry/primitive_fit_test.cpp
   geometry/beautify_test.cpp
   geometry/feature_curves_test.cpp
+  geometry/feature_curves_cgal_test.cpp
   geometry/planar_curve_test.cpp
   geometry/offset_candidates_test.cpp
   geometry/tangent_connection_test.cpp
@@ -88,6 +96,15 @@ set_tests_properties(cli.features PROPERTIES PASS_REGULAR_EXPRESSION "extracted 
 add_test(NAME cli.features_import COMMAND ${cli} features --mesh ${CMAKE_SOURCE_DIR}/assets/panel/panel.ply
   --import ${TAPELINE_TEST_OUTPUT_DIR}/features.json --out ${TAPELINE_TEST_OUTPUT_DIR}/features_again.json)
 set_tests_properties(cli.features_import PROPERTIES PASS_REGULAR_EXPRESSION "imported [0-9]+ curves" DEPENDS cli.features)
+# Raw fandisk (1.45 units across) read as mm: the warning names the size and the likely unit.
+add_test(NAME cli.features_units_warning COMMAND ${cli} features --mesh ${TAPELINE_CGAL_MESHES}/fandisk.off)
+set_tests_properties(cli.features_units_warning PROPERTIES
+  PASS_REGULAR_EXPRESSION "fandisk.off: warning: the mesh is 1.45[0-9]* mm across .*implausible for an instrument-panel part: if the file is in m, read it with --units m")
+add_test(NAME cli.features_units_m COMMAND ${cli} features --mesh ${TAPELINE_CGAL_MESHES}/fandisk.off --units m)
+set_tests_properties(cli.features_units_m PROPERTIES PASS_REGULAR_EXPRESSION "extracted [0-9]+ curves \\([1-9][0-9]* sharp"
+  FAIL_REGULAR_EXPRESSION "warning")
+add_test(NAME cli.features_bad_units COMMAND ${cli} features --mesh ${CMAKE_SOURCE_DIR}/assets/panel/panel.ply --units furlong)
+set_tests_properties(cli.features_bad_units PROPERTIES PASS_REGULAR_EXPRESSION "furlong")
 add_test(NAME cli.features_missing COMMAND ${cli} features --mesh ${CMAKE_BINARY_DIR}/nope.ply)
 set_tests_properties(cli.features_missing PROPERTIES PASS_REGULAR_EXPRESSION "nope.ply: no such file")
 

@@ -10,6 +10,8 @@
 #include "tapeline/geometry/core/format.hpp"
 #include "tapeline/geometry/mesh/mesh_io.hpp"
 
+#include <iostream>
+
 #include <imgui.h>
 
 #include <cmath>
@@ -20,14 +22,6 @@ namespace tapeline::app {
 namespace g = geometry;
 
 namespace {
-
-tl::expected<double, std::string> unit_scale(const std::string& units) {
-  if (units == "mm") return 1.0;
-  if (units == "cm") return 10.0;
-  if (units == "m") return 1000.0;
-  if (units == "in") return 25.4;
-  return tl::unexpected("unknown unit \"" + units + "\" (mm, cm, m, in)");
-}
 
 bool is_offset(const g::Candidate& c) {
   return c.kind == g::CandidateKind::offset || c.kind == g::CandidateKind::overlap;
@@ -68,8 +62,8 @@ tl::expected<std::unique_ptr<App>, std::string> App::open(const AppOptions& opti
     doc.mesh_units = options.units;
     doc.curves_path = options.curves_path;
   }
-  auto scale = unit_scale(doc.mesh_units);
-  if (!scale) return tl::unexpected(scale.error());
+  auto unit = g::parse_mesh_unit(doc.mesh_units);
+  if (!unit) return tl::unexpected(unit.error());
   if (!step("hashing the panel", 0.02)) return cancelled();
   auto hash = sha256_file(doc.mesh_path);
   if (!hash) return tl::unexpected(hash.error());
@@ -80,11 +74,11 @@ tl::expected<std::unique_ptr<App>, std::string> App::open(const AppOptions& opti
   doc.mesh_sha256 = *hash;
   if (!step("loading the panel", 0.1)) return cancelled();
   auto mesh = std::make_shared<g::PanelMesh>();
-  if (auto ok = g::load_mesh_into(doc.mesh_path, *mesh); !ok) return tl::unexpected(ok.error());
-  if (*scale != 1.0) {
-    for (auto v : mesh->vertices()) mesh->set_point(v, mesh->point(v) * *scale);
-    g::update_normals(*mesh);
-  }
+  auto loaded = g::load_mesh_into(doc.mesh_path, *mesh, {.unit = *unit});
+  if (!loaded) return tl::unexpected(loaded.error());
+  if (const auto size = g::implausible_size_warning(glm::length(loaded->bounds.max - loaded->bounds.min), *unit);
+      !size.empty())
+    std::cerr << "tapeline: " << doc.mesh_path << ": " << size << "\n";
   if (!step(doc.curves_path.empty() ? "extracting feature curves" : "reading feature curves", 0.4)) return cancelled();
   auto inputs = std::make_unique<SketchInputs>();
   auto features = load_feature_set(doc.curves_path, doc.mesh_path, mesh.get());

@@ -4,6 +4,7 @@ add_library(tapeline_geometry_mesh
   src/mesh_io.cpp
   src/mesh_file_checks.cpp
   src/mesh_repair.cpp
+  src/text_vertices.cpp
   src/panel_generator.cpp
   src/level_set_cut.cpp
   src/visibility_index.cpp)

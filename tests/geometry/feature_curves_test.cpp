@@ -250,6 +250,51 @@ TEST(FeatureCurves, StanfordBunnyHasFewFeatures) {
   EXPECT_LE(feature_length, 2000.0);
 }
 
+// The bundled panel written in metres and read with --units m (LoadOptions::unit) gives the curves it gives in mm:
+// the same count, types and closedness, every point within kSameMm (the scale round trip's rounding).
+TEST(FeatureCurves, PanelInMetresReadInMetresGivesTheSameCurves) {
+  constexpr double kSameMm = 1e-6;  // 1e-3 then 1e3 rounds coordinates by ~1e-13 mm; thresholds see no difference
+  PanelMesh mm;
+  ASSERT_TRUE(load_mesh_into((fs::path(test::kSourceDir) / "assets/panel/panel.ply").string(), mm));
+  // (OFF: read in double precision; PLY and STL keep single precision, ~3e-5 mm at 500 mm, which is enough to
+  // move a 0.01 mm sliver's normal, and so a few fillet boundaries' ends.)
+  const fs::path metres = fs::path(test::kOutputDir) / "panel_in_metres.off";
+  {
+    std::ofstream out(metres);
+    out.precision(17);
+    out << "OFF\n" << mm.n_vertices() << ' ' << mm.n_faces() << " 0\n";
+    for (auto v : mm.vertices()) {
+      const auto p = mm.point(v) * 1e-3;
+      out << p[0] << ' ' << p[1] << ' ' << p[2] << '\n';
+    }
+    for (auto f : mm.faces()) {
+      out << '3';
+      for (auto v : mm.fv_range(f)) out << ' ' << v.idx();
+      out << '\n';
+    }
+  }
+  auto read = load_mesh(metres.string(), {.unit = MeshUnit::m});
+  ASSERT_TRUE(read) << read.error();
+  double moved = 0.0;
+  for (auto v : mm.vertices()) moved = std::max(moved, (mm.point(v) - read->mesh.point(v)).norm());
+  EXPECT_LE(moved, kSameMm);
+  const auto a = extract_feature_curves(mm), b = extract_feature_curves(read->mesh);
+  ASSERT_TRUE(a && b);
+  ASSERT_EQ(a->curves.size(), b->curves.size());
+  for (std::size_t i = 0; i < a->curves.size(); ++i) {
+    const auto &x = a->curves[i], &y = b->curves[i];
+    EXPECT_EQ(x.type, y.type) << "curve " << i;
+    EXPECT_EQ(x.closed, y.closed) << "curve " << i;
+    ASSERT_EQ(x.points.size(), y.points.size()) << "curve " << i;
+    for (std::size_t k = 0; k < x.points.size(); ++k) EXPECT_LE(glm::length(x.points[k] - y.points[k]), kSameMm);
+  }
+  // Read as mm (the default), the same file is 1000 times too small: the report says so.
+  const auto as_mm = load_mesh(metres.string());
+  ASSERT_TRUE(as_mm);
+  ASSERT_FALSE(as_mm->report.warnings.empty());
+  EXPECT_NE(as_mm->report.warnings.front().find("--units m"), std::string::npos) << as_mm->report.warnings.front();
+}
+
 TEST(FeatureCurves, DegenerateInput) {
   PanelMesh empty;
   EXPECT_FALSE(extract_feature_curves(empty));

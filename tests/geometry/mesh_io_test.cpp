@@ -264,3 +264,47 @@ TEST(MeshIo, FailedSaveLeavesTheOldFile) {
   std::string s((std::istreambuf_iterator<char>(in)), {});
   EXPECT_EQ(s, "previous contents");
 }
+
+// Units: a file in metres (or cm, inches) read with its unit is the same mesh in mm; a size implausible for a panel
+// part in the declared unit gets one warning line naming the size and the likely unit.
+TEST(MeshIo, UnitsScaleToMillimetresAndImplausibleSizesWarn) {
+  EXPECT_EQ(parse_mesh_unit("m").value(), MeshUnit::m);
+  EXPECT_EQ(parse_mesh_unit("in").value(), MeshUnit::in);
+  const auto bad = parse_mesh_unit("furlong");
+  ASSERT_FALSE(bad);
+  EXPECT_NE(bad.error().find("furlong"), std::string::npos);
+  EXPECT_NE(bad.error().find("mm, cm, m or in"), std::string::npos);
+
+  // A 1.2 x 0.5 x 0.3 box in metres, written in full precision.
+  const fs::path p = fs::path(tapeline::test::kOutputDir) / "mesh_io" / "box_in_metres.off";
+  fs::create_directories(p.parent_path());
+  {
+    std::ofstream out(p);
+    out << "OFF\n8 12 0\n";
+    for (int i = 0; i < 8; ++i)
+      out << (i & 1 ? 1.2 : 0.0) << ' ' << (i & 2 ? 0.5 : 0.0) << ' ' << (i & 4 ? 0.3 : 0.0) << '\n';
+    const int q[6][4] = {{0, 2, 3, 1}, {4, 5, 7, 6}, {0, 1, 5, 4}, {2, 6, 7, 3}, {0, 4, 6, 2}, {1, 3, 7, 5}};
+    for (const auto& f : q)
+      out << "3 " << f[0] << ' ' << f[1] << ' ' << f[2] << "\n3 " << f[0] << ' ' << f[2] << ' ' << f[3] << '\n';
+  }
+  const auto as_mm = load_mesh(p.string());
+  ASSERT_TRUE(as_mm) << as_mm.error();
+  ASSERT_FALSE(as_mm->report.warnings.empty());
+  const std::string& w = as_mm->report.warnings.front();
+  EXPECT_NE(w.find("1.334 mm across"), std::string::npos) << w;  // the diagonal, sqrt(1.2² + 0.5² + 0.3²)
+  EXPECT_NE(w.find("--units m"), std::string::npos) << w;
+
+  const auto as_m = load_mesh(p.string(), {.unit = MeshUnit::m});
+  ASSERT_TRUE(as_m) << as_m.error();
+  for (const auto& x : as_m->report.warnings) EXPECT_EQ(x.find("across"), std::string::npos) << x;
+  EXPECT_EQ(as_m->report.unit, MeshUnit::m);
+  EXPECT_DOUBLE_EQ(as_m->report.bounds.max.x, 1200.0);
+  EXPECT_DOUBLE_EQ(as_m->report.bounds.max.y, 500.0);
+  EXPECT_DOUBLE_EQ(as_m->report.bounds.max.z, 300.0);
+
+  EXPECT_TRUE(implausible_size_warning(300.0, MeshUnit::mm).empty());
+  // 12 km of "mm": no unit makes it plausible except reading the numbers as smaller units; none here is.
+  EXPECT_NE(implausible_size_warning(1.2e7, MeshUnit::mm).find("in any of"), std::string::npos);
+  // A 300 mm part exported in inches and read as mm: 11.8 "mm".
+  EXPECT_NE(implausible_size_warning(11.8, MeshUnit::mm).find("--units in"), std::string::npos);
+}

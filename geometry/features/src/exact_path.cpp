@@ -1,6 +1,7 @@
 // The exact (CAD-like) extraction path: flat regions are exactly flat, so most dihedral angles are zero and
 // features are chains of mesh edges, found exactly and fast by the bent-vertex rule (see feature_curves.hpp).
-// Steps: vertex bends -> each edge's kind (in parallel) -> chains per kind (spurs pruned) -> clean-up.
+// Steps: vertex bends -> each edge's kind (in parallel; the crease step's edges are taken) -> chains per kind
+// (spurs pruned) -> clean-up with the crease step's chains (crease_chains.hpp).
 // Supports: non-manifold parts, holes (outline edges), several components. Does not support: fillets whose
 // strips turn less than twice bend_angle_deg; features that do not run along mesh edges (the scan path).
 #include "chains.hpp"
@@ -112,7 +113,8 @@ class EdgeClassifier {
         m_o(o),
         m_bend(o.bend_angle_deg * kPi / 180.0),
         m_bend_cos_screen(std::cos(m_bend) + 1e-12),
-        m_tangent_bend(kTangentVertexShare * m_bend) {}
+        m_tangent_bend(kTangentVertexShare * m_bend),
+        m_kink_min(o.kink_min_deg * kPi / 180.0) {}
 
   [[nodiscard]] int8_t kind(std::size_t ei) const {
     const auto& mesh = m_mesh;
@@ -136,8 +138,10 @@ class EdgeClassifier {
     const bool o0 = m_bends.bent[s0], o1 = m_bends.bent[s1];
     if (!o0 && !o1) {
       // A crease: the kink stands out from the bending around it (a fine cone's facets kink by about as
-      // much as their vertices bend: no crease).
-      return dihedral >= m_o.curvature_jump * std::max(vdev[s0], vdev[s1]) ? kSharp : kNoFeature;
+      // much as their vertices bend: no crease) and bends by kink_min_deg (a coarse curved surface's facets
+      // kink by a few degrees with flat facets beside). Larger kinks are the crease step's.
+      return dihedral >= m_kink_min && dihedral >= m_o.curvature_jump * std::max(vdev[s0], vdev[s1]) ? kSharp
+                                                                                                     : kNoFeature;
     }
     return is_fillet_boundary(e, {f0, f1}, {v0, v1}, {s0, s1}) ? kFilletBoundary : kNoFeature;
   }
@@ -199,19 +203,20 @@ class EdgeClassifier {
   double m_bend;             // rad
   double m_bend_cos_screen;  // edges with a larger cosine bend less than m_bend
   double m_tangent_bend;     // rad
+  double m_kink_min;         // rad
 };
 
 }  // namespace
 
 void extract_exact(const PanelMesh& mesh, const FaceTables& faces, const EdgeDihedrals& dihedrals,
-                   const FeatureOptions& o, FeatureCurveSet& set) {
+                   const CreaseEdges& creases, const FeatureOptions& o, FeatureCurveSet& set) {
   const std::size_t ne = mesh.n_edges();
   const VertexBends bends = vertex_bends(mesh, faces, o.bend_angle_deg * kPi / 180.0);
   // Each edge's kind, in parallel; then the chains' adjacency in edge order.
   const EdgeClassifier classifier(mesh, faces, dihedrals.cos, bends, o);
   std::vector<int8_t> kinds(ne, kNoFeature);
   parallel_blocks(ne, o.threads, kFaceBlock, [&](std::size_t, std::size_t begin, std::size_t end) {
-    for (std::size_t ei = begin; ei < end; ++ei) kinds[ei] = classifier.kind(ei);
+    for (std::size_t ei = begin; ei < end; ++ei) kinds[ei] = creases.crease[ei] ? kNoFeature : classifier.kind(ei);
   });
   EdgeAdjacency adj[3];  // sharp, fillet boundary, outline
   {
@@ -229,7 +234,7 @@ void extract_exact(const PanelMesh& mesh, const FaceTables& faces, const EdgeDih
   }
   const FeatureCurveType types[3] = {FeatureCurveType::sharp, FeatureCurveType::fillet_boundary,
                                      FeatureCurveType::outline};
-  std::vector<RawCurve> raw_curves;
+  std::vector<RawCurve> raw_curves = crease_curves(mesh, creases, o);  // the crease step's, merged first
   for (int k = 0; k < 2; ++k) prune_spurs(mesh, adj[k], o.min_length_mm);
   for (int k = 0; k < 3; ++k)
     for (auto& chain : trace_chains(mesh, adj[k]))

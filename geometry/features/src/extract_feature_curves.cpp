@@ -44,10 +44,13 @@ tl::expected<FeatureCurveSet, std::string> extract_feature_curves(const PanelMes
   // Median below the threshold <=> more than half of the interior edges are.
   set.exact_mesh = o.mode == FeatureMode::exact || (o.mode == FeatureMode::automatic && dihedrals.interior > 0 &&
                                                     2 * dihedrals.below_exact > dihedrals.interior);
+  // Creases by dihedral angle, on any tessellation, for both paths (not on a noisy scan).
+  const bool noisy = !set.exact_mesh && feature_steps::noisy_scan(dihedrals, o);
+  const feature_steps::CreaseEdges creases = feature_steps::crease_edges(mesh, dihedrals, o, noisy);
   if (set.exact_mesh)
-    feature_steps::extract_exact(mesh, faces, dihedrals, o, set);
+    feature_steps::extract_exact(mesh, faces, dihedrals, creases, o, set);
   else
-    feature_steps::extract_scan(mesh, faces, o, set);
+    feature_steps::extract_scan(mesh, faces, creases, o, set);
   set.extract_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
   return set;
 }

@@ -2,15 +2,20 @@
 // appends its curves to `set` (already holding the mesh's median dihedral and path choice).
 #pragma once
 
+#include "crease_chains.hpp"
 #include "face_tables.hpp"
 
 namespace tapeline::geometry::feature_steps {
 
 // CAD-like meshes: features are chains of mesh edges (bent-vertex rule, fillet sides by turn per width).
+// Edges in `creases` are the crease step's (crease_chains.hpp): no fillet boundaries.
 void extract_exact(const PanelMesh& mesh, const FaceTables& faces, const EdgeDihedrals& dihedrals,
-                   const FeatureOptions& o, FeatureCurveSet& set);
+                   const CreaseEdges& creases, const FeatureOptions& o, FeatureCurveSet& set);
 
 // Noisy, irregular meshes: averaged normals, curved/flat borders, cross-section re-location.
-void extract_scan(const PanelMesh& mesh, const FaceTables& faces, const FeatureOptions& o, FeatureCurveSet& set);
+// The crease step's curves join the clean-up (merged first: a crease is typed sharp).
+// Where the crease step ran (creases.on), the sharp lines are its own: the section fit's are dropped.
+void extract_scan(const PanelMesh& mesh, const FaceTables& faces, const CreaseEdges& creases, const FeatureOptions& o,
+                  FeatureCurveSet& set);
 
 }  // namespace tapeline::geometry::feature_steps

@@ -14,7 +14,6 @@ using detail::worker_count;
 
 namespace {
 // Interior edges sampled (evenly) for the reported median dihedral angle.
-constexpr std::size_t kMedianSample = 4096;
 }  // namespace
 
 FaceTables face_tables(const PanelMesh& mesh, int threads) {
@@ -70,7 +69,8 @@ EdgeDihedrals edge_dihedrals(const PanelMesh& mesh, const FaceTables& faces, con
   auto& dihedral_cos = out.cos;
   const double exact_cos = std::cos(o.exact_median_dihedral_deg * kPi / 180.0);
   // Per worker: interior edges, and those under exact_median_dihedral_deg.
-  std::vector<std::array<std::size_t, 2>> edge_counts(worker_count(ne, o.threads, kFaceBlock), {0, 0});
+  const double flat_cos = std::cos(kFlatToRoundingDeg * kPi / 180.0);
+  std::vector<std::array<std::size_t, 3>> edge_counts(worker_count(ne, o.threads, kFaceBlock), {0, 0, 0});
   parallel_blocks(ne, o.threads, kFaceBlock, [&](std::size_t worker, std::size_t begin, std::size_t end) {
     for (std::size_t i = begin; i < end; ++i) {
       const auto [f0, f1] = interior_faces(mesh, faces.alive, PanelMesh::EdgeHandle{int(i)});
@@ -79,11 +79,13 @@ EdgeDihedrals edge_dihedrals(const PanelMesh& mesh, const FaceTables& faces, con
       dihedral_cos[i] = c;
       ++edge_counts[worker][0];
       edge_counts[worker][1] += c > exact_cos;
+      edge_counts[worker][2] += c > flat_cos;
     }
   });
   for (const auto& c : edge_counts) {
     out.interior += c[0];
     out.below_exact += c[1];
+    out.flat += c[2];
   }
   // The median for the report, from an even sample of the interior edges (the decision counts them all).
   {

@@ -33,8 +33,13 @@ struct EdgeDihedrals {
   std::vector<double> cos;      // per edge: cosine of the dihedral angle (1: flat or not interior)
   std::size_t interior = 0;     // interior edges
   std::size_t below_exact = 0;  // interior edges under exact_median_dihedral_deg
+  std::size_t flat = 0;         // interior edges flat to rounding (under kFlatToRoundingDeg): a CAD export's
+                                //   planes and quads triangulated; a noisy scan has next to none
   double median_deg = 0.0;      // median dihedral of an even sample of kMedianSample interior edges, degrees
 };
+
+// A dihedral under this is flat to rounding (a plane of a CAD export, triangulated), degrees.
+constexpr double kFlatToRoundingDeg = 0.01;
 
 EdgeDihedrals edge_dihedrals(const PanelMesh& mesh, const FaceTables& faces, const FeatureOptions& o);
 

@@ -18,6 +18,8 @@ constexpr double kInf = std::numeric_limits<double>::infinity();
 constexpr double kMinTurnRad = 5.0 * kPi / 180.0;
 // Faces (and edges) handed to a thread at a time by the per-face and per-edge passes.
 constexpr std::size_t kFaceBlock = 4096;
+// Interior edges sampled (evenly) for a median dihedral angle.
+constexpr std::size_t kMedianSample = 4096;
 
 inline glm::dvec3 g(const OpenMesh::Vec3d& p) { return {p[0], p[1], p[2]}; }
 

@@ -12,11 +12,15 @@ namespace tapeline::geometry::feature_steps {
 
 namespace {
 
+// Curves are merged longest first, their lengths compared in steps of this: far above the rounding of a mesh read
+// in metres or inches (the readers keep single precision: ~3e-5 mm at 300 mm), far below a curve's length, mm.
+constexpr double kLengthOrderStepMm = 0.01;
+
 // Along-curve smoothing passes, each point moved to the mesh's closest point to its neighbours' average
 // (outlines and open curves' ends stay).
 void smooth_curves(std::vector<RawCurve>& curves, int iterations, const ClosestPointIndex& closest) {
   for (auto& c : curves) {
-    if (c.type == FeatureCurveType::outline) continue;
+    if (c.type == FeatureCurveType::outline || c.exact) continue;
     for (int it = 0; it < iterations; ++it) {
       std::vector<glm::dvec3> next = c.points;
       const std::size_t n = c.points.size();
@@ -107,12 +111,34 @@ UncoveredPieces uncovered_pieces(const RawCurve& c, const AcceptedPoints& accept
   return out;
 }
 
+// Points inserted on every segment longer than max_mm (the originals kept), so that coverage by accepted
+// curves, tested per point, sees a long mesh edge's interior (a coarse mesh's crease between two junction
+// vertices that other creases reach). For the crease chains, which run along long edges of coarse meshes.
+void densify_segments(RawCurve& c, double max_mm) {
+  const std::size_t n = c.points.size();
+  if (n < 2 || !(max_mm > 0.0)) return;
+  std::vector<glm::dvec3> out;
+  out.reserve(n);
+  const std::size_t segs = c.closed ? n : n - 1;
+  for (std::size_t i = 0; i < segs; ++i) {
+    const glm::dvec3 a = c.points[i], b = c.points[(i + 1) % n];
+    out.push_back(a);
+    const auto k = std::size_t(std::ceil(glm::length(b - a) / max_mm));
+    for (std::size_t j = 1; j < k; ++j) out.push_back(glm::mix(a, b, double(j) / double(k)));
+  }
+  if (!c.closed) out.push_back(c.points.back());
+  c.points = std::move(out);
+}
+
 }  // namespace
 
 void finish_curves(std::vector<RawCurve>& curves, const FeatureOptions& o, FeatureCurveSet& set,
                    const ClosestPointIndex* closest) {
   if (closest) smooth_curves(curves, o.smoothing_iterations, *closest);
-  // Outlines first, then longest first; stretches of a curve within merge distance of accepted ones go.
+  for (auto& c : curves)
+    if (c.exact) densify_segments(c, o.merge_distance_mm);
+  // Outlines first, then exact creases, then longest first; stretches of a curve within merge distance of accepted ones
+  // go.
   std::vector<double> lengths(curves.size());
   std::vector<std::size_t> order(curves.size());
   for (std::size_t i = 0; i < curves.size(); ++i) {
@@ -122,19 +148,26 @@ void finish_curves(std::vector<RawCurve>& curves, const FeatureOptions& o, Featu
   std::stable_sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) {
     const bool oa = curves[a].type == FeatureCurveType::outline, ob = curves[b].type == FeatureCurveType::outline;
     if (oa != ob) return oa;
-    return lengths[a] > lengths[b];
+    if (curves[a].exact != curves[b].exact) return curves[a].exact;
+    // Lengths in steps of kLengthOrderStepMm, ties in the paths' order: a mesh read in other units (rounded
+    // in single precision by the readers) merges its curves in the same order.
+    const auto la = std::llround(lengths[a] / kLengthOrderStepMm), lb = std::llround(lengths[b] / kLengthOrderStepMm);
+    return la > lb;
   });
   AcceptedPoints accepted(o.merge_distance_mm);
   int next_id = int(set.curves.size());
   for (std::size_t ci : order) {
     auto& c = curves[ci];
-    if (lengths[ci] < o.min_length_mm) continue;
+    // A piece of a crease network (a side edge of a zig-zag crease, a short crease between two corners) is as
+    // long as its network; only what the merge distance would cover anyway goes.
+    const double own_min = c.exact && c.network_mm >= o.min_length_mm ? 2.0 * o.merge_distance_mm : o.min_length_mm;
+    if (lengths[ci] < own_min) continue;
     UncoveredPieces un = uncovered_pieces(c, accepted);
     for (std::size_t k = 0; k < un.pieces.size(); ++k) {
       auto& piece = un.pieces[k];
       const bool closed = un.whole && c.closed;
       const double l = polyline_length(piece, closed);
-      if ((un.whole ? l : un.own_lengths[k]) < o.min_length_mm || piece.size() < 2) continue;
+      if ((un.whole ? l : un.own_lengths[k]) < own_min || piece.size() < 2) continue;
       for (const auto& p : piece) accepted.add(p);
       set.curves.push_back({.id = next_id++,
                             .type = c.type,

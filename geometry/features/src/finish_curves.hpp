@@ -1,4 +1,5 @@
-// The extraction's last step, shared by both paths: optional smoothing (re-projected onto the mesh),
+// The extraction's last step, shared by both paths: optional smoothing (re-projected onto the mesh), crease
+// chains' segments split to merge_distance_mm,
 // duplicates merged (outlines first, then longest first; stretches within merge_distance_mm of accepted
 // curves go, the pieces left reaching to the covered point beside them), fragments shorter than
 // min_length_mm dropped, ids assigned in that order.
@@ -20,6 +21,8 @@ struct RawCurve {
   bool closed = false;
   FeatureCurveType type = FeatureCurveType::fillet_boundary;
   double radius = 0.0;
+  bool exact = false;       // a chain of the mesh's own edges (creases): never smoothed, merged right after outlines
+  double network_mm = 0.0;  // exact: the length of the crease network it is part of (min_length_mm applies to it), mm
 };
 
 // Appends the surviving curves to set.curves. closest: smooth and re-project (null: keep the points).

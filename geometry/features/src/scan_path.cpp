@@ -288,7 +288,8 @@ BorderChains border_chains(const PanelMesh& mesh, const FaceTables& faces, const
 
 }  // namespace
 
-void extract_scan(const PanelMesh& mesh, const FaceTables& faces, const FeatureOptions& o, FeatureCurveSet& set) {
+void extract_scan(const PanelMesh& mesh, const FaceTables& faces, const CreaseEdges& creases, const FeatureOptions& o,
+                  FeatureCurveSet& set) {
   ScanTables s;
   scan_face_geometry(mesh, faces, o, s);
   set.normal_radius_mm = s.rho;
@@ -302,7 +303,11 @@ void extract_scan(const PanelMesh& mesh, const FaceTables& faces, const FeatureO
   const CrossSection section(mesh, faces, s, closest, o);
   const RefinedChains refined = section.refine_chains(chains.borders);
   std::vector<RawCurve> curves = refined_curves(refined, o);
+  // Where the mesh is not noise (creases.on), its sharp lines are the crease step's: the section fit's narrow
+  // ramps there are averaged facets of a coarse curved surface, or a crease's duplicate a facet's width off it.
+  if (creases.on) std::erase_if(curves, [](const RawCurve& c) { return c.type == FeatureCurveType::sharp; });
   for (const auto& c : chains.outlines) curves.push_back({c.points, c.closed, FeatureCurveType::outline, 0.0});
+  for (auto& c : crease_curves(mesh, creases, o)) curves.push_back(std::move(c));
 
   // 4. Clean-up.
   finish_curves(curves, o, set, &closest);

@@ -8,6 +8,7 @@
 
 #include "mesh_file_checks.hpp"
 #include "mesh_repair.hpp"
+#include "text_vertices.hpp"
 
 #include <OpenMesh/Core/IO/importer/BaseImporter.hh>
 
@@ -15,6 +16,7 @@
 #include <algorithm>
 #include <cassert>
 #include <cmath>
+#include <cstdio>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
@@ -244,6 +246,63 @@ tl::expected<LoadedMesh, std::string> load_mesh(const std::string& path, const L
   return out;
 }
 
+double mm_per_unit(MeshUnit u) {
+  switch (u) {
+    case MeshUnit::mm: return 1.0;
+    case MeshUnit::cm: return 10.0;
+    case MeshUnit::m: return 1000.0;
+    case MeshUnit::in: return 25.4;
+  }
+  return 1.0;
+}
+
+const char* to_string(MeshUnit u) {
+  switch (u) {
+    case MeshUnit::mm: return "mm";
+    case MeshUnit::cm: return "cm";
+    case MeshUnit::m: return "m";
+    case MeshUnit::in: return "in";
+  }
+  return "?";
+}
+
+tl::expected<MeshUnit, std::string> parse_mesh_unit(const std::string& s) {
+  for (const MeshUnit u : {MeshUnit::mm, MeshUnit::cm, MeshUnit::m, MeshUnit::in})
+    if (s == to_string(u)) return u;
+  return tl::unexpected("unknown unit '" + s + "' (use mm, cm, m or in)");
+}
+
+std::string implausible_size_warning(double diagonal_mm, MeshUnit unit) {
+  if (!(diagonal_mm < kPlausiblePartMinMm || diagonal_mm > kPlausiblePartMaxMm)) return {};
+  // The unit that makes the file's numbers the most typical part size (half a metre, on a log scale).
+  const double raw = diagonal_mm / mm_per_unit(unit);
+  const MeshUnit* best = nullptr;
+  static constexpr MeshUnit kUnits[] = {MeshUnit::mm, MeshUnit::cm, MeshUnit::m, MeshUnit::in};
+  double best_score = 0.0;
+  for (const MeshUnit& u : kUnits) {
+    const double size = raw * mm_per_unit(u);
+    if (size < kPlausiblePartMinMm || size > kPlausiblePartMaxMm) continue;
+    const double score = std::abs(std::log(size / 500.0));
+    if (!best || score < best_score) {
+      best = &u;
+      best_score = score;
+    }
+  }
+  char buf[256];
+  std::snprintf(buf, sizeof buf, "the mesh is %.4g %s across", raw, to_string(unit));
+  std::string w = buf;
+  if (unit != MeshUnit::mm) {
+    std::snprintf(buf, sizeof buf, " (%.4g mm)", diagonal_mm);
+    w += buf;
+  }
+  w += " (bounding-box diagonal), implausible for an instrument-panel part";
+  if (best && *best != unit)
+    w += std::string(": if the file is in ") + to_string(*best) + ", read it with --units " + to_string(*best);
+  else
+    w += " in any of mm, cm, m, in";
+  return w;
+}
+
 tl::expected<MeshReport, std::string> load_mesh_into(const std::string& path, PanelMesh& mesh,
                                                      const LoadOptions& options) {
   std::error_code ec;
@@ -296,15 +355,24 @@ tl::expected<MeshReport, std::string> load_mesh_into(const std::string& path, Pa
   if (importer.overflow) return tl::unexpected(path + ": more elements than the file size allows (malformed)");
   if (importer.triangles.empty())
     return tl::unexpected(path + ": no faces (" + std::to_string(importer.points.size()) + " vertices read)");
+  // Text files: the positions in double precision (OpenMesh's readers keep single).
+  if (format == "off" || format == "obj")
+    if (auto exact = mesh_steps::read_text_vertices(path, format, importer.points.size()))
+      importer.points = std::move(*exact);
   TriangleSoup soup{std::move(importer.points), std::move(importer.triangles)};
   const size_t file_vertices = soup.points.size();
+  if (const double s = mm_per_unit(options.unit); s != 1.0)
+    for (auto& p : soup.points) p *= s;
   auto built = build_mesh_into(std::move(soup), mesh, options, path);
   if (!built) {
     mesh.clear();
     return built;
   }
   built->format = format;
+  built->unit = options.unit;
   built->file_vertices = file_vertices;
+  if (auto w = implausible_size_warning(glm::length(built->bounds.max - built->bounds.min), options.unit); !w.empty())
+    built->warnings.insert(built->warnings.begin(), std::move(w));
   built->file_faces = importer.polygons;
   built->polygons_triangulated = importer.polygons_triangulated;
   built->missing_vertex_faces = importer.missing_vertex_faces;
@@ -361,7 +429,8 @@ tl::expected<void, std::string> save_mesh(const PanelMesh& mesh_in, const std::s
 
 std::string MeshReport::to_text() const {
   std::ostringstream os;
-  os << path << " (" << format << ")\n"
+  os << path << " (" << format << (unit == MeshUnit::mm ? "" : std::string(", in ") + to_string(unit) + ", read as mm")
+     << ")\n"
      << "  vertices " << vertices << ", faces " << faces << " (file: " << file_vertices << " vertices, " << file_faces
      << " faces)\n"
      << "  components " << components << ", boundary loops " << boundary_loops << "\n"
@@ -384,6 +453,7 @@ std::string MeshReport::to_json() const {
   nlohmann::ordered_json j;
   j["path"] = path;
   j["format"] = format;
+  j["file_unit"] = to_string(unit);
   j["vertices"] = vertices;
   j["faces"] = faces;
   j["file_vertices"] = file_vertices;

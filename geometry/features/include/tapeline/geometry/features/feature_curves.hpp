@@ -1,7 +1,14 @@
 // Feature curves of a panel: sharp lines, fillet boundaries and the outline (hole rims included), extracted
 // from a mesh, or imported from CAD; and their projection onto the imaging plane.
 //
-// Extraction (scale-aware, so a noisy flat scan does not produce features):
+// Creases, on both paths and any tessellation (not on a noisy scan: most edges bending a little, next to none
+// exactly flat): an edge whose dihedral angle exceeds crease_angle_deg is a crease, whatever its neighbours; chains
+// continue through edges over crease_continue_deg and across one weaker edge (hysteresis), go straight through
+// junctions (the least-turning edge, within crease_turn_deg; the others start their own chains), and are the
+// mesh's own edges (never smoothed). They are typed sharp and merged before the path's own curves; pieces of a
+// crease network are kept however short (a zig-zag crease's side edges). On the scan path, where the crease step
+// ran, the section fit's sharp lines are dropped (on a coarse CAD export they are averaged facets).
+// Extraction of the scan path (scale-aware, so a noisy flat scan does not produce features):
 //   1. face normals averaged over `normal_radius_mm` (geodesic, through neighbouring faces);
 //   2. curvature across every edge from those normals; faces bending tighter than `max_radius_mm` are
 //      "curved"; the borders between curved and flat faces, and the mesh boundary, are chained;
@@ -21,7 +28,8 @@
 //   4. chains are split at corners and junctions, fragments shorter than `min_length_mm` dropped, gaps up
 //      to `bridge_gap_mm` bridged, duplicates (both borders of a sharp line) merged; points are smoothed
 //      along the curve and projected back onto the mesh.
-// Exact path (CAD-like meshes, where flat is exactly flat and features run along mesh edges): a vertex is
+// Exact path (CAD-like meshes, where flat is exactly flat and features run along mesh edges; the crease step's
+// edges are taken before it): a vertex is
 // bent when a face normal around it leaves its mean by bend_angle_deg; an edge kinked by that angle whose
 // own vertices bend by half of it (a tangent vertex sees half the first strip's turn) is a crease when
 // neither opposite vertex is bent, a fillet boundary when one is (and the other is flat; where the other
@@ -29,7 +37,8 @@
 // meeting a wall that curves along it, as a cone does in a rounded corner, or a wall one face wide), the
 // side whose normals turn more across the edge, per width of its face, is the fillet if it turns
 // `curvature_jump` times more than the other (or per face width, where the other side's face is flat
-// beside itself: a straight wall one face wide). A crease's kink must stand out from its surroundings, and a
+// beside itself: a straight wall one face wide). A crease's kink must stand out from its surroundings and bend
+// by kink_min_deg, and a
 // fillet side bend tighter than `max_fillet_radius_mm` (a finely faceted cone's ray edges kink by a degree).
 // Spurs shorter than min_length_mm are pruned before chaining. The per-face and per-edge passes run on
 // `threads` threads; the result does not depend on their number.
@@ -109,6 +118,15 @@ struct FeatureOptions {
                                        //   tolerance: a point that far off is not on the curve
   double min_region_mm2 = 100.0;       // scan path: curved patches (and flat holes in them) smaller than this
                                        //   are noise (a 90° band of a 4 mm fillet along 2 × min_length), mm²
+  double crease_angle_deg = 30.0;      // both paths: an edge whose faces meet at a dihedral angle above this is a
+                                       //   crease, whatever its neighbours (seed of a sharp curve), degrees; 180: off
+  double crease_continue_deg = 25.0;   // a crease chain continues through edges bending at least this much
+                                       //   (hysteresis), and across one edge that bends less where the chain
+                                       //   goes on beyond it (one weaker edge does not break it), degrees
+  double crease_turn_deg = 60.0;       // ... and turning at most this much from the chain's direction, degrees
+  double kink_min_deg = 15.0;          // exact path: a kink standing out from flat surroundings is a crease when
+                                       //   it bends at least this much (the bundled design's knee: 25°); gentler
+                                       //   kinks are the facets of a coarsely tessellated curved surface, degrees
   double sharp_width_mm = 0.6;         // a cross-section ramp narrower than this is a sharp line, mm
   double profile_half_width_mm = 0.0;  // cross-section window each side, mm; 0 = 4 × normal_radius_mm
   double profile_bin_mm = 0.25;        // cross-section profile bin, mm

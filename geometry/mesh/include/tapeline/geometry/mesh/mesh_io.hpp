@@ -1,5 +1,6 @@
 // Mesh import/export: OBJ, PLY (ASCII/binary), STL (ASCII/binary), OFF through OpenMesh's readers and
-// writers, with a validation report and opt-in safe repairs.
+// writers, with a validation report and opt-in safe repairs. OFF and OBJ positions are read in double precision
+// (OpenMesh's readers, and so PLY and STL here, keep single precision: ~6e-8 of a coordinate).
 //
 // Supports: triangle and polygon faces (polygons are fan-triangulated and reported), non-manifold input
 // (faces that cannot join the halfedge structure are kept on duplicated vertices and reported), exact
@@ -20,8 +21,25 @@
 
 namespace tapeline::geometry {
 
+// The length unit of a mesh file. Everything inside Tapeline is in mm: points are scaled as they are read.
+enum class MeshUnit { mm, cm, m, in };
+[[nodiscard]] double mm_per_unit(MeshUnit u);  // 1, 10, 1000, 25.4
+[[nodiscard]] const char* to_string(MeshUnit u);
+// "mm" | "cm" | "m" | "in"; the error names the accepted spellings.
+tl::expected<MeshUnit, std::string> parse_mesh_unit(const std::string& s);
+
+// The sizes an instrument-panel part can have (bounding-box diagonal): outside them the declared unit is
+// probably wrong (fandisk as shipped is 1.45 units across; a panel exported in metres is about 1.5).
+inline constexpr double kPlausiblePartMinMm = 20.0;    // mm
+inline constexpr double kPlausiblePartMaxMm = 5000.0;  // mm
+
+// One line naming the size and the likely unit when a mesh `diagonal_mm` across (read in `unit`) is implausible
+// for an instrument-panel part; empty when it is plausible.
+[[nodiscard]] std::string implausible_size_warning(double diagonal_mm, MeshUnit unit);
+
 struct MeshReport {
   std::string path;
+  MeshUnit unit = MeshUnit::mm;      // the file's unit (the mesh and every figure here are in mm)
   std::string format;                // "obj", "ply", "stl", "off"
   size_t file_vertices = 0;          // as read from the file
   size_t file_faces = 0;             // polygons as read from the file
@@ -50,6 +68,7 @@ struct MeshReport {
 };
 
 struct LoadOptions {
+  MeshUnit unit = MeshUnit::mm;             // the file's length unit; points are scaled to mm as they are read
   bool repair = false;                      // weld, drop degenerate/duplicate/non-finite faces, orient consistently
   double weld_tolerance_mm = 1e-6;          // mm; vertices closer than this are welded by repair
   size_t max_file_bytes = size_t(4) << 30;  // bytes; larger files are refused (no unbounded allocation)
@@ -60,9 +79,10 @@ struct LoadedMesh {
   MeshReport report;
 };
 
-// Loads `path` (format from the extension) into `out`, which must be empty. Errors name the file and the
-// reason in one line; on error `out` is left empty. OpenMesh meshes cannot be moved (only copied), so this is
-// the form to use for large meshes.
+// Loads `path` (format from the extension) into `out`, which must be empty, in mm (options.unit scales it); a
+// size implausible for a panel part in that unit adds implausible_size_warning to the report's warnings. Errors name
+// the file and the reason in one line; on error `out` is left empty. OpenMesh meshes cannot be moved (only copied), so
+// this is the form to use for large meshes.
 tl::expected<MeshReport, std::string> load_mesh_into(const std::string& path, PanelMesh& out,
                                                      const LoadOptions& options = {});
 // Convenience: the same, returning mesh and report by value (one copy of the mesh).

@@ -1,0 +1,127 @@
+// Feature curves on real CAD meshes this project did not make: CGAL's data set (Debian libcgal-demo), each scaled
+// to 300 mm across. No ground truth: the mesh's own creases (dihedral > 40°) are what must be recalled, and the
+// curves typed sharp must lie on creases (dihedral > 25°). See tests/support/crease_figures.hpp.
+#include "tapeline/geometry/features/feature_curves.hpp"
+#include "tapeline/geometry/mesh/mesh_io.hpp"
+
+#include "crease_figures.hpp"
+#include "test_paths.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <string>
+
+namespace tapeline::geometry {
+namespace {
+
+namespace fs = std::filesystem;
+constexpr double kAcrossMm = 300.0;             // the size: an instrument-panel part
+constexpr double kToleranceShare = 0.003;       // the match tolerance: 0.3 % of the bounding-box diagonal
+constexpr double kRecallDihedralDeg = 40.0;     // a crease to recall
+constexpr double kPrecisionDihedralDeg = 25.0;  // a sharp curve must lie on an edge bending more than this
+
+struct Run {
+  test::CreaseFigures f;
+  FeatureCurveSet set;
+};
+
+std::optional<Run> run_on(const fs::path& path) {
+  auto loaded = load_mesh(path.string());
+  if (!loaded) {
+    ADD_FAILURE() << loaded.error();
+    return std::nullopt;
+  }
+  auto& mesh = loaded->mesh;
+  const auto bb = bounding_box(mesh);
+  const double scale = kAcrossMm / glm::length(bb.max - bb.min);
+  for (auto v : mesh.vertices()) mesh.set_point(v, mesh.point(v) * scale);
+  auto set = extract_feature_curves(mesh);
+  if (!set) {
+    ADD_FAILURE() << path << ": " << set.error();
+    return std::nullopt;
+  }
+  const double tol = kToleranceShare * kAcrossMm;
+  Run r{test::crease_figures(mesh, *set, kRecallDihedralDeg, kPrecisionDihedralDeg, tol, tol / 4), std::move(*set)};
+  int sharp = 0;
+  for (const auto& c : r.set.curves) sharp += c.type == FeatureCurveType::sharp;
+  std::printf(
+      "%-24s %7zu faces  %s  %3zu curves (%3d sharp) %8.1f ms  crease %7.0f mm  recall %.3f  sharp %7.0f mm "
+      "precision %.3f\n",
+      path.filename().string().c_str(), mesh.n_faces(), r.set.exact_mesh ? "exact" : "scan ", r.set.curves.size(),
+      sharp, r.set.extract_ms, r.f.crease_mm, r.f.recall, r.f.sharp_mm, r.f.sharp_precision);
+  return r;
+}
+
+// The meshes and what each must reach. Tuned on the first three (the examples); the rest are held out:
+// every mechanical (CAD-like) mesh of the folder that was run, not only those that pass. Where a mesh stays under
+// the acceptance (recall 0.95, sharp precision 0.9) its floor is this version's figure, and why it falls short.
+struct CgalCase {
+  const char* name;
+  double min_recall, min_precision;
+};
+constexpr double kRecall = 0.95, kPrecision = 0.9;  // the acceptance
+constexpr CgalCase kCases[] = {
+    // Tuned on:
+    {"fandisk", kRecall, kPrecision},
+    {"fandisk_large", kRecall, kPrecision},  // a remeshed fandisk: its creases zig-zag, with side edges
+    {"cross", kRecall, kPrecision},          // a polyhedron: every crease a right angle, three at each corner
+    // Held out:
+    {"anchor", kRecall, kPrecision},
+    {"anchor_dense", kRecall, kPrecision},
+    {"blade", kRecall, kPrecision},
+    {"boeing", kRecall, kPrecision},
+    {"couplingdown", kRecall, kPrecision},
+    {"cube", kRecall, kPrecision},
+    {"cube-meshed", kRecall, kPrecision},
+    {"cylinder", kRecall, kPrecision},
+    {"dragknob", kRecall, kPrecision},
+    {"joint", kRecall, kPrecision},
+    {"mask_cone", kRecall, kPrecision},
+    {"oblong", kRecall, kPrecision},
+    {"part", kRecall, kPrecision},
+    {"pinion", kRecall, kPrecision},
+    {"pipe", kRecall, kPrecision},
+    {"rotor", kRecall, kPrecision},
+    {"rotor_small", kRecall, kPrecision},
+    {"spool", kRecall, kPrecision},
+    {"star", kRecall, kPrecision},
+    {"tripod", kRecall, kPrecision},
+    {"u", kRecall, kPrecision},
+    {"turbine", kRecall, kPrecision},
+    {"cheese", kRecall, kPrecision},  // a block with round holes in 20-40 degree facets: the holes' facet edges
+                                      //   are creases of this mesh
+    // Under the acceptance (floors at this version). Remeshed CAD parts without a single flat edge: taken for noisy
+    // scans (no dihedral creases), the section fit
+    // alone finds little (their creases are short: 53 and 115 mm).
+    {"ALSTOM_TEST4", 0.60, 0.0},
+    {"mech-holes-shark", 0.28, 0.09},
+};
+
+TEST(FeatureCurvesCgal, CreasesOfCadMeshes) {
+  ASSERT_TRUE(fs::exists(fs::path(test::kCgalMeshes) / "fandisk.off"))
+      << test::kCgalMeshes << ": CGAL's data meshes are missing (Debian package libcgal-demo; reconfigure after "
+      << "installing it)";
+  for (const auto& c : kCases) {
+    SCOPED_TRACE(c.name);
+    const auto r = run_on(fs::path(test::kCgalMeshes) / (std::string(c.name) + ".off"));
+    ASSERT_TRUE(r);
+    EXPECT_GE(r->f.recall, c.min_recall);
+    EXPECT_GE(r->f.sharp_precision, c.min_precision);
+  }
+}
+
+// Any folder of meshes, for tuning: TAPELINE_SURVEY_DIR=/path ./geometry_tests --gtest_filter='*Survey'.
+TEST(FeatureCurvesCgal, Survey) {
+  const char* dir = std::getenv("TAPELINE_SURVEY_DIR");
+  if (!dir) GTEST_SKIP() << "set TAPELINE_SURVEY_DIR to a folder of meshes";
+  std::vector<fs::path> files;
+  for (const auto& e : fs::directory_iterator(dir)) files.push_back(e.path());
+  std::sort(files.begin(), files.end());
+  for (const auto& f : files) run_on(f);
+}
+
+}  // namespace
+}  // namespace tapeline::geometry
