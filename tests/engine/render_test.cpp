@@ -6,6 +6,7 @@
 #include "tapeline/engine/renderer.hpp"
 #include "tapeline/geometry/features/feature_curves.hpp"
 #include "tapeline/geometry/mesh/mesh_io.hpp"
+#include "tapeline/geometry/mesh/panel_generator.hpp"
 #include "tapeline/geometry/scissor/scissor.hpp"
 
 #include <gtest/gtest.h>
@@ -174,14 +175,10 @@ TEST_F(Render, FeatureCurvesOverlay) {
   expect_feature_overlay(render(f, 640, 260), "panel_curves");
 }
 
-// The default panel with the curves extract_feature_curves finds (not the ground truth).
-TEST_F(Render, ExtractedFeatureCurves) {
-  auto set = geometry::extract_feature_curves(*s_panel);
-  ASSERT_TRUE(set) << set.error();
-  engine::Frame f;
-  f.camera = driver(640.0f / 260.0f);
-  f.meshes.push_back({.mesh = s_panel_id});
-  for (const auto& c : set->curves) {
+namespace {
+// Extracted curves as the review app colours them: sharp red, outline black, fillet boundaries blue.
+void add_curves(const geometry::FeatureCurveSet& set, engine::Frame& f) {
+  for (const auto& c : set.curves) {
     engine::CurveDraw d;
     d.closed = c.closed;
     d.color = c.type == geometry::FeatureCurveType::sharp     ? glm::vec4(0.85f, 0.16f, 0.12f, 1)
@@ -191,7 +188,71 @@ TEST_F(Render, ExtractedFeatureCurves) {
     for (const auto& p : c.points) d.points.emplace_back(float(p.x), float(p.y), float(p.z));
     f.curves.push_back(std::move(d));
   }
+}
+}  // namespace
+
+// The default panel with the curves extract_feature_curves finds (not the ground truth).
+TEST_F(Render, ExtractedFeatureCurves) {
+  auto set = geometry::extract_feature_curves(*s_panel);
+  ASSERT_TRUE(set) << set.error();
+  engine::Frame f;
+  f.camera = driver(640.0f / 260.0f);
+  f.meshes.push_back({.mesh = s_panel_id});
+  add_curves(*set, f);
   expect_feature_overlay(render(f, 640, 260), "panel_extracted_curves");
+}
+
+// A mesh of an orbit view with its extracted curves: meshes this project did not make (CGAL's fandisk, scaled to
+// 300 mm as in the crease tests) and a scan (the generator's scan-like panel, noise 0.05 mm).
+engine::Image mesh_with_curves(engine::Renderer& renderer, const geometry::PanelMesh& mesh, float azimuth,
+                               float elevation, const glm::vec3& up, const glm::vec3& forward, uint32_t w, uint32_t h) {
+  auto set = geometry::extract_feature_curves(mesh);
+  EXPECT_TRUE(set) << set.error();
+  auto b = geometry::render_buffers(mesh);
+  auto id = renderer.upload_mesh(b.positions, b.normals, b.indices);
+  EXPECT_TRUE(id.has_value());
+  if (!set || !id) return {};
+  const auto bb = geometry::bounding_box(mesh);
+  engine::Frame f;
+  f.camera = engine::orbit_camera({glm::vec3(bb.min), glm::vec3(bb.max)}, azimuth, elevation, up, forward,
+                                  float(w) / float(h));
+  f.meshes.push_back({.mesh = *id});
+  add_curves(*set, f);
+  auto img = renderer.render(f, w, h);
+  renderer.release_mesh(*id);
+  EXPECT_TRUE(img.has_value()) << img.error();
+  return img ? *img : engine::Image{};
+}
+
+TEST_F(Render, FandiskWithItsCreases) {
+  auto fandisk = geometry::load_mesh((fs::path(test::kCgalMeshes) / "fandisk.off").string());
+  ASSERT_TRUE(fandisk.has_value()) << fandisk.error() << " (Debian package libcgal-demo)";
+  auto& mesh = fandisk->mesh;
+  const auto bb = geometry::bounding_box(mesh);
+  const double scale = 300.0 / glm::length(bb.max - bb.min);
+  for (auto v : mesh.vertices()) mesh.set_point(v, mesh.point(v) * scale);
+  const auto img = mesh_with_curves(*s_renderer, mesh, 35.0f, 25.0f, {0, 1, 0}, {0, 0, -1}, 480, 400);
+  size_t red = 0;
+  for (size_t i = 0; i < size_t(img.width) * img.height; ++i)
+    red += img.rgba[i * 4] > 170 && img.rgba[i * 4 + 1] < 90 && img.rgba[i * 4 + 2] < 90;
+  EXPECT_GT(red, 1500u) << "fandisk's creases (red) run over the whole part";
+  auto g = test::compare_golden(img, "fandisk_curves", kLines);
+  EXPECT_TRUE(g.ok) << g.message;
+}
+
+TEST_F(Render, ScanWithItsFeatureCurves) {
+  auto panel = geometry::generate_panel(geometry::default_panel_design(),
+                                        {.target_faces = 60000,
+                                         .triangulation = geometry::Triangulation::scan,
+                                         .scan_noise_mm = 0.05});
+  ASSERT_TRUE(panel.has_value()) << panel.error();
+  const auto img = mesh_with_curves(*s_renderer, panel->mesh, 20.0f, 15.0f, {0, 1, 0}, {0, 0, -1}, 640, 300);
+  size_t blue = 0;
+  for (size_t i = 0; i < size_t(img.width) * img.height; ++i)
+    blue += img.rgba[i * 4 + 2] > 170 && img.rgba[i * 4] < 90;
+  EXPECT_GT(blue, 1000u) << "the scan's fillet boundaries (blue)";
+  auto g = test::compare_golden(img, "scan_curves", kLines);
+  EXPECT_TRUE(g.ok) << g.message;
 }
 
 TEST_F(Render, StanfordBunnyScan) {
