@@ -241,15 +241,13 @@ TEST_F(Render, FandiskWithItsCreases) {
 }
 
 TEST_F(Render, ScanWithItsFeatureCurves) {
-  auto panel = geometry::generate_panel(geometry::default_panel_design(),
-                                        {.target_faces = 60000,
-                                         .triangulation = geometry::Triangulation::scan,
-                                         .scan_noise_mm = 0.05});
+  auto panel = geometry::generate_panel(
+      geometry::default_panel_design(),
+      {.target_faces = 60000, .triangulation = geometry::Triangulation::scan, .scan_noise_mm = 0.05});
   ASSERT_TRUE(panel.has_value()) << panel.error();
   const auto img = mesh_with_curves(*s_renderer, panel->mesh, 20.0f, 15.0f, {0, 1, 0}, {0, 0, -1}, 640, 300);
   size_t blue = 0;
-  for (size_t i = 0; i < size_t(img.width) * img.height; ++i)
-    blue += img.rgba[i * 4 + 2] > 170 && img.rgba[i * 4] < 90;
+  for (size_t i = 0; i < size_t(img.width) * img.height; ++i) blue += img.rgba[i * 4 + 2] > 170 && img.rgba[i * 4] < 90;
   EXPECT_GT(blue, 1000u) << "the scan's fillet boundaries (blue)";
   auto g = test::compare_golden(img, "scan_curves", kLines);
   EXPECT_TRUE(g.ok) << g.message;

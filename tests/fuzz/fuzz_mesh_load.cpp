@@ -1,5 +1,6 @@
 // libFuzzer target: the mesh loaders (OBJ, PLY, STL, OFF) on arbitrary bytes.
-// The first byte picks the format (the extension decides the reader); the rest is the file.
+// The first byte picks the format (the extension decides the reader; bits 0-1), repair (bit 2) and the unit
+// (bits 3-4); the rest is the file.
 #include "tapeline/geometry/mesh/mesh_io.hpp"
 
 #include <unistd.h>
@@ -15,7 +16,10 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   if (!f) return 0;
   std::fwrite(data + 1, 1, size - 1, f);
   std::fclose(f);
-  auto loaded = tapeline::geometry::load_mesh(path, {.repair = (data[0] & 4) != 0, .max_file_bytes = 1 << 20});
+  using tapeline::geometry::MeshUnit;
+  static constexpr MeshUnit kUnits[] = {MeshUnit::mm, MeshUnit::cm, MeshUnit::m, MeshUnit::in};
+  auto loaded = tapeline::geometry::load_mesh(
+      path, {.unit = kUnits[(data[0] >> 3) & 3], .repair = (data[0] & 4) != 0, .max_file_bytes = 1 << 20});
   if (loaded) {
     // Whatever loads must be internally consistent.
     const auto& m = loaded->mesh;
