@@ -30,6 +30,9 @@ TEST(ImagingPlane, RejectsNonOrthonormalAndMirroredFrames) {
   EXPECT_NE(check_plane(skew).error().find("orthogonal"), std::string::npos);
   ImagingPlane mirrored{.forward = {0, 0, 1}};
   EXPECT_NE(check_plane(mirrored).error().find("mirrored"), std::string::npos);
+  EXPECT_TRUE(is_left_handed(mirrored));
+  EXPECT_TRUE(check_plane(mirrored, {.allow_left_handed = true}).has_value());
+  EXPECT_FALSE(check_plane(skew, {.allow_left_handed = true}).has_value());  // still orthonormal or refused
   ImagingPlane nan{.origin = {std::nan(""), 0, 0}};
   EXPECT_FALSE(check_plane(nan).has_value());
 }

@@ -266,6 +266,46 @@ TEST(Scissor, BundledPanelGloveBox) {
   EXPECT_NEAR(r.average_normal.z, 1.0, 1e-9);  // the passenger face is flat, facing the driver
 }
 
+// A left-handed loop frame (right × up = +forward: up and every v negated) cuts exactly the faces its right-handed
+// twin cuts, through the API (index built on the left-handed plane) and through the loop file.
+TEST(Scissor, LeftHandedFrameCutsTheSameFacesAsItsTwin) {
+  auto loaded = load_mesh((fs::path(tapeline::test::kSourceDir) / "assets/panel/panel.ply").string());
+  ASSERT_TRUE(loaded.has_value());
+  auto right = read_loop_json((fs::path(tapeline::test::kSourceDir) / "assets/loops/glovebox.json").string());
+  ASSERT_TRUE(right.has_value()) << right.error();
+  Loop left = *right;
+  left.plane.up = -right->plane.up;
+  for (auto& p : left.points) p.y = -p.y;
+  ASSERT_TRUE(is_left_handed(left.plane));
+  ASSERT_FALSE(check_plane(left.plane).has_value());  // refused where only right-handed frames are meant
+  EXPECT_TRUE(check_plane(left.plane, {.allow_left_handed = true}).has_value());
+
+  PanelMesh a = loaded->mesh, b = loaded->mesh;
+  VisibilityIndex ia(a, right->plane), ib(b, left.plane);
+  const auto ra = scissor(a, ia, *right);
+  const auto rb = scissor(b, ib, left);
+  ASSERT_TRUE(ra && rb) << (ra ? rb.error().message : ra.error().message);
+  EXPECT_EQ(ra->subpanel_faces, rb->subpanel_faces);
+  EXPECT_EQ(ra->area_subpanel, rb->area_subpanel);  // bit for bit: the same computation
+  ASSERT_EQ(a.n_faces(), b.n_faces());
+  ASSERT_EQ(a.n_vertices(), b.n_vertices());
+  for (auto f : a.faces()) {
+    const PanelMesh::FaceHandle g(f.idx());
+    ASSERT_EQ(a.status(f).deleted(), b.status(g).deleted());
+    if (a.status(f).deleted()) continue;
+    EXPECT_EQ(a.region(f), b.region(g));
+    auto va = a.fv_range(f).begin(), vb = b.fv_range(g).begin();
+    for (int k = 0; k < 3; ++k, ++va, ++vb) EXPECT_EQ(a.point(*va), b.point(*vb));
+  }
+
+  // The loop file: read as its right-handed twin, bit for bit.
+  const auto text = loop_to_json(*right);
+  auto left_text = loop_to_json(left);
+  const auto reread = parse_loop_json(left_text, "left.json");
+  ASSERT_TRUE(reread.has_value()) << reread.error();
+  EXPECT_EQ(loop_to_json(*reread), text);
+}
+
 TEST(Scissor, ClosedMeshKeepsItsBackSide) {
   // A UV sphere of radius 50 (closed): the driver view sees its +z half.
   TriangleSoup s;

@@ -29,10 +29,14 @@ tl::expected<void, std::string> check_plane(const ImagingPlane& plane, const Pla
        << ")";
     return tl::unexpected(os.str());
   }
-  if (glm::dot(glm::cross(plane.right, plane.up), plane.forward) > 0.0)
+  if (!options.allow_left_handed && is_left_handed(plane))
     return tl::unexpected(
         std::string("plane axes are mirrored: right × up must point back at the viewer (= -forward)"));
   return {};
+}
+
+bool is_left_handed(const ImagingPlane& plane) {
+  return glm::dot(glm::cross(plane.right, plane.up), plane.forward) > 0.0;
 }
 
 }  // namespace tapeline::geometry

@@ -1,5 +1,6 @@
 // The loop file: { "units": "mm", "plane": { origin, right, up, forward }, "points": [[u, v], ...] }.
-// Supports: any JSON number form, extra keys (ignored). Does not support: units other than mm, 3-D points.
+// Supports: any JSON number form, extra keys (ignored), either handedness of the frame (read right-handed). Does not
+// support: units other than mm, 3-D points.
 #include "tapeline/geometry/scissor/scissor.hpp"
 
 #include <nlohmann/json.hpp>
@@ -20,14 +21,23 @@ tl::expected<Loop, std::string> parse_loop_json(const std::string& text, const s
     return glm::dvec3(a[0].get<double>(), a[1].get<double>(), a[2].get<double>());
   };
   loop.plane = {vec3("origin"), vec3("right"), vec3("up"), vec3("forward")};
-  if (auto ok = check_plane(loop.plane); !ok) return tl::unexpected(name + ": " + ok.error());
+  if (auto ok = check_plane(loop.plane, {.allow_left_handed = true}); !ok)
+    return tl::unexpected(name + ": " + ok.error());
   for (const auto& q : j.at("points")) {
     if (!q.is_array() || q.size() != 2) return tl::unexpected(name + ": every point must be [u, v]");
     loop.points.emplace_back(q[0].get<double>(), q[1].get<double>());
   }
-  return loop;
+  return right_handed_twin(loop);
 } catch (const std::exception& e) {
   return tl::unexpected(name + ": " + e.what());
+}
+
+Loop right_handed_twin(const Loop& loop) {
+  if (!is_left_handed(loop.plane)) return loop;
+  Loop twin = loop;
+  twin.plane.up = -loop.plane.up;
+  for (auto& p : twin.points) p.y = -p.y;
+  return twin;
 }
 
 std::string loop_to_json(const Loop& loop) {

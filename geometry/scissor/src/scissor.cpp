@@ -95,9 +95,16 @@ void report_cut(const PanelMesh& mesh, int region, ScissorResult& R) {
 
 }  // namespace
 
-tl::expected<ScissorResult, ScissorError> scissor(PanelMesh& mesh, VisibilityIndex& index, const Loop& loop,
+tl::expected<ScissorResult, ScissorError> scissor(PanelMesh& mesh, VisibilityIndex& index, const Loop& drawn,
                                                   const ScissorOptions& opt) {
   const auto t0 = std::chrono::steady_clock::now();
+  // A left-handed frame cuts as its right-handed twin (the same points), with the index on the twin's plane.
+  if (auto ok = check_plane(drawn.plane, {.allow_left_handed = true}); !ok)
+    return tl::unexpected(ScissorError{ok.error(), -1});
+  const Loop loop = right_handed_twin(drawn);
+  if (is_left_handed(drawn.plane) && glm::length(index.plane().up - drawn.plane.up) <= 1e-9)
+    index = VisibilityIndex(
+        mesh, ImagingPlane{index.plane().origin, index.plane().right, -index.plane().up, index.plane().forward});
   ScissorResult R;
   R.faces_before = mesh.n_faces();
   R.vertices_before = mesh.n_vertices();

@@ -28,10 +28,15 @@ struct ImagingPlane {
 
 struct PlaneCheckOptions {
   double orthonormal_tolerance = 1e-6;  // |dot| and ||len|-1| allowed, dimensionless
+  bool allow_left_handed = false;       // accept right × up = +forward too (loop files from other tools)
 };
 
 // Succeeds when right, up, forward are unit, mutually orthogonal and form a right-handed camera frame:
-// right × up = -forward (x right, y up, looking down -z, as in OpenGL).
+// right × up = -forward (x right, y up, looking down -z, as in OpenGL); with allow_left_handed, either hand.
 tl::expected<void, std::string> check_plane(const ImagingPlane& plane, const PlaneCheckOptions& options = {});
+
+// right × up points along +forward (a mirrored camera frame; the points origin + u·right + v·up are as well
+// defined as in a right-handed one).
+[[nodiscard]] bool is_left_handed(const ImagingPlane& plane);
 
 }  // namespace tapeline::geometry

@@ -34,7 +34,13 @@ struct Loop {
   std::vector<glm::dvec2> points;  // mm on the plane, closed polygon (last point not repeated), any orientation
 };
 
-// Reads the loop file: { "units": "mm", "plane": { origin, right, up, forward }, "points": [[u, v], ...] }.
+// The same loop in a right-handed frame: a left-handed plane (right × up = +forward) with up negated and every
+// point's v negated (origin + u·right + v·up is unchanged); a right-handed loop as it is.
+[[nodiscard]] Loop right_handed_twin(const Loop& loop);
+
+// Reads the loop file: { "units": "mm", "plane": { origin, right, up, forward }, "points": [[u, v], ...] }. A
+// left-handed frame is accepted and read as its right-handed twin (right_handed_twin); frames that are not
+// orthonormal are refused.
 tl::expected<Loop, std::string> read_loop_json(const std::string& path);
 tl::expected<Loop, std::string> parse_loop_json(const std::string& text, const std::string& name = "<loop>");
 // The loop file's text (doubles written so that they read back bit for bit).
@@ -73,7 +79,9 @@ struct ScissorError {
 };
 
 // Embeds `loop` into the visible layer of `mesh` and separates the faces inside it into a new region on
-// their own copies of the seam vertices (same positions, bit for bit). On error the mesh is unchanged.
+// their own copies of the seam vertices (same positions, bit for bit). On error the mesh is unchanged. A loop in a
+// left-handed frame cuts as its right-handed twin: an index built on the loop's own (left-handed) plane is rebuilt
+// on the twin's (one index build), so it cuts exactly the faces the twin cuts.
 tl::expected<ScissorResult, ScissorError> scissor(PanelMesh& mesh, VisibilityIndex& index, const Loop& loop,
                                                   const ScissorOptions& options = {});
 
