@@ -60,8 +60,8 @@ tl::expected<geometry::MeshReport, std::string> load_command_mesh(const std::str
   options.unit = *unit;
   auto report = geometry::load_mesh_into(path, mesh, options);
   if (!report) return report;
-  const auto size = geometry::implausible_size_warning(glm::length(report->bounds.max - report->bounds.min), *unit);
-  if (!size.empty()) std::cerr << "tapeline: " << path << ": warning: " << size << "\n";
+  if (!report->implausible_size.empty())
+    std::cerr << "tapeline: " << path << ": warning: " << report->implausible_size << "\n";
   return report;
 }
 

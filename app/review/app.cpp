@@ -76,9 +76,8 @@ tl::expected<std::unique_ptr<App>, std::string> App::open(const AppOptions& opti
   auto mesh = std::make_shared<g::PanelMesh>();
   auto loaded = g::load_mesh_into(doc.mesh_path, *mesh, {.unit = *unit});
   if (!loaded) return tl::unexpected(loaded.error());
-  if (const auto size = g::implausible_size_warning(glm::length(loaded->bounds.max - loaded->bounds.min), *unit);
-      !size.empty())
-    std::cerr << "tapeline: " << doc.mesh_path << ": " << size << "\n";
+  if (!loaded->implausible_size.empty())
+    std::cerr << "tapeline: " << doc.mesh_path << ": warning: " << loaded->implausible_size << "\n";
   if (!step(doc.curves_path.empty() ? "extracting feature curves" : "reading feature curves", 0.4)) return cancelled();
   auto inputs = std::make_unique<SketchInputs>();
   auto features = load_feature_set(doc.curves_path, doc.mesh_path, mesh.get());

@@ -12,10 +12,6 @@ namespace tapeline::geometry::feature_steps {
 
 namespace {
 
-// Curves are merged longest first, their lengths compared in steps of this: far above the rounding of a mesh read
-// in metres or inches (the readers keep single precision: ~3e-5 mm at 300 mm), far below a curve's length, mm.
-constexpr double kLengthOrderStepMm = 0.01;
-
 // Along-curve smoothing passes, each point moved to the mesh's closest point to its neighbours' average
 // (outlines and open curves' ends stay).
 void smooth_curves(std::vector<RawCurve>& curves, int iterations, const ClosestPointIndex& closest) {
@@ -149,10 +145,7 @@ void finish_curves(std::vector<RawCurve>& curves, const FeatureOptions& o, Featu
     const bool oa = curves[a].type == FeatureCurveType::outline, ob = curves[b].type == FeatureCurveType::outline;
     if (oa != ob) return oa;
     if (curves[a].exact != curves[b].exact) return curves[a].exact;
-    // Lengths in steps of kLengthOrderStepMm, ties in the paths' order: a mesh read in other units (rounded
-    // in single precision by the readers) merges its curves in the same order.
-    const auto la = std::llround(lengths[a] / kLengthOrderStepMm), lb = std::llround(lengths[b] / kLengthOrderStepMm);
-    return la > lb;
+    return lengths[a] > lengths[b];
   });
   AcceptedPoints accepted(o.merge_distance_mm);
   int next_id = int(set.curves.size());

@@ -371,8 +371,8 @@ tl::expected<MeshReport, std::string> load_mesh_into(const std::string& path, Pa
   built->format = format;
   built->unit = options.unit;
   built->file_vertices = file_vertices;
-  if (auto w = implausible_size_warning(glm::length(built->bounds.max - built->bounds.min), options.unit); !w.empty())
-    built->warnings.insert(built->warnings.begin(), std::move(w));
+  built->implausible_size = implausible_size_warning(glm::length(built->bounds.max - built->bounds.min), options.unit);
+  if (!built->implausible_size.empty()) built->warnings.insert(built->warnings.begin(), built->implausible_size);
   built->file_faces = importer.polygons;
   built->polygons_triangulated = importer.polygons_triangulated;
   built->missing_vertex_faces = importer.missing_vertex_faces;

@@ -41,8 +41,7 @@ tl::expected<std::vector<glm::dvec2>, ScissorError> checked_loop(const Visibilit
                                                                  const ScissorOptions& opt) {
   if (opt.snap_fraction < 0 || opt.snap_fraction > 0.3)
     return tl::unexpected(ScissorError{"snap fraction must be within [0, 0.3]", -1});
-  if (auto ok = check_plane(loop.plane); !ok) return tl::unexpected(ScissorError{ok.error(), -1});
-  const auto& ip = index.plane();
+  const auto& ip = index.plane();  // (the loop's plane is checked by scissor(): a right-handed twin here)
   if (glm::length(ip.forward - loop.plane.forward) > 1e-9 || glm::length(ip.right - loop.plane.right) > 1e-9 ||
       glm::length(ip.up - loop.plane.up) > 1e-9)
     return tl::unexpected(ScissorError{"the visibility index was built for another view than the loop's plane", -1});

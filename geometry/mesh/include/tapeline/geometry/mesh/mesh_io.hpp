@@ -60,7 +60,8 @@ struct MeshReport {
   size_t unreferenced_vertices = 0;         // vertices no face uses (input)
   double area_mm2 = 0.0;                    // of the loaded mesh
   BoundingBox bounds;
-  std::vector<std::string> warnings;  // one line each, a person can act on it
+  std::string implausible_size;       // implausible_size_warning for this mesh in its unit (empty: plausible)
+  std::vector<std::string> warnings;  // one line each, a person can act on it (implausible_size first, if any)
   std::vector<std::string> repairs;   // what --repair changed, one line each
 
   [[nodiscard]] std::string to_text() const;
