@@ -244,6 +244,9 @@ tl::expected<void, std::string> check_ply_header(const std::string& path, uint64
 // and every index < nv. Binary OFF is left to the reader.
 constexpr uint64_t kMaxOffCorners = 4096;  // corners of one polygon
 
+// The longest value after a face's corners (a colour component) an OFF face line may carry, characters.
+constexpr std::size_t kMaxOffExtraChars = 12;
+
 tl::expected<void, std::string> check_off_header(const std::string& path, uint64_t file_size) {
   std::ifstream in(path, std::ios::binary);
   std::string line;
@@ -307,6 +310,12 @@ tl::expected<void, std::string> check_off_header(const std::string& path, uint64
       if (!is_uint(toks[k]) || std::stoull(toks[k]) >= nv)
         return tl::unexpected(path + ": line " + std::to_string(lineno) + ": corner index '" + toks[k].substr(0, 24) +
                               "' is not a vertex (0.." + std::to_string(nv) + ")");
+    // After the corners only a colour: short numbers. (OpenMesh's reader loses its place on a number it cannot
+    // hold, such as 37 digits, and then grows one face without bound: the fuzzer found 12 GB.)
+    for (std::size_t k = n + 1; k < toks.size(); ++k)
+      if (toks[k].size() > kMaxOffExtraChars || !is_number(toks[k]))
+        return tl::unexpected(path + ": line " + std::to_string(lineno) + ": '" + toks[k].substr(0, 24) +
+                              "' after the corners is not a colour value");
   }
   return {};
 }
