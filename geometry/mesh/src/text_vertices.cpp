@@ -1,8 +1,10 @@
 // Double-precision vertex positions of OFF and OBJ files (see text_vertices.hpp).
 #include "text_vertices.hpp"
 
+#include <cmath>
 #include <cstdlib>
 #include <fstream>
+#include <limits>
 #include <sstream>
 
 namespace tapeline::geometry::mesh_steps {
@@ -18,11 +20,13 @@ bool next_content_line(std::istream& in, std::string& line) {
   return false;
 }
 
+// A coordinate single precision cannot hold is refused (the caller keeps OpenMesh's values: infinite, which the
+// loader reports as non-finite), so the re-read never admits values the readers would not (grid keys overflow).
 bool parse_xyz(const char* s, glm::dvec3& p) {
   char* end = nullptr;
   for (int k = 0; k < 3; ++k) {
     p[k] = std::strtod(s, &end);
-    if (end == s) return false;
+    if (end == s || !(std::abs(p[k]) <= double(std::numeric_limits<float>::max()))) return false;
     s = end;
   }
   return true;
