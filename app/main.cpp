@@ -21,8 +21,10 @@
 #include <CLI/CLI.hpp>
 
 #include <chrono>
+#include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <limits>
 
 #include <cstdio>
 #include <iostream>
@@ -79,6 +81,8 @@ struct CutArgs {
   double move_out = 0.0;
   bool has_move_out = false;
   double snap = 0.05;
+  double snap_max_mm = std::numeric_limits<double>::infinity();
+  double min_angle_deg = 1.0;
 };
 
 int run_cut(const CutArgs& a) {
@@ -91,7 +95,8 @@ int run_cut(const CutArgs& a) {
   fs::create_directories(a.out, ec);
   if (ec) return fail(a.out + ": cannot create folder (" + ec.message() + ")");
   geometry::VisibilityIndex index(mesh, loop->plane);
-  auto cut = geometry::scissor(mesh, index, *loop, {.snap_fraction = a.snap});
+  auto cut = geometry::scissor(
+      mesh, index, *loop, {.min_angle_deg = a.min_angle_deg, .snap_fraction = a.snap, .snap_max_mm = a.snap_max_mm});
   if (!cut) return fail(a.loop + ": " + cut.error().message);
   const auto& r = *cut;
   auto save = [&](const geometry::PanelMesh& m, const std::string& name) -> bool {
@@ -125,6 +130,12 @@ int run_cut(const CutArgs& a) {
   j["smallest_new_angle_deg"] = r.smallest_new_angle_deg;
   j["largest_snap_mm"] = r.largest_snap_mm;
   j["snapped_points"] = r.snapped_points;
+  j["min_angle_deg"] = a.min_angle_deg;
+  j["snap_max_mm"] = std::isfinite(a.snap_max_mm) ? nlohmann::ordered_json(a.snap_max_mm) : nlohmann::ordered_json();
+  j["faces_under_min_angle"] = r.faces_under_bound;
+  auto& tight = j["tight_spots"] = nlohmann::ordered_json::array();
+  for (const auto& t : r.tight_spots)
+    tight.push_back({{"uv", {t.uv.x, t.uv.y}}, {"angle_deg", t.angle_deg}, {"loop_segment", t.loop_point}});
   j["cut_ms"] = r.cut_ms;
   j["index_build_ms"] = index.build_ms();
   if (auto ok = geometry::write_text_atomic((fs::path(a.out) / "report.json").string(), j.dump(2) + "\n"); !ok)
@@ -132,6 +143,16 @@ int run_cut(const CutArgs& a) {
   std::cout << "cut " << sub.n_faces() << " faces (" << r.area_subpanel << " mm^2) out of " << r.faces_before << " in "
             << r.cut_ms << " ms; smallest new angle " << r.smallest_new_angle_deg << " deg; wrote " << a.out
             << "/{panel,subpanel" << (a.has_move_out ? ",subpanel_moved" : "") << "}.ply and report.json\n";
+  if (r.faces_under_bound > 0 && !r.tight_spots.empty()) {
+    const auto& t = r.tight_spots.front();
+    std::cerr << a.loop << ": warning: " << r.faces_under_bound << " face(s) under " << a.min_angle_deg
+              << " deg kept (smallest " << r.smallest_new_angle_deg << " deg): the loop meets the mesh at "
+              << t.angle_deg << " deg near (" << t.uv.x << ", " << t.uv.y << ") on segment " << t.loop_point << " ("
+              << r.tight_spots.size() << " such spot(s), listed in report.json)\n";
+  } else if (r.faces_under_bound > 0) {
+    std::cerr << a.loop << ": warning: " << r.faces_under_bound << " face(s) under " << a.min_angle_deg
+              << " deg kept (smallest " << r.smallest_new_angle_deg << " deg; the refinement's budget ran out)\n";
+  }
   return 0;
 }
 
@@ -426,6 +447,11 @@ int main(int argc, char** argv) {
       ->required();
   auto* move_opt = cut->add_option("--move-out", ca.move_out, "Move the sub-panel out along its average normal (mm)");
   cut->add_option("--snap", ca.snap, "Snap tolerance, fraction of the local edge length")->capture_default_str();
+  cut->add_option("--snap-max", ca.snap_max_mm,
+                  "Farthest a snapped seam point may be from the drawn loop (mm; 0 = never snap; default: no cap)");
+  cut->add_option("--min-angle", ca.min_angle_deg,
+                  "No face created or changed under this angle where the loop allows (deg)")
+      ->capture_default_str();
   cut->add_option("--out", ca.out, "Output folder")->required();
 
   FeaturesArgs fa;

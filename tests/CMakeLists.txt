@@ -15,6 +15,7 @@ add_executable(geometry_tests
   geometry/mesh_io_test.cpp
   geometry/panel_generator_test.cpp
   geometry/scissor_test.cpp
+  geometry/scissor_coarse_test.cpp
   geometry/stroke_test.cpp
   geometry/primitive_fit_test.cpp
   geometry/beautify_test.cpp

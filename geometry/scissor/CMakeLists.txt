@@ -2,6 +2,7 @@
 add_library(tapeline_geometry_scissor
   src/scissor.cpp
   src/plan_loop.cpp
+  src/tight_spots.cpp
   src/embed_loop.cpp
   src/refine_embedding.cpp
   src/separate_region.cpp

@@ -2,7 +2,8 @@
 file(READ "${REPORT}" text)
 foreach(path "before;faces" "before;vertices" "before;area_mm2" "panel;faces" "panel;vertices" "panel;area_mm2"
              "subpanel;faces" "subpanel;vertices" "subpanel;area_mm2" "subpanel;boundary_loops" "average_normal"
-             "smallest_new_angle_deg" "largest_snap_mm" "cut_ms" "index_build_ms")
+             "smallest_new_angle_deg" "largest_snap_mm" "snap_max_mm" "min_angle_deg" "faces_under_min_angle"
+             "tight_spots" "cut_ms" "index_build_ms")
   string(JSON value ERROR_VARIABLE err GET "${text}" ${path})
   if(err)
     message(FATAL_ERROR "report.json lacks ${path}: ${err}")

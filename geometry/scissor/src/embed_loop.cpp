@@ -253,6 +253,12 @@ double Embedding::smallest_angle_deg() const {
   return smallest;
 }
 
+size_t Embedding::faces_under_deg(double bound_deg) const {
+  size_t n = 0;
+  for (int fi : m_pieces) n += min_angle_deg(m_mesh, FH(fi)) < bound_deg;
+  return n;
+}
+
 void Embedding::finish(VisibilityIndex& index, const std::vector<VH>& seam, const std::vector<VH>& copies) {
   auto& mesh = m_mesh;
   // New faces on the panel side (the split pieces outside) go into the index too.

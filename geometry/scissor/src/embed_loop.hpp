@@ -37,6 +37,7 @@ class Embedding {
   size_t refine(std::vector<VH>& seam);
   // Smallest angle over the touched faces, degrees.
   [[nodiscard]] double smallest_angle_deg() const;
+  [[nodiscard]] size_t faces_under_deg(double bound_deg) const;
   // The pieces into the index, their normals and the seam vertices' normals (seam and copies) recomputed,
   // the scratch property reset.
   void finish(VisibilityIndex& index, const std::vector<VH>& seam, const std::vector<VH>& copies);

@@ -20,6 +20,8 @@ class Planner {
     {
       const size_t n = pts.size();
       m_cap = kLoopSpacingSnapFraction * std::min(glm::length(pts[1] - pts[0]), glm::length(pts[0] - pts[n - 1]));
+      m_seg_a = pts[n - 1];
+      m_seg_b = pts[0];
     }
     auto start = classify(hit->face, pts[0], 0);
     if (!start) return tl::unexpected(start.error());
@@ -31,6 +33,8 @@ class Planner {
       const double before = glm::length(pts[i] - pts[(i + n - 1) % n]), here = glm::length(target - pts[i]),
                    after = glm::length(pts[(i + 2) % n] - target);
       m_cap = kLoopSpacingSnapFraction * std::min({before, here, after});
+      m_seg_a = pts[i];
+      m_seg_b = target;
       auto end = walk(cur, target, int(i));
       if (!end) return tl::unexpected(end.error());
       cur = *end;
@@ -39,6 +43,7 @@ class Planner {
     // The walk of the last segment ends where it started.
     if (m_out.size() > 1 && same_location(m_mesh, m_out.front(), m_out.back())) m_out.pop_back();
     if (m_out.size() < 3) return err(0, "the loop collapses to fewer than three points on the mesh (too small?)");
+    tight_spots = settle_tight_spots(m_mesh, m_plane, m_opt, pts, m_out, largest_snap, snapped);
     // The seam must stay off the mesh boundary (the cut would leave a vertex with two boundary gaps).
     for (const auto& l : m_out) {
       const bool on_boundary = (l.kind == Location::kVertex && m_mesh.is_boundary(l.v)) ||
@@ -58,6 +63,7 @@ class Planner {
 
   double largest_snap = 0.0;
   size_t snapped = 0;
+  std::vector<ScissorResult::TightSpot> tight_spots;
 
  private:
   tl::unexpected<ScissorError> err(int point, const std::string& msg) const {
@@ -91,9 +97,16 @@ class Planner {
     l.loop_point = lp;
     return l;
   }
+  // Distance of q from the loop segment being walked (a seam point after a snapped one may be off it).
+  double off_loop(glm::dvec2 q) const {
+    const glm::dvec2 d = m_seg_b - m_seg_a;
+    const double len2 = glm::dot(d, d);
+    const double t = len2 > 0 ? std::clamp(glm::dot(q - m_seg_a, d) / len2, 0.0, 1.0) : 0.0;
+    return glm::length(q - (m_seg_a + t * d));
+  }
   void note_snap(glm::dvec2 wanted, glm::dvec2 got) {
     ++snapped;
-    largest_snap = std::max(largest_snap, glm::length(wanted - got));
+    largest_snap = std::max({largest_snap, glm::length(wanted - got), off_loop(got)});
   }
 
   // Visible-layer check: nothing of the panel lies in front of this location.
@@ -335,9 +348,13 @@ class Planner {
       const glm::dvec2 X =
           (1 - best_lambda) * uv(m_mesh.from_vertex_handle(best_h)) + best_lambda * uv(m_mesh.to_vertex_handle(best_h));
       Location next;
-      if (best_lambda * len <= snap_radius(len) || best_lambda <= 1e-12) {
+      // Snap to an end only where the vertex stays within snap_max_mm of the drawn loop (snaps in a row add up).
+      auto near_loop = [&](VH v) { return off_loop(uv(v)) <= m_opt.snap_max_mm; };
+      if ((best_lambda * len <= snap_radius(len) && near_loop(m_mesh.from_vertex_handle(best_h))) ||
+          best_lambda <= 1e-12) {
         next = vertex_location(m_mesh.from_vertex_handle(best_h), seg);
-      } else if ((1 - best_lambda) * len <= snap_radius(len) || best_lambda >= 1 - 1e-12) {
+      } else if (((1 - best_lambda) * len <= snap_radius(len) && near_loop(m_mesh.to_vertex_handle(best_h))) ||
+                 best_lambda >= 1 - 1e-12) {
         next = vertex_location(m_mesh.to_vertex_handle(best_h), seg);
       } else {
         next = edge_location(best_h, best_lambda, seg);
@@ -372,9 +389,16 @@ class Planner {
   const ImagingPlane& m_plane;
   const ScissorOptions& m_opt;
   std::vector<Location> m_out;
-  double m_cap = 1e300;  // snap radius cap from the loop's own spacing around the current segment
+  double m_cap = 1e300;                   // snap radius cap from the loop's own spacing around the current segment
+  glm::dvec2 m_seg_a{0.0}, m_seg_b{0.0};  // the loop segment being walked
   std::optional<ScissorError> m_midpoint_error;  // first hidden seam midpoint, reported after the walk
-  double snap_radius(double local) const { return std::min(m_opt.snap_fraction * local, m_cap); }
+  // Points this close to a vertex or an edge are on it, to rounding.
+  // Closer than this to a vertex or an edge a point snaps: snap_fraction of the local edge length, never beyond
+  // snap_max_mm (nor a quarter of the loop's spacing); within rounding (kRoundingSnapRelative) it is on it anyway.
+  double snap_radius(double local) const {
+    return std::min(std::max(kRoundingSnapRelative * local, std::min(m_opt.snap_fraction * local, m_opt.snap_max_mm)),
+                    m_cap);
+  }
 };
 
 }  // namespace
@@ -429,7 +453,7 @@ tl::expected<SeamPlan, ScissorError> plan_seam(const PanelMesh& mesh, const Visi
   Planner planner(mesh, index, opt);
   auto plan = planner.plan(pts);
   if (!plan) return tl::unexpected(plan.error());
-  return SeamPlan{std::move(*plan), planner.largest_snap, planner.snapped};
+  return SeamPlan{std::move(*plan), planner.largest_snap, planner.snapped, std::move(planner.tight_spots)};
 }
 
 }  // namespace tapeline::geometry::scissor_steps

@@ -1,8 +1,8 @@
 // Planning a cut, read-only: the loop validated (finite, simple, counter-clockwise) and walked across the
 // visible layer's faces in projection, every crossing of a mesh edge, corner inside a face and pass through a
-// vertex recorded as a Location on the original mesh, with snapping (within snap_fraction of the local edge
-// length, never beyond a quarter of the loop's own spacing), fold and occlusion checks. A refused loop never
-// reaches the mesh.
+// vertex recorded as a Location on the original mesh, exactly (points within rounding of a vertex or edge,
+// kRoundingSnapRelative, are on it), with fold and occlusion checks; then the tight spots (tight_spots.cpp),
+// where the only snapping happens. A refused loop never reaches the mesh.
 // Supports: loops through vertices and along edges, tangential touches, many points inside one face. Does not
 // support: loops leaving the panel, crossing holes, folds or passing behind another part (refused, named).
 #pragma once
@@ -22,10 +22,20 @@ tl::expected<std::vector<glm::dvec2>, ScissorError> prepare_loop(const Loop& loo
 struct SeamPlan {
   std::vector<Location> locations;
   double largest_snap_mm = 0.0;
-  size_t snapped = 0;  // loop points / crossings moved onto an existing vertex or edge
+  size_t snapped = 0;                                 // loop points / crossings moved onto an existing vertex or edge
+  std::vector<ScissorResult::TightSpot> tight_spots;  // left tight after snapping
 };
 
 // pts: prepare_loop's points, relative to the index's plane origin.
+// Where the seam meets a mesh edge it crosses or passes through, or turns, at under opt.min_angle_deg: crossings
+// there move onto an end of their edge within opt.snap_max_mm (and a quarter of the seam's spacing there) when
+// that widens the angle; the spots left tight are returned, with the faces along the seam that the mesh itself has
+// thinner than the bound. `loop`: the prepared loop; `seam`: a closed seam plan on it, in loop order.
+std::vector<ScissorResult::TightSpot> settle_tight_spots(const PanelMesh& mesh, const ImagingPlane& plane,
+                                                         const ScissorOptions& opt, const std::vector<glm::dvec2>& loop,
+                                                         std::vector<Location>& seam, double& largest_snap,
+                                                         size_t& snapped);
+
 tl::expected<SeamPlan, ScissorError> plan_seam(const PanelMesh& mesh, const VisibilityIndex& index,
                                                const ScissorOptions& opt, const std::vector<glm::dvec2>& pts);
 

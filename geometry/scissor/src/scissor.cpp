@@ -19,6 +19,7 @@
 #include "separate_region.hpp"
 
 #include <chrono>
+#include <cmath>
 #include <unordered_set>
 
 namespace tapeline::geometry {
@@ -41,6 +42,10 @@ tl::expected<std::vector<glm::dvec2>, ScissorError> checked_loop(const Visibilit
                                                                  const ScissorOptions& opt) {
   if (opt.snap_fraction < 0 || opt.snap_fraction > 0.3)
     return tl::unexpected(ScissorError{"snap fraction must be within [0, 0.3]", -1});
+  if (!(opt.snap_max_mm >= 0))
+    return tl::unexpected(ScissorError{"snap_max_mm must be a distance >= 0 mm", -1});
+  if (!(opt.min_angle_deg >= 0 && opt.min_angle_deg < 30))
+    return tl::unexpected(ScissorError{"min_angle_deg must be within [0, 30) degrees", -1});
   const auto& ip = index.plane();  // (the loop's plane is checked by scissor(): a right-handed twin here)
   if (glm::length(ip.forward - loop.plane.forward) > 1e-9 || glm::length(ip.right - loop.plane.right) > 1e-9 ||
       glm::length(ip.up - loop.plane.up) > 1e-9)
@@ -115,6 +120,7 @@ tl::expected<ScissorResult, ScissorError> scissor(PanelMesh& mesh, VisibilityInd
   if (!plan) return tl::unexpected(plan.error());
   R.largest_snap_mm = plan->largest_snap_mm;
   R.snapped_points = plan->snapped;
+  R.tight_spots = plan->tight_spots;
 
   // 2. Apply: points, seam edges, Delaunay, refinement.
   Embedding embedding(mesh, index.plane(), opt);
@@ -124,6 +130,7 @@ tl::expected<ScissorResult, ScissorError> scissor(PanelMesh& mesh, VisibilityInd
   embedding.make_delaunay();
   R.steiner_points = embedding.refine(seam);
   R.smallest_new_angle_deg = embedding.smallest_angle_deg();
+  R.faces_under_bound = embedding.faces_under_deg(opt.min_angle_deg);
 
   // 3. Separate the inside, then the index and normals.
   const Separated separated = separate_region(mesh, seam, embedding.constrained());

@@ -23,6 +23,10 @@ using HH = PanelMesh::HalfedgeHandle;
 constexpr double kCollinearRelative = 1e-12;
 // Barycentric slack when deciding that a point is inside a triangle.
 constexpr double kInsideSlack = 1e-12;
+// A seam point within this fraction of the local edge length of a vertex or an edge is on it: rounding, not a
+// snap (1e-9 of a 10 mm edge is 1e-8 mm; the refinement could not grade towards a shorter piece in double
+// precision anyway).
+constexpr double kRoundingSnapRelative = 1e-9;
 // Snapping never moves the loop by more than this fraction of its own local point spacing, so a densely
 // drawn loop keeps its shape on coarse triangles (refinement takes care of the angles there).
 constexpr double kLoopSpacingSnapFraction = 0.25;

@@ -4,16 +4,20 @@
 // Supports: any loop that is a simple polygon on the imaging plane and lies on one connected, front-facing
 // visible layer: crossings of mesh edges (edge splits), corners inside faces (face splits), loops through
 // existing vertices and along existing edges, tangential touches, many loop points inside one triangle.
-// Crossings within `snap_fraction` of an existing vertex, and corners that close to an edge or vertex,
-// snap to it (never further than a quarter of the loop's own point spacing; original vertices never move);
-// seam vertices are otherwise exactly on the loop. Seam edges are recovered by flips, re-triangulated faces
-// are made constrained-Delaunay and refined (Steiner points inside original faces, on their planes, or at
-// midpoints of seam/original edges), so the surface is unchanged. Separation is halfedge surgery along the
-// seam: cost follows the seam and the enclosed faces, not the mesh.
-// Refuses, leaving the mesh exactly as it was: self-intersecting loops, loops leaving the panel or crossing
-// a hole or the outline, loops crossing a fold or passing behind another part of the panel.
-// Does not support: clipping a loop at the panel boundary (refused instead), loops over back-facing faces,
-// loops touching the outline or a hole.
+// Crossings within `snap_fraction` of the local edge length of an existing vertex, and corners that close to an
+// edge or vertex, snap to it, never further than `snap_max_mm` from the drawn loop nor a quarter of the loop's own
+// point spacing; so does a crossing where the loop meets a mesh edge at under `min_angle_deg` and an end of that
+// edge is within the cap. Original vertices never move; seam vertices are otherwise exactly on the loop. Where that
+// cannot help (a loop crossing an edge at a very shallow angle far from its ends, a loop corner sharper than the
+// bound), the seam stays exact and the result names the spot (tight_spots) and counts the faces under the bound
+// (faces_under_bound): never a silent sliver, never a silent detour. Seam edges are recovered by flips, re-triangulated
+// faces are made constrained-Delaunay and refined (Steiner points inside original faces, on their planes, or at
+// midpoints of seam/original edges), so the surface is unchanged. The refinement does not yet reach min_angle_deg
+// everywhere the loop would allow (faces_under_bound counts what it leaves). Separation is halfedge surgery along the
+// seam: cost follows the seam and the enclosed faces, not the mesh. Refuses, leaving the mesh exactly as it was:
+// self-intersecting loops, loops leaving the panel or crossing a hole or the outline, loops crossing a fold or passing
+// behind another part of the panel. Does not support: clipping a loop at the panel boundary (refused instead), loops
+// over back-facing faces, loops touching the outline or a hole.
 #pragma once
 
 #include "tapeline/geometry/core/imaging_plane.hpp"
@@ -22,6 +26,7 @@
 
 #include <tl/expected.hpp>
 
+#include <limits>
 #include <memory>
 #include <optional>
 #include <string>
@@ -47,8 +52,16 @@ tl::expected<Loop, std::string> parse_loop_json(const std::string& text, const s
 std::string loop_to_json(const Loop& loop);
 
 struct ScissorOptions {
-  double snap_fraction = 0.05;  // snap to a vertex/edge closer than this × the local edge length (≈ 2° worst
-                                // new angle on regular meshes), capped at 1/4 of the loop's point spacing
+  double min_angle_deg = 1.0;   // no face created or changed under this angle where the loop allows, degrees
+  double snap_fraction = 0.05;  // snap to a vertex/edge closer than this × the local edge length (the former rule;
+                                // 0.02 is where a piece's opposite angle reaches 1° in a regular triangle)
+  double snap_max_mm =
+      std::numeric_limits<double>::infinity();  // and never further than this from the drawn loop
+                                                // (on the plane), mm; 0 = never snap. Issue 18 asks for 0.05 mm: with
+                                                // it the seam is on the loop, but the refinement leaves more faces
+                                                // under 1° (scissor_coarse_test.cpp) and cuts 2× slower, so the default
+                                                // stays uncapped until the refinement grades towards short pieces
+                                                // (issue 18, item 2)
   double occlusion_tolerance_mm = 0.05;    // the walked surface may be this far behind the first hit (mm)
   bool make_delaunay = true;               // flip re-triangulated faces to constrained Delaunay
   double refine_min_angle_deg = 10.0;      // refine (Steiner points) triangles with a smaller angle, degrees; 0 = off
@@ -63,8 +76,17 @@ struct ScissorResult {
   double area_before = 0.0, area_panel = 0.0, area_subpanel = 0.0;  // mm²
   glm::dvec3 average_normal{0.0};                                   // area-weighted, unit, of the sub-panel
   double smallest_new_angle_deg = 180.0;                            // over every face created or changed
-  double largest_snap_mm = 0.0;  // how far the embedded loop strays from the drawn one
-  size_t snapped_points = 0;     // loop points / crossings moved onto an existing vertex or edge
+  size_t faces_under_bound = 0;  // faces created or changed under min_angle_deg: kept, their causes in tight_spots
+  // Where the drawn loop meets a mesh edge (or turns) at under min_angle_deg and snapping within snap_max_mm could
+  // not avoid it: a face under the bound may form there.
+  struct TightSpot {
+    glm::dvec2 uv{0.0};      // mm on the loop's plane
+    double angle_deg = 0.0;  // the angle between the loop and the edge (or the loop's corner angle)
+    int loop_point = 0;      // the loop segment it is on
+  };
+  std::vector<TightSpot> tight_spots;
+  double largest_snap_mm = 0.0;  // how far the embedded loop strays from the drawn one (≤ snap_max_mm)
+  size_t snapped_points = 0;     // crossings / loop points moved onto an existing vertex
   size_t loop_vertices = 0;      // vertices of the embedded seam
   size_t new_vertices = 0;       // on the seam (loop crossings and corners)
   size_t steiner_points = 0;     // quality points: inside original faces, or seam midpoints
