@@ -13,6 +13,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
@@ -156,7 +157,11 @@ Figures cut_many(const PanelMesh& mesh, const std::string& name, const ScissorOp
     if (r->faces_under_bound > 0) {
       ++F.reported;
       F.smallest_reported = std::min(F.smallest_reported, r->smallest_new_angle_deg);
-      F.unexplained += r->tight_spots.empty();
+      // Explained: pieces of faces the mesh already had under the bound, or a spot where the loop meets an edge
+      // (or turns) at under it.
+      const bool at_crossing = std::any_of(r->tight_spots.begin(), r->tight_spots.end(),
+                                           [](const ScissorResult::TightSpot& t) { return t.loop_point >= 0; });
+      F.unexplained += r->faces_under_bound > r->faces_in_thin_originals && !at_crossing;
     } else {
       F.smallest_angle = std::min(F.smallest_angle, r->smallest_new_angle_deg);
     }
@@ -174,14 +179,18 @@ Figures cut_many(const PanelMesh& mesh, const std::string& name, const ScissorOp
 // piece's opposite angle would be under 1°, about 2 % of the edge, and never beyond 0.05 mm from the loop).
 const ScissorOptions kCapped{.snap_fraction = 0.0202, .snap_max_mm = 0.05};
 // Issue 18 item 2 is open: the refinement does not yet keep every face at or above 1° where the loop allows. Cuts
-// that leave a face under the bound with no tight spot to explain it, this version's count (of the accepted cuts
-// above), default and capped: floors against regressions, not the goal (0).
+// that leave a face under the bound that is neither a piece of a face the mesh already had under it nor at a spot
+// where the loop meets an edge (or turns) at under it, this version's count (of the accepted cuts above), default
+// and capped: floors against regressions, not the goal (0).
 struct CgalFloor {
   const char* name;
   int unexplained_default, unexplained_capped;
 };
-constexpr CgalFloor kCgalFloors[] = {{"fandisk", 2, 8}, {"elephant", 2, 4}, {"anchor_dense", 2, 6}};
-constexpr int kPanelFloorDefault = 13, kPanelFloorCapped = 28;
+constexpr CgalFloor kCgalFloors[] = {{"fandisk", 1, 1}, {"elephant", 2, 1}, {"anchor_dense", 0, 2}};
+// The panel's own thin triangles (2–9° along its fillet rows) are where these are: pieces of faces the mesh has under
+// 1° are counted apart (faces_in_thin_originals), but the refinement cannot yet keep 1° inside triangles of a few
+// degrees that the seam crosses near their sharp corner.
+constexpr int kPanelFloorDefault = 22, kPanelFloorCapped = 32;
 
 PanelMesh scaled_cgal(const std::string& name) {
   auto loaded = load_mesh((fs::path(test::kCgalMeshes) / (name + ".off")).string());

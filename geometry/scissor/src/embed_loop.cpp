@@ -13,6 +13,7 @@ Embedding::Embedding(PanelMesh& mesh, const ImagingPlane& plane, const ScissorOp
 void Embedding::touch(FH f) {
   if (m_mesh.property(m_origin, f) == 0) {
     m_mesh.property(m_origin, f) = f.idx() + 1;
+    m_original_angle[f.idx() + 1] = min_angle_deg(m_mesh, f);
     m_pieces.insert(f.idx());
     const auto vs = face_vertices(m_mesh, f);
     m_original_uv[f.idx() + 1] = {m_plane.to_plane(pos(m_mesh, vs[0])), m_plane.to_plane(pos(m_mesh, vs[1])),
@@ -251,6 +252,25 @@ double Embedding::smallest_angle_deg() const {
   double smallest = 180.0;
   for (int fi : m_pieces) smallest = std::min(smallest, min_angle_deg(m_mesh, FH(fi)));
   return smallest;
+}
+
+size_t Embedding::thin_originals(double bound_deg, std::vector<ScissorResult::TightSpot>& spots) const {
+  std::vector<int> origins;
+  for (int fi : m_pieces) {
+    const FH f(fi);
+    if (min_angle_deg(m_mesh, f) >= bound_deg) continue;
+    const int o = m_mesh.property(m_origin, f);
+    if (const auto it = m_original_angle.find(o); it != m_original_angle.end() && it->second < bound_deg)
+      origins.push_back(o);
+  }
+  const size_t faces = origins.size();
+  std::sort(origins.begin(), origins.end());
+  origins.erase(std::unique(origins.begin(), origins.end()), origins.end());
+  for (int o : origins) {
+    const auto& t = m_original_uv.at(o);
+    spots.push_back({(t[0] + t[1] + t[2]) / 3.0, m_original_angle.at(o), -1});
+  }
+  return faces;
 }
 
 size_t Embedding::faces_under_deg(double bound_deg) const {

@@ -38,6 +38,10 @@ class Embedding {
   // Smallest angle over the touched faces, degrees.
   [[nodiscard]] double smallest_angle_deg() const;
   [[nodiscard]] size_t faces_under_deg(double bound_deg) const;
+  // Appends a tight spot (centroid on the plane, the face's own smallest angle, loop segment -1) for each original
+  // face that was already under `bound_deg` and has a piece under it now: the mesh's own sliver, not the cut's.
+  // Returns how many pieces under the bound lie in such faces.
+  size_t thin_originals(double bound_deg, std::vector<ScissorResult::TightSpot>& spots) const;
   // The pieces into the index, their normals and the seam vertices' normals (seam and copies) recomputed,
   // the scratch property reset.
   void finish(VisibilityIndex& index, const std::vector<VH>& seam, const std::vector<VH>& copies);
@@ -69,6 +73,9 @@ class Embedding {
   bool flip_towards(VH a, VH b);
   // Refinement steps (refine_embedding.cpp).
   [[nodiscard]] bool in_original(int o, glm::dvec2 q) const;
+  [[nodiscard]] glm::dvec3 off_centre(FH f, glm::dvec3 circumcentre) const;
+  [[nodiscard]] bool angle_between_segments(FH f) const;
+  [[nodiscard]] glm::dvec3 split_point(EH e) const;
   void after_insert(VH v, std::deque<FH>& bad, size_t& steiner);
   void split_seam_edge(EH e, std::vector<VH>& seam, std::deque<FH>& bad, size_t& steiner);
   void refine_face(FH f, std::vector<VH>& seam, std::deque<FH>& bad, size_t& steiner);
@@ -81,9 +88,11 @@ class Embedding {
   // of its pieces (OpenMesh's splits and flips keep face handles), so FH(o) is where walks start.
   std::unordered_set<int> m_pieces;
   std::unordered_map<int, std::array<glm::dvec2, 3>> m_original_uv;  // original face -> its corners on the plane
+  std::unordered_map<int, double> m_original_angle;                  // original face -> its smallest angle, degrees
   std::unordered_set<int> m_constrained;                             // seam edges (never flipped)
   std::deque<EH> m_queue;                                            // edges to check for Lawson flips
   std::unordered_set<int> m_queued;
+  int m_first_steiner = 0;  // vertices before refinement: those below are input vertices (refine_embedding.cpp)
 };
 
 }  // namespace tapeline::geometry::scissor_steps

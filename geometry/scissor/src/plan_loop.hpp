@@ -29,8 +29,8 @@ struct SeamPlan {
 // pts: prepare_loop's points, relative to the index's plane origin.
 // Where the seam meets a mesh edge it crosses or passes through, or turns, at under opt.min_angle_deg: crossings
 // there move onto an end of their edge within opt.snap_max_mm (and a quarter of the seam's spacing there) when
-// that widens the angle; the spots left tight are returned, with the faces along the seam that the mesh itself has
-// thinner than the bound. `loop`: the prepared loop; `seam`: a closed seam plan on it, in loop order.
+// that widens the angle; the spots left tight are returned. `loop`: the prepared loop; `seam`: a closed seam plan on
+// it, in loop order.
 std::vector<ScissorResult::TightSpot> settle_tight_spots(const PanelMesh& mesh, const ImagingPlane& plane,
                                                          const ScissorOptions& opt, const std::vector<glm::dvec2>& loop,
                                                          std::vector<Location>& seam, double& largest_snap,

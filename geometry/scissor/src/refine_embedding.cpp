@@ -1,9 +1,15 @@
 // Refinement of the re-triangulated pieces (see embed_loop.hpp): a triangle with an angle under the target
-// gets its circumcentre inserted when that lies in its original face (a Steiner point on the face's plane:
-// the surface does not change); a circumcentre that would encroach a seam edge splits that seam edge at its
-// midpoint instead (a point on the loop), one that would encroach a piece of an original edge splits that.
+// gets its circumcentre inserted, or its off-centre (Üngör) when the circumcentre is farther from the shortest edge
+// than the point that sees it at the target angle — so a needle beside a short seam piece gets a point a few of
+// its short edge away, inside the original face, and the points grade towards short pieces — when that lies in its
+// original face (a Steiner point on the face's plane: the surface does not change); a point that would encroach a
+// seam edge splits that seam edge instead (a point on the loop), one that would encroach a piece of an original
+// edge splits that; a segment with one end at an input vertex splits at a power-of-two distance from it
+// (Shewchuk's concentric shells), else at its midpoint. A triangle whose smallest angle lies between two segments
+// (an input angle) is left as it is: no point widens it, and trying only cascades.
 // Supports: any budget (max_steiner_per_seam_vertex × seam + 1000 points at most). Does not support:
-// guaranteeing the angle where the original triangle itself is thinner (reported as smallest_new_angle_deg).
+// guaranteeing the angle where the original triangle itself is thinner, or where a circumcentre lies beyond an
+// original edge it does not encroach (counted: faces_under_bound; thin originals: faces_in_thin_originals).
 #include "embed_loop.hpp"
 
 #include <algorithm>
@@ -31,7 +37,7 @@ void Embedding::split_seam_edge(EH e, std::vector<VH>& seam, std::deque<FH>& bad
   auto& mesh = m_mesh;
   const HH h = mesh.halfedge_handle(e, 0);
   const VH p = mesh.from_vertex_handle(h), q = mesh.to_vertex_handle(h);
-  const glm::dvec3 mid = 0.5 * (pos(mesh, p) + pos(mesh, q));
+  const glm::dvec3 mid = split_point(e);
   const VH v = mesh.add_vertex(to_om(mid));
   mesh.split_copy(e, v);
   m_constrained.insert(mesh.edge_handle(mesh.find_halfedge(v, p)).idx());  // from v: its valence is small
@@ -47,18 +53,78 @@ void Embedding::split_seam_edge(EH e, std::vector<VH>& seam, std::deque<FH>& bad
   after_insert(v, bad, steiner);
 }
 
+// Üngör's off-centre: on the perpendicular bisector of the triangle's shortest edge pq, the point that sees pq at
+// exactly the target angle, when the circumcentre lies beyond it. A needle's circumcentre is far away (often
+// beyond the original face, where nothing can be inserted); its off-centre stays a few |pq| from the short edge, so
+// the points grade towards short pieces instead.
+glm::dvec3 Embedding::off_centre(FH f, glm::dvec3 circumcentre) const {
+  const auto vs = face_vertices(m_mesh, f);
+  size_t k = 0;  // the shortest edge is vs[k] -> vs[k+1]
+  double shortest = 1e300;
+  for (size_t i = 0; i < 3; ++i) {
+    const double len = glm::length(pos(m_mesh, vs[(i + 1) % 3]) - pos(m_mesh, vs[i]));
+    if (len < shortest) {
+      shortest = len;
+      k = i;
+    }
+  }
+  const glm::dvec3 p = pos(m_mesh, vs[k]), q = pos(m_mesh, vs[(k + 1) % 3]), r = pos(m_mesh, vs[(k + 2) % 3]);
+  const glm::dvec3 mid = 0.5 * (p + q);
+  const double to_cc = glm::length(circumcentre - mid);
+  const double h = 0.5 * shortest / std::tan(0.5 * m_opt.refine_min_angle_deg * kPi / 180.0);
+  if (!(to_cc > h) || shortest == 0.0) return circumcentre;
+  glm::dvec3 d = glm::cross(glm::cross(q - p, r - p), q - p);  // in the face's plane, perpendicular to pq
+  if (glm::dot(d, r - mid) < 0) d = -d;
+  const double dl = glm::length(d);
+  return dl > 0 ? mid + (h / dl) * d : circumcentre;
+}
+
+// The smallest angle of f lies between two segments (seam edges or pieces of original edges): an input angle (a
+// thin original triangle, a shallow crossing) that no inserted point can widen; refining there only cascades.
+bool Embedding::angle_between_segments(FH f) const {
+  const auto& mesh = m_mesh;
+  auto segment = [&](EH e) { return m_constrained.count(e.idx()) > 0 || !flippable(e); };
+  double best = 1e300;
+  HH at;  // the halfedge into the vertex with the smallest angle
+  for (auto h : mesh.fh_range(f)) {
+    const VH v = mesh.to_vertex_handle(h);
+    const double a = angle_at(v, mesh.from_vertex_handle(h), mesh.to_vertex_handle(mesh.next_halfedge_handle(h)));
+    if (a < best) {
+      best = a;
+      at = h;
+    }
+  }
+  return segment(mesh.edge_handle(at)) && segment(mesh.edge_handle(mesh.next_halfedge_handle(at)));
+}
+
+// Where a segment splits: at its midpoint, or, when exactly one end is an input vertex (the mesh's own, the
+// seam's crossings and corners), at the power of two (mm) within [1/3, 2/3] of its length from that end
+// (Shewchuk's concentric shells): splits on two segments meeting at a small angle then lie on common circles,
+// the triangles between them are isosceles and the refinement does not cascade into the angle.
+glm::dvec3 Embedding::split_point(EH e) const {
+  const HH h = m_mesh.halfedge_handle(e, 0);
+  const VH p = m_mesh.from_vertex_handle(h), q = m_mesh.to_vertex_handle(h);
+  const glm::dvec3 P = pos(m_mesh, p), Q = pos(m_mesh, q);
+  const bool ip = p.idx() < m_first_steiner, iq = q.idx() < m_first_steiner;
+  const double len = glm::length(Q - P);
+  if (ip == iq || !(len > 0)) return 0.5 * (P + Q);
+  const double t = std::clamp(std::exp2(std::ceil(std::log2(len / 3.0))) / len, 1.0 / 3.0, 2.0 / 3.0);
+  return ip ? P + t * (Q - P) : Q + t * (P - Q);
+}
+
 void Embedding::refine_face(FH f, std::vector<VH>& seam, std::deque<FH>& bad, size_t& steiner) {
   auto& mesh = m_mesh;
   if (mesh.status(f).deleted() || min_angle_deg(mesh, f) >= m_opt.refine_min_angle_deg) return;
   const int o = mesh.property(m_origin, f);
-  if (o == 0) return;
+  if (o == 0 || angle_between_segments(f)) return;
   const auto vs = face_vertices(mesh, f);
   const glm::dvec3 A = pos(mesh, vs[0]), ab = pos(mesh, vs[1]) - A, ac = pos(mesh, vs[2]) - A;
   const glm::dvec3 nrm = glm::cross(ab, ac);
   const double n2 = glm::dot(nrm, nrm);
   if (n2 == 0.0) return;
-  const glm::dvec3 cc =
+  const glm::dvec3 circumcentre =
       A + (glm::dot(ac, ac) * glm::cross(nrm, ab) + glm::dot(ab, ab) * glm::cross(ac, nrm)) / (2.0 * n2);
+  const glm::dvec3 cc = off_centre(f, circumcentre);
   const glm::dvec2 cuv = m_plane.to_plane(cc);
   // Encroached seam edge among the pieces of this original face? Walk from the bad triangle to its
   // circumcentre inside the original face. A segment in the way, or one whose diametral circle holds the
@@ -92,8 +158,7 @@ void Embedding::refine_face(FH f, std::vector<VH>& seam, std::deque<FH>& bad, si
         const FH g = mesh.face_handle(mesh.halfedge_handle(split_me, static_cast<unsigned>(side)));
         if (g.is_valid()) touch(g);
       }
-      const HH h = mesh.halfedge_handle(split_me, 0);
-      const glm::dvec3 mid = 0.5 * (pos(mesh, mesh.from_vertex_handle(h)) + pos(mesh, mesh.to_vertex_handle(h)));
+      const glm::dvec3 mid = split_point(split_me);
       const VH v = mesh.add_vertex(to_om(mid));
       mesh.split_copy(split_me, v);
       after_insert(v, bad, steiner);
@@ -110,6 +175,7 @@ size_t Embedding::refine(std::vector<VH>& seam) {
   size_t steiner = 0;
   if (!m_opt.make_delaunay || !(m_opt.refine_min_angle_deg > 0)) return steiner;
   const size_t budget = m_opt.max_steiner_per_seam_vertex * seam.size() + 1000;
+  m_first_steiner = int(m_mesh.n_vertices());
   std::deque<FH> bad;
   {
     std::vector<int> sorted(m_pieces.begin(), m_pieces.end());

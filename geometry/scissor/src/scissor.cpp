@@ -42,8 +42,7 @@ tl::expected<std::vector<glm::dvec2>, ScissorError> checked_loop(const Visibilit
                                                                  const ScissorOptions& opt) {
   if (opt.snap_fraction < 0 || opt.snap_fraction > 0.3)
     return tl::unexpected(ScissorError{"snap fraction must be within [0, 0.3]", -1});
-  if (!(opt.snap_max_mm >= 0))
-    return tl::unexpected(ScissorError{"snap_max_mm must be a distance >= 0 mm", -1});
+  if (!(opt.snap_max_mm >= 0)) return tl::unexpected(ScissorError{"snap_max_mm must be a distance >= 0 mm", -1});
   if (!(opt.min_angle_deg >= 0 && opt.min_angle_deg < 30))
     return tl::unexpected(ScissorError{"min_angle_deg must be within [0, 30) degrees", -1});
   const auto& ip = index.plane();  // (the loop's plane is checked by scissor(): a right-handed twin here)
@@ -131,6 +130,7 @@ tl::expected<ScissorResult, ScissorError> scissor(PanelMesh& mesh, VisibilityInd
   R.steiner_points = embedding.refine(seam);
   R.smallest_new_angle_deg = embedding.smallest_angle_deg();
   R.faces_under_bound = embedding.faces_under_deg(opt.min_angle_deg);
+  if (R.faces_under_bound > 0) R.faces_in_thin_originals = embedding.thin_originals(opt.min_angle_deg, R.tight_spots);
 
   // 3. Separate the inside, then the index and normals.
   const Separated separated = separate_region(mesh, seam, embedding.constrained());

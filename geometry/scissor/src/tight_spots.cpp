@@ -43,31 +43,10 @@ class TightSpotFinder {
       }
       tight.push_back({m_seam[i].uv, angle_at(i), m_seam[i].loop_point});
     }
-    thin_faces(tight);
     return tight;
   }
 
  private:
-  // The mesh's own faces along the seam that are already thinner than the bound: their pieces will be too.
-  void thin_faces(std::vector<ScissorResult::TightSpot>& tight) const {
-    std::unordered_set<int> seen;
-    auto check = [&](FH f, const Location& l) {
-      if (!f.is_valid() || !seen.insert(f.idx()).second) return;
-      const double a = min_angle_deg(m_mesh, f);
-      if (a < m_opt.min_angle_deg) tight.push_back({l.uv, a, l.loop_point});
-    };
-    for (const auto& l : m_seam) {
-      if (l.kind == Location::kFace) {
-        check(l.f, l);
-      } else if (l.kind == Location::kEdge) {
-        check(m_mesh.face_handle(l.h), l);
-        check(m_mesh.opposite_face_handle(l.h), l);
-      } else {
-        for (auto f : m_mesh.vf_range(l.v)) check(f, l);
-      }
-    }
-  }
-
   const Location& prev(size_t i) const { return m_seam[(i + m_seam.size() - 1) % m_seam.size()]; }
   const Location& next(size_t i) const { return m_seam[(i + 1) % m_seam.size()]; }
   glm::dvec3 at(VH v) const { return pos(m_mesh, v); }

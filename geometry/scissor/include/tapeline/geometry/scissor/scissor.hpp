@@ -77,12 +77,14 @@ struct ScissorResult {
   glm::dvec3 average_normal{0.0};                                   // area-weighted, unit, of the sub-panel
   double smallest_new_angle_deg = 180.0;                            // over every face created or changed
   size_t faces_under_bound = 0;  // faces created or changed under min_angle_deg: kept, their causes in tight_spots
+  size_t faces_in_thin_originals = 0;  // of those, pieces of mesh faces that were already under min_angle_deg
   // Where the drawn loop meets a mesh edge (or turns) at under min_angle_deg and snapping within snap_max_mm could
-  // not avoid it: a face under the bound may form there.
+  // not avoid it, or where a face the cut changed was already under the bound in the mesh: a face under the bound
+  // may form there.
   struct TightSpot {
-    glm::dvec2 uv{0.0};      // mm on the loop's plane
-    double angle_deg = 0.0;  // the angle between the loop and the edge (or the loop's corner angle)
-    int loop_point = 0;      // the loop segment it is on
+    glm::dvec2 uv{0.0};      // mm on the loop's plane (a thin original face: its centroid)
+    double angle_deg = 0.0;  // the angle between the loop and the edge, the loop's corner angle, or the face's own
+    int loop_point = 0;      // the loop segment it is on; -1 for a thin original face
   };
   std::vector<TightSpot> tight_spots;
   double largest_snap_mm = 0.0;  // how far the embedded loop strays from the drawn one (≤ snap_max_mm)
