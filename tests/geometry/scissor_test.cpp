@@ -294,3 +294,41 @@ TEST(Scissor, LoopFile) {
   EXPECT_FALSE(parse_loop_json(R"({"plane": {}, "points": []})").has_value());
   EXPECT_FALSE(read_loop_json("/nonexistent/loop.json").has_value());
 }
+
+// A loop side crossing a mesh edge at 0.3°, 4.6 mm from the edge's nearer end: no triangulation keeps 1° inside
+// that wedge and no vertex is within snap_max_mm, so the seam stays on the loop, the spot is named with its angle
+// and the faces under the bound are counted (never a silent sliver, never a silent detour).
+TEST(Scissor, ShallowCrossingIsReportedNotHidden) {
+  CutCase c(flat_grid(100, 10));
+  Loop l;  // the bottom side rises 0.47 mm over 90 mm and crosses the grid line y = 30 at x ≈ 14.57
+  l.points = {{5, 29.95}, {95, 30.42}, {95, 70.2}, {5, 70.2}};
+  // No snapping by share of the edge (the side also passes 0.024 mm from the vertex (10, 30), where the default
+  // would put the seam through that vertex and run it along y = 30): only the tight-spot rule may snap.
+  const ScissorOptions opt{.snap_fraction = 0.0, .snap_max_mm = 0.05};
+  const auto r = c.cut(l, opt);
+  EXPECT_LE(r.largest_snap_mm, opt.snap_max_mm);
+  const glm::dvec2 crossing{5 + 0.05 * 90 / 0.47, 30.0};
+  const auto t = std::find_if(r.tight_spots.begin(), r.tight_spots.end(),
+                              [&](const ScissorResult::TightSpot& s) { return glm::length(s.uv - crossing) < 1e-6; });
+  ASSERT_NE(t, r.tight_spots.end()) << r.tight_spots.size() << " tight spots, none at the crossing";
+  EXPECT_NEAR(t->angle_deg, std::atan(0.47 / 90) * 180 / kPi, 1e-6);
+  EXPECT_EQ(t->loop_point, 0);
+  EXPECT_GT(r.faces_under_bound, 0u);  // the wedge forces one
+  EXPECT_LT(r.smallest_new_angle_deg, opt.min_angle_deg);
+}
+
+// snap_max_mm = 0: nothing snaps, every seam vertex is on the drawn loop to rounding, even on a coarse mesh.
+TEST(Scissor, SnapMaxZeroKeepsTheSeamExact) {
+  const Loop l = circle({50.01, 49.99}, 25, 120);  // passes 0.014 mm from the grid vertex (75, 50)
+  CutCase d(flat_grid(100, 4));
+  EXPECT_GT(d.cut(l).snapped_points, 0u);  // the default snaps there
+  CutCase c(flat_grid(100, 4));
+  const auto r = c.cut(l, {.snap_max_mm = 0.0});
+  EXPECT_EQ(r.snapped_points, 0u);
+  EXPECT_EQ(r.largest_snap_mm, 0.0);
+  if (r.faces_under_bound > 0) {
+    EXPECT_LT(r.smallest_new_angle_deg, 1.0);
+  } else {
+    EXPECT_GE(r.smallest_new_angle_deg, 1.0);
+  }
+}
