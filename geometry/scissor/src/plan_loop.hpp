@@ -1,8 +1,9 @@
 // Planning a cut, read-only: the loop validated (finite, simple, counter-clockwise) and walked across the
 // visible layer's faces in projection, every crossing of a mesh edge, corner inside a face and pass through a
-// vertex recorded as a Location on the original mesh, exactly (points within rounding of a vertex or edge,
-// kRoundingSnapRelative, are on it), with fold and occlusion checks; then the tight spots (tight_spots.cpp),
-// where the only snapping happens. A refused loop never reaches the mesh.
+// vertex recorded as a Location on the original mesh, with snapping (within snap_fraction of the local edge
+// length, never beyond snap_max_mm from the drawn loop nor a quarter of the loop's own spacing; within rounding,
+// kRoundingSnapRelative, a point is on the vertex or edge anyway), fold and occlusion checks; then the tight
+// spots (tight_spots.cpp). A refused loop never reaches the mesh.
 // Supports: loops through vertices and along edges, tangential touches, many points inside one face. Does not
 // support: loops leaving the panel, crossing holes, folds or passing behind another part (refused, named).
 #pragma once

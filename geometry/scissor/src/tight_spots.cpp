@@ -1,10 +1,10 @@
-// Tight spots of a planned seam (see plan_loop.hpp): where the exact seam meets a constraint — a mesh edge it
-// crosses or passes through, or the loop's own other side at a corner — at under the angle bound. No
-// triangulation can keep every face at or above the bound inside such a wedge, so this is the one place the
-// seam may move: onto an end of the crossed edge, within snap_max_mm, when that widens the smallest angle there.
+// Tight spots of a planned seam (see plan_loop.hpp): where the seam meets a constraint — a mesh edge it crosses
+// or passes through, or the loop's own other side at a corner — at under the angle bound. No triangulation can
+// keep every face at or above the bound inside such a wedge, so the seam may move there: onto an end of the
+// crossed edge, within snap_max_mm of the drawn loop, when that widens the smallest angle around it.
 // Supports: crossings (snapped to an edge end), vertices and corners (reported: nothing to snap to that helps).
-// Does not support: moving the seam off the loop anywhere else (short pieces are refinement's job), snapping a
-// crossing onto a vertex the seam already passes through or onto the outline (reported instead).
+// Does not support: snapping a crossing onto a vertex the seam already passes through or onto the outline
+// (reported instead); a seam running nearly along an edge stays tight at that edge's end too (reported).
 #include "plan_loop.hpp"
 
 #include <algorithm>
