@@ -192,9 +192,10 @@ struct CgalFloor {
 constexpr CgalFloor kCgalFloors[] = {{"fandisk", 1, 1}, {"elephant", 2, 1}, {"anchor_dense", 0, 2}};
 // The panel's own thin triangles (2–9° along its fillet rows) are where these are: pieces of faces the mesh has under
 // 1° are counted apart (faces_in_thin_originals), but the refinement cannot yet keep 1° inside triangles of a few
-// degrees that the seam crosses near their sharp corner.
-constexpr int kPanelFloorDefault = 22, kPanelFloorCapped = 32;
-constexpr int kPanelInternalDefault = 2;
+// degrees that the seam crosses near their sharp corner. Default 22 → 26 when loops 2 and 38 (refused before, see the
+// panel test) were cut at full size and a loop point near two edges went to the nearer one (smaller snaps: the seam's
+// largest distance from the loop on the panel 0.74 → 0.51 mm) — both add cuts with such faces.
+constexpr int kPanelFloorDefault = 26, kPanelFloorCapped = 32;
 
 PanelMesh scaled_cgal(const std::string& name) {
   auto loaded = load_mesh((fs::path(test::kCgalMeshes) / (name + ".off")).string());
@@ -248,8 +249,7 @@ TEST(ScissorCoarse, SeamStaysOnTheLoopOnTheBundledPanel) {
 #ifdef TAPELINE_SANITIZED
   // Each cut copies the 60k-face panel and builds its index: a quarter of the loops under the sanitizers, every
   // invariant still checked, the floors (counts over all 60) not.
-  // Loops 2 and 38 hit the seam-recovery failure below, an assert in debug builds: the window skips them.
-  constexpr int kFirst = 3, kLoops = kFirst + kLoopsPerMesh / 4;
+  constexpr int kFirst = 0, kLoops = kFirst + kLoopsPerMesh / 4;
   constexpr bool kFloors = false;
 #else
   constexpr int kFirst = 0, kLoops = kLoopsPerMesh;
@@ -257,9 +257,11 @@ TEST(ScissorCoarse, SeamStaysOnTheLoopOnTheBundledPanel) {
 #endif
   const Figures D = cut_many(loaded->mesh, "panel (default)", {}, 7, driver, kAcrossMm, kLoops, kFirst);
   const Figures C = cut_many(loaded->mesh, "panel (capped)", kCapped, 7, driver, kAcrossMm, kLoops, kFirst);
-  // Known bug, found by this test: two winding bands (loops 2 and 38, default setting) plan a seam that the flips
-  // cannot recover ("internal error: could not recover seam edge", the mesh modified). Counted, not excused: a floor.
-  EXPECT_LE(D.internal, kPanelInternalDefault);
+  // Found by this test: two winding bands (loops 2 and 38, default setting) planned seams no flips could recover
+  // ("internal error: could not recover seam edge"): one folded over itself where a snapped corner passed the other
+  // side of the band, one crossed an edge at its end and put a second vertex at that end's position. Neither may
+  // come back.
+  EXPECT_EQ(D.internal, 0);
   EXPECT_EQ(C.internal, 0);
   if (kFloors) {
     EXPECT_LE(D.unexplained, kPanelFloorDefault) << "more cuts than before with faces under 1° at no tight spot";

@@ -332,3 +332,72 @@ TEST(Scissor, SnapMaxZeroKeepsTheSeamExact) {
     EXPECT_GE(r.smallest_new_angle_deg, 1.0);
   }
 }
+
+// A band 0.02 mm wide around the grid line x = 50: both sides cross each horizontal grid edge 0.01 mm from its
+// vertex (50, y), well within the default snap (5 % of 10 mm). Snapped, both sides would pass through the same
+// vertex and the seam would fold onto itself; the planner plans those segments again unsnapped, so the cut is
+// made and no seam vertex lies on the line between the sides.
+TEST(Scissor, ThinBandIsPlannedAgainUnsnappedWhereSnapsWouldMeet) {
+  CutCase c(flat_grid(100, 10));
+  Loop l;
+  l.points = {{49.99, 25.3}, {50.01, 25.3}, {50.01, 74.7}, {49.99, 74.7}};
+  const auto r = c.cut(l);
+  ASSERT_GT(r.seam.size(), 4u);
+  for (auto v : r.seam) {
+    const double x = c.mesh.point(v)[0], y = c.mesh.point(v)[1];
+    if (y < 26 || y > 74) continue;  // the band's ends cross the grid line x = 50
+    EXPECT_GT(std::abs(x - 50.0), 0.005) << "seam vertex " << v.idx() << " at x = " << x << " between the sides";
+  }
+  EXPECT_LE(r.largest_snap_mm, 0.0);  // every segment of the band crosses next to a vertex: all planned exact
+}
+
+namespace {
+
+// A (0,0), B (100,0), C (101,2) — an obtuse angle at B — and a frame [-50, 150] × [-50, 50] around them.
+PanelMesh obtuse_fan() {
+  TriangleSoup s{{{0, 0, 0}, {100, 0, 0}, {101, 2, 0}, {-50, -50, 0}, {150, -50, 0}, {150, 50, 0}, {-50, 50, 0}},
+                 {{0, 1, 2}, {3, 4, 1}, {3, 1, 0}, {4, 5, 2}, {4, 2, 1}, {2, 5, 6}, {0, 2, 6}, {3, 0, 6}}};
+  auto built = build_mesh(std::move(s));
+  EXPECT_TRUE(built.has_value()) << built.error();
+  return built ? std::move(built->mesh) : PanelMesh();
+}
+
+}  // namespace
+
+// A loop corner inside triangle ABC 0.51 mm from B and 0.5 mm from the long edge AB (within 5 % of its 100 mm) but
+// beyond B along it: the nearest point of that edge (the nearest edge: CA is 1.5 mm away) is B itself. The seam goes
+// through the vertex B — never through a second vertex at B's position, which would leave pieces without area (and
+// a seam edge no flip can recover).
+TEST(Scissor, CornerNearAnEdgeBeyondItsEndSnapsToTheEnd) {
+  CutCase c(obtuse_fan());
+  const size_t vertices_before = c.mesh.n_vertices();
+  Loop l;
+  l.points = {{60, -30}, {100.1, 0.5}, {60, 20}};
+  const auto r = c.cut(l);
+  const auto b = std::find(r.seam.begin(), r.seam.end(), PanelMesh::VertexHandle(1));
+  EXPECT_NE(b, r.seam.end()) << "the corner did not go to B";
+  EXPECT_GE(r.largest_snap_mm, glm::length(glm::dvec2(0.1, 0.5)) * (1 - 1e-9));
+  // At B's position: B and its copy on the sub-panel's side of the seam, nothing else.
+  size_t at_b = 0;
+  for (size_t i = vertices_before; i < c.mesh.n_vertices(); ++i)
+    at_b += c.mesh.point(PanelMesh::VertexHandle(int(i))) == c.mesh.point(PanelMesh::VertexHandle(1));
+  EXPECT_EQ(at_b, 1u) << "new vertices at B's position besides its seam copy";
+}
+
+// The loop's first point snaps 6.3 mm onto the long edge B-(-50,-50) (within 5 % of its 158 mm) while the closing
+// segment crosses that edge 1.8 mm further along: snapped, the seam would run along the edge and back over itself.
+// Those segments are planned again unsnapped and the cut is made, its seam a simple polygon.
+TEST(Scissor, SnapThatFoldsTheSeamAlongAnEdgeIsUndone) {
+  CutCase c(obtuse_fan());
+  Loop l;
+  l.points = {{60, -20}, {100.1, 0.5}, {60, 20}};
+  const auto r = c.cut(l);
+  ASSERT_GE(r.seam.size(), 3u);
+  std::vector<glm::dvec2> seam;
+  for (auto v : r.seam) seam.push_back(glm::dvec2(c.mesh.point(v)[0], c.mesh.point(v)[1]));
+  EXPECT_NEAR(std::abs(polygon_area(seam)), polygon_area(l.points), r.largest_snap_mm * 200 + 1e-9);
+  // The first loop point stays where it was drawn.
+  const bool start_exact =
+      std::any_of(seam.begin(), seam.end(), [](glm::dvec2 p) { return glm::length(p - glm::dvec2(60, -20)) < 1e-9; });
+  EXPECT_TRUE(start_exact) << "the first loop point was still snapped";
+}

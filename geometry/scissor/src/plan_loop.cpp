@@ -11,8 +11,9 @@ namespace {
 
 class Planner {
  public:
-  Planner(const PanelMesh& m, const VisibilityIndex& index, const ScissorOptions& opt)
-      : m_mesh(m), m_index(index), m_plane(index.plane()), m_opt(opt) {}
+  // exact: one flag per loop point / segment of the loop to plan; nothing on a flagged segment snaps.
+  Planner(const PanelMesh& m, const VisibilityIndex& index, const ScissorOptions& opt, const std::vector<char>& exact)
+      : m_mesh(m), m_index(index), m_plane(index.plane()), m_opt(opt), m_exact(exact) {}
 
   tl::expected<std::vector<Location>, ScissorError> plan(const std::vector<glm::dvec2>& pts) {
     const auto hit = m_index.first_hit(m_mesh, pts[0]);
@@ -22,6 +23,7 @@ class Planner {
       m_cap = kLoopSpacingSnapFraction * std::min(glm::length(pts[1] - pts[0]), glm::length(pts[0] - pts[n - 1]));
       m_seg_a = pts[n - 1];
       m_seg_b = pts[0];
+      m_exact_here = m_exact[n - 1] || m_exact[0];
     }
     auto start = classify(hit->face, pts[0], 0);
     if (!start) return tl::unexpected(start.error());
@@ -35,6 +37,7 @@ class Planner {
       m_cap = kLoopSpacingSnapFraction * std::min({before, here, after});
       m_seg_a = pts[i];
       m_seg_b = target;
+      m_exact_here = m_exact[i] || m_exact[(i + 1) % n];
       auto end = walk(cur, target, int(i));
       if (!end) return tl::unexpected(end.error());
       cur = *end;
@@ -43,7 +46,7 @@ class Planner {
     // The walk of the last segment ends where it started.
     if (m_out.size() > 1 && same_location(m_mesh, m_out.front(), m_out.back())) m_out.pop_back();
     if (m_out.size() < 3) return err(0, "the loop collapses to fewer than three points on the mesh (too small?)");
-    tight_spots = settle_tight_spots(m_mesh, m_plane, m_opt, pts, m_out, largest_snap, snapped);
+    tight_spots = settle_tight_spots(m_mesh, m_plane, m_opt, pts, m_exact, m_out, largest_snap, snapped);
     // The seam must stay off the mesh boundary (the cut would leave a vertex with two boundary gaps).
     for (const auto& l : m_out) {
       const bool on_boundary = (l.kind == Location::kVertex && m_mesh.is_boundary(l.v)) ||
@@ -52,12 +55,6 @@ class Planner {
         return err(l.loop_point, "loop segment " + std::to_string(l.loop_point) + " touches the outline or a hole at " +
                                      fmt_uv(l.uv) + " (keep the loop inside the panel)");
     }
-    // A seam vertex may appear only once: the embedded loop must stay simple.
-    std::unordered_set<int> seen_vertices;
-    for (const auto& l : m_out)
-      if (l.kind == Location::kVertex && !seen_vertices.insert(l.v.idx()).second)
-        return err(l.loop_point, "after snapping, the loop passes twice through the vertex near " + fmt_uv(l.uv) +
-                                     " (loop too thin there for this mesh)");
     return m_out;
   }
 
@@ -84,26 +81,26 @@ class Planner {
     l.loop_point = lp;
     return l;
   }
+  // A point of edge h; at an end (lambda 0 or 1, or rounding to an end's position) the end vertex itself, so no
+  // two seam vertices ever share a position.
   Location edge_location(HH h, double lambda, int lp) const {
+    const VH a = m_mesh.from_vertex_handle(h), b = m_mesh.to_vertex_handle(h);
+    const glm::dvec3 p = (1.0 - lambda) * pos(m_mesh, a) + lambda * pos(m_mesh, b);
+    if (lambda <= 0.0 || p == pos(m_mesh, a)) return vertex_location(a, lp);
+    if (lambda >= 1.0 || p == pos(m_mesh, b)) return vertex_location(b, lp);
     Location l;
     l.kind = Location::kEdge;
     l.h = h;
     l.lambda = lambda;
-    const VH a = m_mesh.from_vertex_handle(h), b = m_mesh.to_vertex_handle(h);
     l.ea = a;
     l.eb = b;
-    l.p = (1.0 - lambda) * pos(m_mesh, a) + lambda * pos(m_mesh, b);
+    l.p = p;
     l.uv = (1.0 - lambda) * uv(a) + lambda * uv(b);
     l.loop_point = lp;
     return l;
   }
   // Distance of q from the loop segment being walked (a seam point after a snapped one may be off it).
-  double off_loop(glm::dvec2 q) const {
-    const glm::dvec2 d = m_seg_b - m_seg_a;
-    const double len2 = glm::dot(d, d);
-    const double t = len2 > 0 ? std::clamp(glm::dot(q - m_seg_a, d) / len2, 0.0, 1.0) : 0.0;
-    return glm::length(q - (m_seg_a + t * d));
-  }
+  double off_loop(glm::dvec2 q) const { return distance_to_segment(q, m_seg_a, m_seg_b); }
   void note_snap(glm::dvec2 wanted, glm::dvec2 got) {
     ++snapped;
     largest_snap = std::max({largest_snap, glm::length(wanted - got), off_loop(got)});
@@ -178,16 +175,23 @@ class Planner {
         return l;
       }
     }
+    // Then the nearest edge within its snap radius (its nearest point: an end where the foot lies beyond it).
+    HH nearest;
+    double nearest_dist = 1e300, nearest_lambda = 0.0;
     for (auto h : m_mesh.fh_range(f)) {
       const glm::dvec2 a = uv(m_mesh.from_vertex_handle(h)), b = uv(m_mesh.to_vertex_handle(h));
       const double len = glm::length(b - a);
-      const double dist = orient(a, b, q) / len;  // >= 0 inside (CCW face)
-      if (dist <= snap_radius(len)) {
-        const double lambda = std::clamp(glm::dot(q - a, b - a) / (len * len), 0.0, 1.0);
-        Location l = edge_location(h, lambda, lp);
-        if (glm::length(l.uv - q) > 0) note_snap(q, l.uv);
-        return l;
+      const double dist = distance_to_segment(q, a, b);
+      if (dist <= snap_radius(len) && dist < nearest_dist) {
+        nearest = h;
+        nearest_dist = dist;
+        nearest_lambda = std::clamp(glm::dot(q - a, b - a) / (len * len), 0.0, 1.0);
       }
+    }
+    if (nearest.is_valid()) {
+      Location l = edge_location(nearest, nearest_lambda, lp);
+      if (glm::length(l.uv - q) > 0) note_snap(q, l.uv);
+      return l;
     }
     Location l;
     l.kind = Location::kFace;
@@ -233,6 +237,24 @@ class Planner {
       if (orient(o, a, o + d) > 0 && orient(o, o + d, b) > 0) return Fan{f, HH(), true};
     }
     return Fan{};
+  }
+
+  // Where the walk crosses edge h at lambda (from h's from-vertex): on the edge, or snapped to an end — only where
+  // that vertex stays within snap_max_mm of the drawn loop (snaps in a row add up).
+  Location crossing(HH h, double lambda, int seg) {
+    const VH a = m_mesh.from_vertex_handle(h), b = m_mesh.to_vertex_handle(h);
+    const double len = edge_len(h);
+    const glm::dvec2 x = (1 - lambda) * uv(a) + lambda * uv(b);
+    auto near_loop = [&](VH v) { return off_loop(uv(v)) <= m_opt.snap_max_mm; };
+    Location next;
+    if ((lambda * len <= snap_radius(len) && near_loop(a)) || lambda <= 1e-12)
+      next = vertex_location(a, seg);
+    else if (((1 - lambda) * len <= snap_radius(len) && near_loop(b)) || lambda >= 1 - 1e-12)
+      next = vertex_location(b, seg);
+    else
+      next = edge_location(h, lambda, seg);
+    if (next.kind == Location::kVertex && next.uv != x) note_snap(x, next.uv);
+    return next;
   }
 
   // Walks from `from` to `target` (the next loop point), emitting every location on the way.
@@ -344,22 +366,7 @@ class Planner {
       if (!best_h.is_valid())
         return err(seg,
                    "loop segment " + std::to_string(seg) + ": lost its way near " + fmt_uv(A) + " (degenerate faces?)");
-      const double len = edge_len(best_h);
-      const glm::dvec2 X =
-          (1 - best_lambda) * uv(m_mesh.from_vertex_handle(best_h)) + best_lambda * uv(m_mesh.to_vertex_handle(best_h));
-      Location next;
-      // Snap to an end only where the vertex stays within snap_max_mm of the drawn loop (snaps in a row add up).
-      auto near_loop = [&](VH v) { return off_loop(uv(v)) <= m_opt.snap_max_mm; };
-      if ((best_lambda * len <= snap_radius(len) && near_loop(m_mesh.from_vertex_handle(best_h))) ||
-          best_lambda <= 1e-12) {
-        next = vertex_location(m_mesh.from_vertex_handle(best_h), seg);
-      } else if (((1 - best_lambda) * len <= snap_radius(len) && near_loop(m_mesh.to_vertex_handle(best_h))) ||
-                 best_lambda >= 1 - 1e-12) {
-        next = vertex_location(m_mesh.to_vertex_handle(best_h), seg);
-      } else {
-        next = edge_location(best_h, best_lambda, seg);
-      }
-      if (next.kind == Location::kVertex && next.uv != X) note_snap(X, next.uv);
+      const Location next = crossing(best_h, best_lambda, seg);
       if (auto ok = visible(next); !ok) return tl::unexpected(ok.error());
       emit(next);
       A = next.uv;
@@ -372,10 +379,10 @@ class Planner {
       const HH opp = m_mesh.opposite_halfedge_handle(best_h);
       const FH nb = m_mesh.face_handle(opp);
       if (!nb.is_valid())
-        return err(seg, "loop segment " + std::to_string(seg) + " leaves the panel at " + fmt_uv(X) +
+        return err(seg, "loop segment " + std::to_string(seg) + " leaves the panel at " + fmt_uv(next.uv) +
                             " (crosses the outline or a hole)");
       if (!front_facing(nb))
-        return err(seg, "loop segment " + std::to_string(seg) + " crosses a fold near " + fmt_uv(X) +
+        return err(seg, "loop segment " + std::to_string(seg) + " crosses a fold near " + fmt_uv(next.uv) +
                             " (the surface turns away from the view)");
       from = next;
       face = nb;
@@ -388,6 +395,8 @@ class Planner {
   const VisibilityIndex& m_index;
   const ImagingPlane& m_plane;
   const ScissorOptions& m_opt;
+  const std::vector<char>& m_exact;
+  bool m_exact_here = false;  // the segment being walked is flagged exact: rounding only
   std::vector<Location> m_out;
   double m_cap = 1e300;                   // snap radius cap from the loop's own spacing around the current segment
   glm::dvec2 m_seg_a{0.0}, m_seg_b{0.0};  // the loop segment being walked
@@ -396,6 +405,7 @@ class Planner {
   // Closer than this to a vertex or an edge a point snaps: snap_fraction of the local edge length, never beyond
   // snap_max_mm (nor a quarter of the loop's spacing); within rounding (kRoundingSnapRelative) it is on it anyway.
   double snap_radius(double local) const {
+    if (m_exact_here) return kRoundingSnapRelative * local;
     return std::min(std::max(kRoundingSnapRelative * local, std::min(m_opt.snap_fraction * local, m_opt.snap_max_mm)),
                     m_cap);
   }
@@ -414,29 +424,13 @@ tl::expected<std::vector<glm::dvec2>, ScissorError> prepare_loop(const Loop& loo
   }
   while (pts.size() > 1 && pts.front() == pts.back()) pts.pop_back();
   if (pts.size() < 3) return tl::unexpected(ScissorError{"a loop needs at least three distinct points", -1});
-  // Simple polygon: segments sorted by min x, each compared with those overlapping it in x.
+  // Simple polygon.
   const size_t n = pts.size();
-  std::vector<size_t> order(n);
-  for (size_t i = 0; i < n; ++i) order[i] = i;
-  auto seg_lo = [&](size_t i) { return std::min(pts[i].x, pts[(i + 1) % n].x); };
-  auto seg_hi = [&](size_t i) { return std::max(pts[i].x, pts[(i + 1) % n].x); };
-  std::sort(order.begin(), order.end(), [&](size_t a, size_t b) { return seg_lo(a) < seg_lo(b); });
   size_t first_bad = n;
-  for (size_t oi = 0; oi < n; ++oi) {
-    const size_t i = order[oi];
-    for (size_t oj = oi + 1; oj < n && seg_lo(order[oj]) <= seg_hi(i); ++oj) {
-      const size_t j = order[oj];
-      if (j == (i + 1) % n || i == (j + 1) % n) {
-        // Neighbours share a point; they cross only if they fold back onto each other.
-        const size_t a = j == (i + 1) % n ? i : j, b = a == i ? j : i;
-        const glm::dvec2 p = pts[a], q = pts[b], r = pts[(b + 1) % n];
-        if (orient(p, q, r) == 0 && glm::dot(p - q, r - q) > 0) first_bad = std::min(first_bad, std::min(i, j));
-        continue;
-      }
-      if (segments_cross(pts[i], pts[(i + 1) % n], pts[j], pts[(j + 1) % n]))
-        first_bad = std::min(first_bad, std::min(i, j));
-    }
-  }
+  for_each_crossing(pts, [&](size_t i, size_t) {
+    first_bad = std::min(first_bad, i);
+    return true;
+  });
   if (first_bad < n)
     return tl::unexpected(ScissorError{"the loop intersects itself (first at segment " + std::to_string(first_bad) +
                                            ", from " + fmt_uv(pts[first_bad]) + ")",
@@ -448,12 +442,61 @@ tl::expected<std::vector<glm::dvec2>, ScissorError> prepare_loop(const Loop& loo
   return pts;
 }
 
+namespace {
+
+// Re-plans with more segments made exact before every segment is (each round costs one walk of the loop).
+constexpr int kMaxReplans = 4;
+// Enough segments collected from one seam's crossings to re-plan (a pathological seam stops the sweep there).
+constexpr size_t kMaxCrossingSegments = 4096;
+
+// Loop segments whose seam pieces cross or touch another piece of the seam (in projection, where the visible
+// layer is one sheet), each with its neighbours; empty when the seam is a simple polygon. `where`: a point of the
+// first crossing found.
+std::vector<size_t> crossing_segments(const std::vector<Location>& seam, size_t loop_size, glm::dvec2& where) {
+  std::vector<glm::dvec2> uvs;
+  uvs.reserve(seam.size());
+  for (const auto& l : seam) uvs.push_back(l.uv);
+  std::vector<size_t> out;
+  for_each_crossing(uvs, [&](size_t i, size_t j) {
+    if (out.empty()) where = uvs[i];
+    for (size_t piece : {i, j})
+      for (size_t end : {piece, (piece + 1) % seam.size()})
+        for (size_t k : {loop_size - 1, size_t(0), size_t(1)})
+          out.push_back((size_t(seam[end].loop_point) + k) % loop_size);
+    return out.size() < kMaxCrossingSegments;
+  });
+  std::sort(out.begin(), out.end());
+  out.erase(std::unique(out.begin(), out.end()), out.end());
+  return out;
+}
+
+}  // namespace
+
 tl::expected<SeamPlan, ScissorError> plan_seam(const PanelMesh& mesh, const VisibilityIndex& index,
                                                const ScissorOptions& opt, const std::vector<glm::dvec2>& pts) {
-  Planner planner(mesh, index, opt);
-  auto plan = planner.plan(pts);
-  if (!plan) return tl::unexpected(plan.error());
-  return SeamPlan{std::move(*plan), planner.largest_snap, planner.snapped, std::move(planner.tight_spots)};
+  // Snapping can fold the seam over itself where the loop's two sides come closer than a snap (a thin band, an
+  // acute corner next to a crossing): the segments there are planned again without snapping, until the seam is
+  // simple, or nothing more can be made exact.
+  std::vector<char> exact(pts.size(), 0);
+  for (int round = 0;; ++round) {
+    if (round == kMaxReplans) std::fill(exact.begin(), exact.end(), 1);
+    Planner planner(mesh, index, opt, exact);
+    auto plan = planner.plan(pts);
+    if (!plan) return tl::unexpected(plan.error());
+    glm::dvec2 where{0.0};
+    const std::vector<size_t> crossing = crossing_segments(*plan, pts.size(), where);
+    bool changed = false;
+    for (size_t s : crossing) {
+      changed = changed || !exact[s];
+      exact[s] = 1;
+    }
+    if (crossing.empty())
+      return SeamPlan{std::move(*plan), planner.largest_snap, planner.snapped, std::move(planner.tight_spots)};
+    if (!changed || round == kMaxReplans)
+      return tl::unexpected(ScissorError{"the seam would cross itself near " + fmt_uv(where) +
+                                             " even unsnapped (the loop is too thin there for this mesh)",
+                                         int(crossing.front())});
+  }
 }
 
 }  // namespace tapeline::geometry::scissor_steps

@@ -33,6 +33,41 @@ bool segments_cross(glm::dvec2 a, glm::dvec2 b, glm::dvec2 c, glm::dvec2 d) {
   return (d1 == 0 && on(a, b, c)) || (d2 == 0 && on(a, b, d)) || (d3 == 0 && on(c, d, a)) || (d4 == 0 && on(c, d, b));
 }
 
+void for_each_crossing(const std::vector<glm::dvec2>& pts, const std::function<bool(size_t, size_t)>& visit) {
+  const size_t n = pts.size();
+  if (n < 3) return;
+  std::vector<size_t> order(n);
+  for (size_t i = 0; i < n; ++i) order[i] = i;
+  auto seg_lo = [&](size_t i) { return std::min(pts[i].x, pts[(i + 1) % n].x); };
+  auto seg_hi = [&](size_t i) { return std::max(pts[i].x, pts[(i + 1) % n].x); };
+  std::sort(order.begin(), order.end(), [&](size_t a, size_t b) { return seg_lo(a) < seg_lo(b); });
+  for (size_t oi = 0; oi < n; ++oi) {
+    const size_t i = order[oi];
+    for (size_t oj = oi + 1; oj < n && seg_lo(order[oj]) <= seg_hi(i); ++oj) {
+      const size_t j = order[oj];
+      bool crossing = false;
+      if (j == (i + 1) % n || i == (j + 1) % n) {
+        // Neighbours share a point; they cross only if they fold back onto each other (to rounding: two points
+        // interpolated on one mesh edge are collinear with its end only to within a few ulps).
+        const size_t a = j == (i + 1) % n ? i : j, b = a == i ? j : i;
+        const glm::dvec2 p = pts[a], q = pts[b], r = pts[(b + 1) % n];
+        const double scale = glm::dot(p - q, p - q) + glm::dot(r - q, r - q);
+        crossing = std::abs(orient(p, q, r)) <= kCollinearRelative * scale && glm::dot(p - q, r - q) > 0;
+      } else {
+        crossing = segments_cross(pts[i], pts[(i + 1) % n], pts[j], pts[(j + 1) % n]);
+      }
+      if (crossing && !visit(std::min(i, j), std::max(i, j))) return;
+    }
+  }
+}
+
+double distance_to_segment(glm::dvec2 q, glm::dvec2 a, glm::dvec2 b) {
+  const glm::dvec2 d = b - a;
+  const double len2 = glm::dot(d, d);
+  const double t = len2 > 0 ? std::clamp(glm::dot(q - a, d) / len2, 0.0, 1.0) : 0.0;
+  return glm::length(q - (a + t * d));
+}
+
 HH opposite_halfedge_in(const PanelMesh& m, FH f, VH v) {
   for (auto h : m.fh_range(f))
     if (m.from_vertex_handle(h) != v && m.to_vertex_handle(h) != v) return h;

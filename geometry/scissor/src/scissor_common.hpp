@@ -8,6 +8,7 @@
 
 #include <array>
 #include <cstddef>
+#include <functional>
 #include <numbers>
 #include <string>
 #include <vector>
@@ -66,6 +67,14 @@ bool same_location(const PanelMesh& m, const Location& a, const Location& b);
 
 // Segments ab and cd cross or touch.
 bool segments_cross(glm::dvec2 a, glm::dvec2 b, glm::dvec2 c, glm::dvec2 d);
+
+// Every pair (i, j) of segments i -> i+1 and j -> j+1 of the closed polygon `pts` that cross or touch — neighbours
+// only where they fold back onto each other — is passed to `visit`, which returns false to stop. Segments are swept
+// by their smallest x; each is compared with those overlapping it in x.
+void for_each_crossing(const std::vector<glm::dvec2>& pts, const std::function<bool(size_t, size_t)>& visit);
+
+// Distance of q from segment ab (from a where the segment has no length).
+double distance_to_segment(glm::dvec2 q, glm::dvec2 a, glm::dvec2 b);
 
 // The halfedge of face f that does not touch vertex v (O(1); find_halfedge is O(valence)).
 HH opposite_halfedge_in(const PanelMesh& m, FH f, VH v);

@@ -8,6 +8,7 @@
 #include "plan_loop.hpp"
 
 #include <algorithm>
+#include <cassert>
 #include <cmath>
 #include <unordered_set>
 
@@ -25,8 +26,8 @@ double angle_deg(glm::dvec3 a, glm::dvec3 b) {
 class TightSpotFinder {
  public:
   TightSpotFinder(const PanelMesh& mesh, const ImagingPlane& plane, const ScissorOptions& opt,
-                  const std::vector<glm::dvec2>& loop, std::vector<Location>& seam)
-      : m_mesh(mesh), m_plane(plane), m_opt(opt), m_loop(loop), m_seam(seam) {}
+                  const std::vector<glm::dvec2>& loop, const std::vector<char>& exact, std::vector<Location>& seam)
+      : m_mesh(mesh), m_plane(plane), m_opt(opt), m_loop(loop), m_exact(exact), m_seam(seam) {}
 
   // The smallest angle at seam location i between the seam's two pieces there and every constraint at it (the
   // crossed edge's halves, a vertex's edges), degrees; 180 where nothing is tight.
@@ -35,10 +36,13 @@ class TightSpotFinder {
   // Snaps what can be snapped; returns the spots left tight.
   std::vector<ScissorResult::TightSpot> settle(double& largest_snap, size_t& snapped) {
     std::vector<ScissorResult::TightSpot> tight;
+    for (const auto& s : m_seam)
+      if (s.kind == Location::kVertex) m_on_seam.insert(s.v.idx());
     for (size_t i = 0; i < m_seam.size(); ++i) {
       const double here = angle_at(i);
       if (here >= m_opt.min_angle_deg) continue;
-      if (m_seam[i].kind == Location::kEdge && try_snap(i, largest_snap, snapped)) {
+      const bool may_snap = m_seam[i].kind == Location::kEdge && !m_exact[size_t(m_seam[i].loop_point)];
+      if (may_snap && try_snap(i, largest_snap, snapped)) {
         if (angle_at(i) >= m_opt.min_angle_deg) continue;
       }
       tight.push_back({m_seam[i].uv, angle_at(i), m_seam[i].loop_point});
@@ -79,15 +83,12 @@ class TightSpotFinder {
                                     angle_with(next(i), l.p, next(next_index(i)).p)});
     const double spacing = std::min(glm::length(l.uv - prev(i).uv), glm::length(l.uv - next(i).uv));
     const double cap = std::min(m_opt.snap_max_mm - off_loop(l), kLoopSpacingSnapFraction * spacing);
-    std::unordered_set<int> on_seam;
-    for (const auto& s : m_seam)
-      if (s.kind == Location::kVertex) on_seam.insert(s.v.idx());
     double best_gain = before;
     std::optional<Location> best;
     for (const VH a : {l.ea, l.eb}) {
       const glm::dvec2 a_uv = m_plane.to_plane(at(a));
       const double d = glm::length(a_uv - l.uv);
-      if (d > cap || m_mesh.is_boundary(a) || on_seam.count(a.idx())) continue;
+      if (d > cap || m_mesh.is_boundary(a) || m_on_seam.count(a.idx())) continue;
       Location v;
       v.kind = Location::kVertex;
       v.v = a;
@@ -95,8 +96,8 @@ class TightSpotFinder {
       v.p = at(a);
       v.loop_point = l.loop_point;
       const double after =
-          std::min({angle_with(v, prev(i).p, v.p == next(i).p ? v.p : next(i).p),
-                    angle_with(prev(i), prev(prev_index(i)).p, v.p), angle_with(next(i), v.p, next(next_index(i)).p)});
+          std::min({angle_with(v, prev(i).p, next(i).p), angle_with(prev(i), prev(prev_index(i)).p, v.p),
+                    angle_with(next(i), v.p, next(next_index(i)).p)});
       if (after > best_gain) {
         best_gain = after;
         best = v;
@@ -106,18 +107,15 @@ class TightSpotFinder {
     largest_snap = std::max(largest_snap, glm::length(best->uv - l.uv) + off_loop(l));
     ++snapped;
     m_seam[i] = *best;
+    m_on_seam.insert(best->v.idx());
     return true;
   }
   // Distance of a seam location from the drawn loop segment it belongs to (and its neighbours).
   double off_loop(const Location& l) const {
     const size_t n = m_loop.size();
     double best = 1e300;
-    for (size_t k : {size_t(l.loop_point) + n - 1, size_t(l.loop_point), size_t(l.loop_point) + 1}) {
-      const glm::dvec2 a = m_loop[k % n], b = m_loop[(k + 1) % n], d = b - a;
-      const double len2 = glm::dot(d, d);
-      const double t = len2 > 0 ? std::clamp(glm::dot(l.uv - a, d) / len2, 0.0, 1.0) : 0.0;
-      best = std::min(best, glm::length(l.uv - (a + t * d)));
-    }
+    for (size_t k : {size_t(l.loop_point) + n - 1, size_t(l.loop_point), size_t(l.loop_point) + 1})
+      best = std::min(best, distance_to_segment(l.uv, m_loop[k % n], m_loop[(k + 1) % n]));
     return best;
   }
   size_t prev_index(size_t i) const { return (i + m_seam.size() - 1) % m_seam.size(); }
@@ -127,17 +125,20 @@ class TightSpotFinder {
   const ImagingPlane& m_plane;
   const ScissorOptions& m_opt;
   const std::vector<glm::dvec2>& m_loop;  // the drawn loop, prepared (plan_seam's points)
+  const std::vector<char>& m_exact;       // per loop segment: nothing on it may snap
   std::vector<Location>& m_seam;
+  std::unordered_set<int> m_on_seam;  // vertices the seam passes through
 };
 
 }  // namespace
 
 std::vector<ScissorResult::TightSpot> settle_tight_spots(const PanelMesh& mesh, const ImagingPlane& plane,
                                                          const ScissorOptions& opt, const std::vector<glm::dvec2>& loop,
-                                                         std::vector<Location>& seam, double& largest_snap,
-                                                         size_t& snapped) {
+                                                         const std::vector<char>& exact, std::vector<Location>& seam,
+                                                         double& largest_snap, size_t& snapped) {
   if (seam.size() < 3 || loop.size() < 3) return {};
-  TightSpotFinder finder(mesh, plane, opt, loop, seam);
+  assert(exact.size() == loop.size());
+  TightSpotFinder finder(mesh, plane, opt, loop, exact, seam);
   return finder.settle(largest_snap, snapped);
 }
 
