@@ -124,8 +124,11 @@ void BM_GeneratePanel(benchmark::State& state) {
 BENCHMARK(BM_GeneratePanel)->Arg(60'000)->Arg(1'000'000)->Unit(benchmark::kMillisecond)->Iterations(1);
 
 // The paper's case: a glove-box-sized loop (300 × 150 mm, R30 corners) on the passenger face. The same loop
-// at every size: the cost should follow the faces it crosses and encloses, not the mesh.
+// at every size: the cost should follow the faces it crosses and encloses, not the mesh. Second argument: 0 the
+// default options, 1 snapping capped at 0.05 mm from the loop (issue 18's setting).
 void BM_Scissor(benchmark::State& state) {
+  const geometry::ScissorOptions opt =
+      state.range(1) == 0 ? geometry::ScissorOptions{} : geometry::ScissorOptions{.snap_max_mm = 0.05};
   const auto& original = panel(size_t(state.range(0)));
   auto loop = geometry::read_loop_json(TAPELINE_SOURCE_DIR "/assets/loops/glovebox.json");
   if (!loop) {
@@ -133,7 +136,7 @@ void BM_Scissor(benchmark::State& state) {
     return;
   }
   double index_ms = 0, angle = 180;
-  size_t enclosed = 0, seam = 0;
+  size_t enclosed = 0, seam = 0, steiner = 0;
   for (auto _ : state) {
     state.PauseTiming();
     geometry::PanelMesh mesh = original;
@@ -141,7 +144,7 @@ void BM_Scissor(benchmark::State& state) {
     mesh.reserve(mesh.n_vertices() * 17 / 16 + 4096, mesh.n_edges() * 17 / 16 + 8192, mesh.n_faces() * 17 / 16 + 8192);
     geometry::VisibilityIndex index(mesh, loop->plane);
     state.ResumeTiming();
-    auto r = geometry::scissor(mesh, index, *loop);
+    auto r = geometry::scissor(mesh, index, *loop, opt);
     if (!r) {
       state.SkipWithError(r.error().message.c_str());
       break;
@@ -151,17 +154,17 @@ void BM_Scissor(benchmark::State& state) {
     angle = std::min(angle, r->smallest_new_angle_deg);
     enclosed = r->subpanel_faces;
     seam = r->loop_vertices;
+    steiner = r->steiner_points;
   }
   state.counters["faces"] = double(original.n_faces());
   state.counters["index_ms"] = index_ms;
   state.counters["sub_faces"] = double(enclosed);
   state.counters["seam_verts"] = double(seam);
   state.counters["min_angle"] = angle;
+  state.counters["steiner"] = double(steiner);
 }
 BENCHMARK(BM_Scissor)
-    ->Arg(60'000)
-    ->Arg(1'000'000)
-    ->Arg(4'000'000)
+    ->ArgsProduct({{60'000, 1'000'000, 4'000'000}, {0, 1}})
     ->UseManualTime()
     ->Unit(benchmark::kMillisecond)
     ->Iterations(5);

@@ -2,8 +2,9 @@
 // (Debian libcgal-demo), each scaled to 300 mm across, and the bundled panel, cut along circles, rounded
 // rectangles and long winding loops placed at random (fixed seed) on faces facing views from 14 directions. Every
 // loop the scissor accepts must keep the seam on the drawn loop (within max(1e-5 × perimeter, snap_max_mm)), never
-// snap further than snap_max_mm, keep the invariants of every cut (cut_checks.hpp: no face under 1° unless the
-// result counts it), and leave faces under 1° at no named tight spot in no more cuts than this version does.
+// snap further than snap_max_mm, keep the invariants of every cut (cut_checks.hpp), and leave no face under 1° that
+// is neither at a tight spot the result names nor inside a face the mesh already had under 1° (issue 18: "no face
+// under 1° unless reported as unavoidable").
 #include "tapeline/geometry/mesh/mesh_io.hpp"
 #include "tapeline/geometry/scissor/scissor.hpp"
 
@@ -32,6 +33,7 @@ constexpr int kLoopsPerMesh = 60;          // loops tried per mesh (refused ones
 constexpr int kMinAcceptedPerMesh = 25;    // enough accepted cuts that the figures mean something
 constexpr double kFacingCos = 0.5;         // a loop is centred on a face turned at most 60° from the view
 constexpr int kAttempts = 4;               // a refused loop is halved about its centre up to 3 times
+constexpr double kTightSpotMatchMm = 1e-9;  // a face corner at a tight spot's uv (the spot is a seam vertex: rounding)
 
 ImagingPlane view_from(glm::dvec3 forward, glm::dvec3 centre, double across) {
   forward = glm::normalize(forward);
@@ -81,14 +83,51 @@ std::vector<glm::dvec2> make_loop(int family, glm::dvec2 c, double across, std::
 
 struct Figures {
   int tried = 0, accepted = 0, reported = 0;
-  int internal = 0;               // refusals that are the scissor's own failure (seam recovery), not the loop's
-  int unexplained = 0;            // cuts with faces under the bound but no tight spot: the refinement fell short
+  int internal = 0;     // refusals that are the scissor's own failure (seam recovery), not the loop's
+  int unexplained = 0;  // faces under the bound neither at a named tight spot nor inside a face the mesh had under it
+  int reported_faces = 0;  // faces under the bound, all cuts
   double worst_seam_share = 0.0;  // seam-to-loop / perimeter, largest
   double worst_seam_mm = 0.0;
   double smallest_angle = 180.0;     // over cuts without a reported unavoidable face
   double smallest_reported = 180.0;  // over cuts with one
   size_t snapped = 0, steiner = 0;
 };
+
+// Faces of the cut mesh under the bound that the result does not explain: not unchanged original faces, without a
+// corner at a tight spot the result names, and not inside an original face (the visible one under their centroid)
+// that already had an angle under the bound.
+int unexplained_faces(const PanelMesh& original, const VisibilityIndex& original_index, const PanelMesh& cut,
+                      const ScissorResult& r, double bound_deg) {
+  const auto& plane = original_index.plane();
+  int unexplained = 0;
+  for (auto f : cut.faces()) {
+    if (cut.status(f).deleted()) continue;
+    std::array<glm::dvec3, 3> p;
+    int k = 0;
+    for (auto v : cut.fv_range(f)) p[size_t(k++)] = to_glm(cut.point(v));
+    if (smallest_angle_deg(p) >= bound_deg) continue;
+    if (size_t(f.idx()) < original.n_faces()) {  // the same corners as before: the mesh's own face
+      int same = 0, j = 0;
+      for (auto v : original.fv_range(PanelMesh::FaceHandle(f.idx()))) same += to_glm(original.point(v)) == p[size_t(j++)];
+      if (same == 3) continue;
+    }
+    const bool at_spot = std::any_of(r.tight_spots.begin(), r.tight_spots.end(), [&](const ScissorResult::TightSpot& t) {
+      return t.loop_point >= 0 && std::any_of(p.begin(), p.end(), [&](glm::dvec3 q) {
+               return glm::length(plane.to_plane(q) - t.uv) <= kTightSpotMatchMm;
+             });
+    });
+    if (at_spot) continue;
+    const auto hit = original_index.first_hit(original, plane.to_plane((p[0] + p[1] + p[2]) / 3.0));
+    if (hit) {
+      std::array<glm::dvec3, 3> o;
+      int j = 0;
+      for (auto v : original.fv_range(hit->face)) o[size_t(j++)] = to_glm(original.point(v));
+      if (smallest_angle_deg(o) < bound_deg) continue;
+    }
+    ++unexplained;
+  }
+  return unexplained;
+}
 
 double perimeter_of(const std::vector<glm::dvec2>& p) {
   double len = 0;
@@ -98,7 +137,7 @@ double perimeter_of(const std::vector<glm::dvec2>& p) {
 
 // Cuts kLoopsPerMesh loops on `mesh`, viewed from `dirs` in turn, sized for a part `loop_across` mm across.
 Figures cut_many(const PanelMesh& mesh, const std::string& name, const ScissorOptions& opt, unsigned seed,
-                 const std::vector<glm::dvec3>& dirs, double loop_across, int loops = kLoopsPerMesh, int first = 0) {
+                 const std::vector<glm::dvec3>& dirs, double loop_across, int loops = kLoopsPerMesh) {
   Figures F;
   std::mt19937 rng(seed);
   const auto bb = bounding_box(mesh);
@@ -127,7 +166,6 @@ Figures cut_many(const PanelMesh& mesh, const std::string& name, const ScissorOp
     }
     // The loop, halved about its centre until it fits on one visible layer (a fold or the outline refuses it).
     const auto shape = make_loop(trial % 3, c, loop_across, rng);
-    if (trial < first) continue;  // generated all the same, so later loops stay the same loops
     ++F.tried;
     PanelMesh m;
     Loop loop{plane, {}};
@@ -159,21 +197,22 @@ Figures cut_many(const PanelMesh& mesh, const std::string& name, const ScissorOp
     F.steiner += r->steiner_points;
     if (r->faces_under_bound > 0) {
       ++F.reported;
+      F.reported_faces += int(r->faces_under_bound);
       F.smallest_reported = std::min(F.smallest_reported, r->smallest_new_angle_deg);
-      // Explained: pieces of faces the mesh already had under the bound, or a spot where the loop meets an edge
-      // (or turns) at under it.
-      const bool at_crossing = std::any_of(r->tight_spots.begin(), r->tight_spots.end(),
-                                           [](const ScissorResult::TightSpot& t) { return t.loop_point >= 0; });
-      F.unexplained += r->faces_under_bound > r->faces_in_thin_originals && !at_crossing;
+      const int unexplained = unexplained_faces(mesh, view_index, m, *r, opt.min_angle_deg);
+      F.unexplained += unexplained;
+      EXPECT_EQ(unexplained, 0) << name << " loop " << trial << ": faces under " << opt.min_angle_deg
+                                << "° at no tight spot, in no face the mesh had under it";
     } else {
       F.smallest_angle = std::min(F.smallest_angle, r->smallest_new_angle_deg);
     }
   }
   std::printf(
       "%-14s %2d/%2d cuts  seam off loop %.2e of perimeter (%.4f mm)  smallest angle %.2f deg  "
-      "%d with faces under it (%d at no tight spot; smallest %.2f)  %zu snapped  %zu Steiner\n",
+      "%d with faces under it (%d faces, %d at no tight spot nor in a thin original; smallest %.2f)  %zu snapped  %zu "
+      "Steiner\n",
       name.c_str(), F.accepted, F.tried, F.worst_seam_share, F.worst_seam_mm, F.smallest_angle, F.reported,
-      F.unexplained, F.smallest_reported, F.snapped, F.steiner);
+      F.reported_faces, F.unexplained, F.smallest_reported, F.snapped, F.steiner);
   EXPECT_GE(F.accepted, kMinAcceptedPerMesh * loops / kLoopsPerMesh) << name;
   return F;
 }
@@ -181,22 +220,6 @@ Figures cut_many(const PanelMesh& mesh, const std::string& name, const ScissorOp
 // Two settings: the default (snap within 5 % of the local edge, no cap in mm) and the issue's cap (snap only where a
 // piece's opposite angle would be under 1°, about 2 % of the edge, and never beyond 0.05 mm from the loop).
 const ScissorOptions kCapped{.snap_fraction = 0.0202, .snap_max_mm = 0.05};
-// Issue 18 item 2 is open: the refinement does not yet keep every face at or above 1° where the loop allows. Cuts
-// that leave a face under the bound that is neither a piece of a face the mesh already had under it nor at a spot
-// where the loop meets an edge (or turns) at under it, this version's count (of the accepted cuts above), default
-// and capped: floors against regressions, not the goal (0).
-struct CgalFloor {
-  const char* name;
-  int unexplained_default, unexplained_capped;
-};
-constexpr CgalFloor kCgalFloors[] = {{"fandisk", 1, 1}, {"elephant", 2, 1}, {"anchor_dense", 0, 2}};
-// The panel's own thin triangles (2–9° along its fillet rows) are where these are: pieces of faces the mesh has under
-// 1° are counted apart (faces_in_thin_originals), but the refinement cannot yet keep 1° inside triangles of a few
-// degrees that the seam crosses near their sharp corner. Default 22 → 26 when loops 2 and 38 (refused before, see the
-// panel test) were cut at full size and a loop point near two edges went to the nearer one (smaller snaps: the seam's
-// largest distance from the loop on the panel 0.74 → 0.51 mm) — both add cuts with such faces.
-constexpr int kPanelFloorDefault = 26, kPanelFloorCapped = 32;
-
 PanelMesh scaled_cgal(const std::string& name) {
   auto loaded = load_mesh((fs::path(test::kCgalMeshes) / (name + ".off")).string());
   EXPECT_TRUE(loaded.has_value()) << (loaded ? "" : loaded.error());
@@ -214,28 +237,19 @@ TEST(ScissorCoarse, SeamStaysOnTheLoopOnCgalMeshes) {
   ASSERT_TRUE(fs::exists(fs::path(test::kCgalMeshes) / "fandisk.off"))
       << test::kCgalMeshes << ": CGAL's data meshes are missing (Debian package libcgal-demo)";
 #ifdef TAPELINE_SANITIZED
-  // A quarter of the loops under the sanitizers (the full run takes six minutes there), every invariant still
-  // checked, the floors (counts over all 60) not.
+  // A quarter of the loops under the sanitizers (the full run takes six minutes there), every check the same.
   constexpr int kLoops = kLoopsPerMesh / 4;
-  constexpr bool kFloors = false;
 #else
   constexpr int kLoops = kLoopsPerMesh;
-  constexpr bool kFloors = true;
 #endif
   unsigned seed = 18;
-  for (const auto& [name, floor_default, floor_capped] : kCgalFloors) {
+  for (const char* name : {"fandisk", "elephant", "anchor_dense"}) {
     const PanelMesh mesh = scaled_cgal(name);
     const Figures D = cut_many(mesh, name + std::string(" (default)"), {}, seed, view_directions(), kAcrossMm, kLoops);
     EXPECT_EQ(D.internal, 0) << name;
-    if (kFloors) {
-      EXPECT_LE(D.unexplained, floor_default) << name << ": more cuts than before with faces under 1° at no tight spot";
-    }
     const Figures C =
         cut_many(mesh, name + std::string(" (capped)"), kCapped, seed, view_directions(), kAcrossMm, kLoops);
     EXPECT_EQ(C.internal, 0) << name;
-    if (kFloors) {
-      EXPECT_LE(C.unexplained, floor_capped) << name << ": more cuts than before with faces under 1° at no tight spot";
-    }
     EXPECT_LE(C.worst_seam_mm, kCapped.snap_max_mm * (1 + 1e-9)) << name;
     ++seed;
   }
@@ -248,25 +262,19 @@ TEST(ScissorCoarse, SeamStaysOnTheLoopOnTheBundledPanel) {
   const std::vector<glm::dvec3> driver{{0, 0, -1}, {0.3, 0, -1}, {-0.3, 0.2, -1}};
 #ifdef TAPELINE_SANITIZED
   // Each cut copies the 60k-face panel and builds its index: a quarter of the loops under the sanitizers, every
-  // invariant still checked, the floors (counts over all 60) not.
-  constexpr int kFirst = 0, kLoops = kFirst + kLoopsPerMesh / 4;
-  constexpr bool kFloors = false;
+  // check the same.
+  constexpr int kLoops = kLoopsPerMesh / 4;
 #else
-  constexpr int kFirst = 0, kLoops = kLoopsPerMesh;
-  constexpr bool kFloors = true;
+  constexpr int kLoops = kLoopsPerMesh;
 #endif
-  const Figures D = cut_many(loaded->mesh, "panel (default)", {}, 7, driver, kAcrossMm, kLoops, kFirst);
-  const Figures C = cut_many(loaded->mesh, "panel (capped)", kCapped, 7, driver, kAcrossMm, kLoops, kFirst);
+  const Figures D = cut_many(loaded->mesh, "panel (default)", {}, 7, driver, kAcrossMm, kLoops);
+  const Figures C = cut_many(loaded->mesh, "panel (capped)", kCapped, 7, driver, kAcrossMm, kLoops);
   // Found by this test: two winding bands (loops 2 and 38, default setting) planned seams no flips could recover
   // ("internal error: could not recover seam edge"): one folded over itself where a snapped corner passed the other
   // side of the band, one crossed an edge at its end and put a second vertex at that end's position. Neither may
   // come back.
   EXPECT_EQ(D.internal, 0);
   EXPECT_EQ(C.internal, 0);
-  if (kFloors) {
-    EXPECT_LE(D.unexplained, kPanelFloorDefault) << "more cuts than before with faces under 1° at no tight spot";
-    EXPECT_LE(C.unexplained, kPanelFloorCapped) << "more cuts than before with faces under 1° at no tight spot";
-  }
   EXPECT_LE(C.worst_seam_mm, kCapped.snap_max_mm * (1 + 1e-9));
 }
 

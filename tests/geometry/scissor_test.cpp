@@ -401,3 +401,23 @@ TEST(Scissor, SnapThatFoldsTheSeamAlongAnEdgeIsUndone) {
       std::any_of(seam.begin(), seam.end(), [](glm::dvec2 p) { return glm::length(p - glm::dvec2(60, -20)) < 1e-9; });
   EXPECT_TRUE(start_exact) << "the first loop point was still snapped";
 }
+
+// Sharp lines on the mesh (the grid lines y = 40 and x = 60 flagged kEdgeSharp) crossed by the seam: the split edges'
+// halves stay sharp, the new edges across the faces do not (OpenMesh's split copies the flag onto every new edge at
+// the point), so the sharp length is what it was — check_cut measures it.
+TEST(Scissor, SplitSharpEdgesKeepTheirFlagsOnTheirHalvesOnly) {
+  PanelMesh grid = flat_grid(100, 10);
+  size_t flagged = 0;
+  for (auto e : grid.edges()) {
+    const auto h = grid.halfedge_handle(e, 0);
+    const auto a = grid.point(grid.from_vertex_handle(h)), b = grid.point(grid.to_vertex_handle(h));
+    if ((a[1] == 40 && b[1] == 40) || (a[0] == 60 && b[0] == 60)) {
+      grid.set_feature(e, kEdgeSharp);
+      ++flagged;
+    }
+  }
+  ASSERT_EQ(flagged, 20u);
+  CutCase c(std::move(grid));
+  const auto r = c.cut(circle({50.3, 49.1}, 31.7, 90));
+  EXPECT_GT(r.new_vertices, 0u);
+}

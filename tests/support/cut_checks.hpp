@@ -44,6 +44,16 @@ inline PanelMesh flat_grid(double size, int n, double z = 0.0) {
   return std::move(m->mesh);
 }
 
+// Smallest corner angle of the triangle p, degrees.
+inline double smallest_angle_deg(const std::array<glm::dvec3, 3>& p) {
+  double best = 180.0;
+  for (size_t i = 0; i < 3; ++i) {
+    const glm::dvec3 u = p[(i + 1) % 3] - p[i], w = p[(i + 2) % 3] - p[i];
+    best = std::min(best, std::atan2(glm::length(glm::cross(u, w)), glm::dot(u, w)) * 180.0 / kPi);
+  }
+  return best;
+}
+
 inline Loop circle(glm::dvec2 c, double r, int n, double phase = 0.1) {
   Loop l;
   for (int k = 0; k < n; ++k) {
@@ -74,9 +84,16 @@ struct Snapshot {
   std::vector<OpenMesh::Vec3d> points;
   std::vector<std::array<int, 3>> faces;
   std::vector<int> regions;
+  double sharp_length = 0;  // total length of the edges flagged kEdgeSharp, mm
 };
+inline double sharp_length(const PanelMesh& m) {
+  double len = 0;
+  for (auto e : m.edges())
+    if (!m.status(e).deleted() && (m.feature(e) & kEdgeSharp)) len += m.calc_edge_length(e);
+  return len;
+}
 inline Snapshot snapshot(const PanelMesh& m) {
-  Snapshot s{m.n_vertices(), m.n_faces(), m.n_edges(), {}, {}, {}};
+  Snapshot s{m.n_vertices(), m.n_faces(), m.n_edges(), {}, {}, {}, sharp_length(m)};
   for (auto v : m.vertices()) s.points.push_back(m.point(v));
   for (auto f : m.faces()) {
     std::array<int, 3> t{-1, -1, -1};
@@ -153,6 +170,20 @@ inline void check_cut(const Snapshot& before, double area_before, size_t loops_b
       }
   }
   EXPECT_EQ(matched, r.seam.size());
+  // Seam flags only on the seam: after the cut every seam edge is a boundary edge (of the hole or the sub-panel).
+  size_t stray_seam_flags = 0;
+  for (auto e : mesh.edges())
+    stray_seam_flags += !mesh.status(e).deleted() && (mesh.feature(e) & kEdgeSeam) && !mesh.is_boundary(e);
+  EXPECT_EQ(stray_seam_flags, 0u) << "inner edges flagged as seam";
+  // Sharp lines keep their length: split sharp edges pass the flag to their halves, never to new inner edges (the
+  // seam's copies of a sharp edge along it add its length once more).
+  double sharp_on_seam = 0;
+  for (size_t k = 0; k < r.seam.size(); ++k) {
+    const auto h = mesh.find_halfedge(r.seam[k], r.seam[(k + 1) % r.seam.size()]);
+    if (h.is_valid() && (mesh.feature(mesh.edge_handle(h)) & kEdgeSharp)) sharp_on_seam += mesh.calc_edge_length(h);
+  }
+  EXPECT_NEAR(sharp_length(mesh), before.sharp_length + sharp_on_seam, 1e-9 * (1 + before.sharp_length))
+      << "sharp flags spread to new edges";
   // The seam lies on the drawn polygon: within rounding, or within the reported snap distance.
   const auto& plane = loop.plane;
   double size = 0;

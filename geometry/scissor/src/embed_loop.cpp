@@ -68,6 +68,7 @@ void Embedding::lawson() {
   auto& mesh = m_mesh;
   size_t flips = 0;
   const size_t max_flips = 50 * m_queue.size() + 1000;
+  m_flipped.clear();
   while (!m_queue.empty() && flips < max_flips) {
     const EH e = m_queue.front();
     m_queue.pop_front();
@@ -84,6 +85,8 @@ void Embedding::lawson() {
     if (r == s2) continue;
     mesh.flip(e);
     ++flips;
+    m_flipped.push_back(mesh.face_handle(h0));
+    m_flipped.push_back(mesh.face_handle(h1));
     push_edges(mesh.face_handle(h0));
     push_edges(mesh.face_handle(h1));
   }
@@ -99,6 +102,18 @@ void Embedding::settle(VH v) {
   lawson();
 }
 
+// OpenMesh's split_copy gives every new edge at v the split edge's properties, the two edges across the faces
+// (v to the opposite corners) too: those are inner edges of an original face and carry no feature flags.
+void Embedding::split_edge(EH e, VH v) {
+  const HH h = m_mesh.halfedge_handle(e, 0);
+  const VH p = m_mesh.from_vertex_handle(h), q = m_mesh.to_vertex_handle(h);
+  m_mesh.split_copy(e, v);
+  for (auto vh : m_mesh.voh_range(v)) {
+    const VH w = m_mesh.to_vertex_handle(vh);
+    if (w != p && w != q) m_mesh.set_feature(m_mesh.edge_handle(vh), 0);
+  }
+}
+
 void Embedding::split_piece(FH piece, glm::dvec2 at, VH v) {
   const auto vs = face_vertices(m_mesh, piece);
   const glm::dvec2 a = uv(vs[0]), b = uv(vs[1]), c = uv(vs[2]);
@@ -110,7 +125,7 @@ void Embedding::split_piece(FH piece, glm::dvec2 at, VH v) {
     if (w[k] <= 1e-9) on_edge = k;
   if (on_edge >= 0) {
     const HH he = opposite_halfedge_in(m_mesh, piece, vs[size_t(on_edge)]);
-    m_mesh.split_copy(m_mesh.edge_handle(he), v);
+    split_edge(m_mesh.edge_handle(he), v);
   } else {
     m_mesh.split_copy(piece, v);
   }
@@ -131,7 +146,7 @@ VH Embedding::insert_edge_point(const Location& l, std::map<std::pair<int, int>,
   for (auto f : {mesh.face_handle(sub), mesh.face_handle(mesh.opposite_halfedge_handle(sub))})
     if (f.is_valid()) touch(f);
   const VH v = mesh.add_vertex(to_om(l.p));
-  mesh.split_copy(mesh.edge_handle(sub), v);
+  split_edge(mesh.edge_handle(sub), v);
   register_new_faces(v);
   settle(v);
   pts_on.emplace(lam, v);

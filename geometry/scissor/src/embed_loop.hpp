@@ -65,6 +65,8 @@ class Embedding {
   [[nodiscard]] double angle_at(VH apex, VH x, VH y) const;
   void lawson();
   void settle(VH v);
+  // Splits edge e at v (conformal: the faces on both sides too); the halves keep e's flags, the new inner edges none.
+  void split_edge(EH e, VH v);
   // Splits `piece` at v (on one of its edges when within 1e-9 of it, in barycentric terms).
   void split_piece(FH piece, glm::dvec2 at, VH v);
   VH insert_edge_point(const Location& l, std::map<std::pair<int, int>, std::map<double, VH>>& edge_points);
@@ -92,6 +94,7 @@ class Embedding {
   std::unordered_set<int> m_constrained;                             // seam edges (never flipped)
   std::deque<EH> m_queue;                                            // edges to check for Lawson flips
   std::unordered_set<int> m_queued;
+  std::vector<FH> m_flipped;  // faces the last lawson() changed by flips
   int m_first_steiner = 0;  // vertices before refinement: those below are input vertices (refine_embedding.cpp)
 };
 

@@ -24,11 +24,14 @@ bool Embedding::in_original(int o, glm::dvec2 q) const {
   return w0 > kMargin && w1 > kMargin && w2 > kMargin;
 }
 
+// The faces around v and every face a flip changed on the way (flips spread beyond v's star) are checked again.
 void Embedding::after_insert(VH v, std::deque<FH>& bad, size_t& steiner) {
   register_new_faces(v);
   for (auto f : m_mesh.vf_range(v)) push_edges(f);
   lawson();
   for (auto f : m_mesh.vf_range(v))
+    if (min_angle_deg(m_mesh, f) < m_opt.refine_min_angle_deg) bad.push_back(f);
+  for (FH f : m_flipped)
     if (min_angle_deg(m_mesh, f) < m_opt.refine_min_angle_deg) bad.push_back(f);
   ++steiner;
 }
@@ -39,7 +42,7 @@ void Embedding::split_seam_edge(EH e, std::vector<VH>& seam, std::deque<FH>& bad
   const VH p = mesh.from_vertex_handle(h), q = mesh.to_vertex_handle(h);
   const glm::dvec3 mid = split_point(e);
   const VH v = mesh.add_vertex(to_om(mid));
-  mesh.split_copy(e, v);
+  split_edge(e, v);
   m_constrained.insert(mesh.edge_handle(mesh.find_halfedge(v, p)).idx());  // from v: its valence is small
   m_constrained.insert(mesh.edge_handle(mesh.find_halfedge(v, q)).idx());
   // Keep the seam list in loop order.
@@ -114,9 +117,13 @@ glm::dvec3 Embedding::split_point(EH e) const {
 
 void Embedding::refine_face(FH f, std::vector<VH>& seam, std::deque<FH>& bad, size_t& steiner) {
   auto& mesh = m_mesh;
-  if (mesh.status(f).deleted() || min_angle_deg(mesh, f) >= m_opt.refine_min_angle_deg) return;
+  if (mesh.status(f).deleted()) return;
+  const double smallest = min_angle_deg(mesh, f);
+  if (smallest >= m_opt.refine_min_angle_deg) return;
   const int o = mesh.property(m_origin, f);
-  if (o == 0 || angle_between_segments(f)) return;
+  if (o == 0) return;
+  // No better than its original face asks for: a piece as wide as the face's own smallest angle is as the mesh was.
+  if (smallest >= m_original_angle.at(o) || angle_between_segments(f)) return;
   const auto vs = face_vertices(mesh, f);
   const glm::dvec3 A = pos(mesh, vs[0]), ab = pos(mesh, vs[1]) - A, ac = pos(mesh, vs[2]) - A;
   const glm::dvec3 nrm = glm::cross(ab, ac);
@@ -136,10 +143,19 @@ void Embedding::refine_face(FH f, std::vector<VH>& seam, std::deque<FH>& bad, si
     const glm::dvec3 p = pos(mesh, mesh.from_vertex_handle(h)), q = pos(mesh, mesh.to_vertex_handle(h));
     return glm::length(cc - 0.5 * (p + q)) < 0.5 * glm::length(q - p);
   };
+  // Ruppert: a segment hiding the circumcentre from its triangle is encroached by a corner of the triangle (within
+  // its diametral circle) — split it then too, or the triangle could never be refined.
+  auto encroached_by_corner = [&](EH e) {
+    const HH h = mesh.halfedge_handle(e, 0);
+    const glm::dvec3 p = pos(mesh, mesh.from_vertex_handle(h)), q = pos(mesh, mesh.to_vertex_handle(h));
+    for (VH w : vs)
+      if (glm::length(pos(mesh, w) - 0.5 * (p + q)) < 0.5 * glm::length(q - p) * (1 - 1e-12)) return true;
+    return false;
+  };
   const Located at = locate(f, cuv, segment);
   EH split_me;
   if (!at.face.is_valid()) {
-    if (at.blocked.is_valid() && encroaches(at.blocked))
+    if (at.blocked.is_valid() && (encroaches(at.blocked) || encroached_by_corner(at.blocked)))
       split_me = at.blocked;
     else
       return;
@@ -160,9 +176,11 @@ void Embedding::refine_face(FH f, std::vector<VH>& seam, std::deque<FH>& bad, si
       }
       const glm::dvec3 mid = split_point(split_me);
       const VH v = mesh.add_vertex(to_om(mid));
-      mesh.split_copy(split_me, v);
+      split_edge(split_me, v);
       after_insert(v, bad, steiner);
     }
+    // The segment split may lie beyond f (f unchanged): f comes round again, with the new point in view.
+    bad.push_back(f);
     return;
   }
   if (!in_original(o, cuv)) return;

@@ -17,7 +17,10 @@ void flood_fill(PanelMesh& mesh, FH start, int region, const std::unordered_set<
     const FH f = stack.back();
     stack.pop_back();
     for (auto he : mesh.fh_range(f)) {
-      if (constrained.count(mesh.edge_handle(he).idx())) continue;
+      // Every seam edge carries kEdgeSeam (recover_seam sets it, edge splits copy it): the flag first, so the
+      // set is asked only at seam edges (and at edges of earlier seams).
+      const EH e = mesh.edge_handle(he);
+      if ((mesh.feature(e) & kEdgeSeam) && constrained.count(e.idx())) continue;
       const FH g = mesh.face_handle(mesh.opposite_halfedge_handle(he));
       if (g.is_valid() && mesh.region(g) != region) {
         mesh.set_region(g, region);
