@@ -27,12 +27,12 @@ namespace {
 namespace fs = std::filesystem;
 using namespace cut_checks;
 
-constexpr double kAcrossMm = 300.0;        // CGAL meshes scaled to an instrument-panel part's size
-constexpr double kSeamOnLoopShare = 1e-5;  // the bound: seam-to-loop ≤ max(this × perimeter, snap_max_mm)
-constexpr int kLoopsPerMesh = 60;          // loops tried per mesh (refused ones are counted, not checked)
-constexpr int kMinAcceptedPerMesh = 25;    // enough accepted cuts that the figures mean something
-constexpr double kFacingCos = 0.5;         // a loop is centred on a face turned at most 60° from the view
-constexpr int kAttempts = 4;               // a refused loop is halved about its centre up to 3 times
+constexpr double kAcrossMm = 300.0;         // CGAL meshes scaled to an instrument-panel part's size
+constexpr double kSeamOnLoopShare = 1e-5;   // the bound: seam-to-loop ≤ max(this × perimeter, snap_max_mm)
+constexpr int kLoopsPerMesh = 60;           // loops tried per mesh (refused ones are counted, not checked)
+constexpr int kMinAcceptedPerMesh = 25;     // enough accepted cuts that the figures mean something
+constexpr double kFacingCos = 0.5;          // a loop is centred on a face turned at most 60° from the view
+constexpr int kAttempts = 4;                // a refused loop is halved about its centre up to 3 times
 constexpr double kTightSpotMatchMm = 1e-9;  // a face corner at a tight spot's uv (the spot is a seam vertex: rounding)
 
 ImagingPlane view_from(glm::dvec3 forward, glm::dvec3 centre, double across) {
@@ -85,7 +85,7 @@ struct Figures {
   int tried = 0, accepted = 0, reported = 0;
   int internal = 0;     // refusals that are the scissor's own failure (seam recovery), not the loop's
   int unexplained = 0;  // faces under the bound neither at a named tight spot nor inside a face the mesh had under it
-  int reported_faces = 0;  // faces under the bound, all cuts
+  int reported_faces = 0;         // faces under the bound, all cuts
   double worst_seam_share = 0.0;  // seam-to-loop / perimeter, largest
   double worst_seam_mm = 0.0;
   double smallest_angle = 180.0;     // over cuts without a reported unavoidable face
@@ -108,14 +108,16 @@ int unexplained_faces(const PanelMesh& original, const VisibilityIndex& original
     if (smallest_angle_deg(p) >= bound_deg) continue;
     if (size_t(f.idx()) < original.n_faces()) {  // the same corners as before: the mesh's own face
       int same = 0, j = 0;
-      for (auto v : original.fv_range(PanelMesh::FaceHandle(f.idx()))) same += to_glm(original.point(v)) == p[size_t(j++)];
+      for (auto v : original.fv_range(PanelMesh::FaceHandle(f.idx())))
+        same += to_glm(original.point(v)) == p[size_t(j++)];
       if (same == 3) continue;
     }
-    const bool at_spot = std::any_of(r.tight_spots.begin(), r.tight_spots.end(), [&](const ScissorResult::TightSpot& t) {
-      return t.loop_point >= 0 && std::any_of(p.begin(), p.end(), [&](glm::dvec3 q) {
-               return glm::length(plane.to_plane(q) - t.uv) <= kTightSpotMatchMm;
-             });
-    });
+    const bool at_spot =
+        std::any_of(r.tight_spots.begin(), r.tight_spots.end(), [&](const ScissorResult::TightSpot& t) {
+          return t.loop_point >= 0 && std::any_of(p.begin(), p.end(), [&](glm::dvec3 q) {
+                   return glm::length(plane.to_plane(q) - t.uv) <= kTightSpotMatchMm;
+                 });
+        });
     if (at_spot) continue;
     const auto hit = original_index.first_hit(original, plane.to_plane((p[0] + p[1] + p[2]) / 3.0));
     if (hit) {

@@ -95,7 +95,7 @@ class Embedding {
   std::deque<EH> m_queue;                                            // edges to check for Lawson flips
   std::unordered_set<int> m_queued;
   std::vector<FH> m_flipped;  // faces the last lawson() changed by flips
-  int m_first_steiner = 0;  // vertices before refinement: those below are input vertices (refine_embedding.cpp)
+  int m_first_steiner = 0;    // vertices before refinement: those below are input vertices (refine_embedding.cpp)
 };
 
 }  // namespace tapeline::geometry::scissor_steps

@@ -4,12 +4,14 @@
 // its short edge away, inside the original face, and the points grade towards short pieces — when that lies in its
 // original face (a Steiner point on the face's plane: the surface does not change); a point that would encroach a
 // seam edge splits that seam edge instead (a point on the loop), one that would encroach a piece of an original
-// edge splits that; a segment with one end at an input vertex splits at a power-of-two distance from it
-// (Shewchuk's concentric shells), else at its midpoint. A triangle whose smallest angle lies between two segments
-// (an input angle) is left as it is: no point widens it, and trying only cascades.
+// edge splits that, and so does a segment hiding the point from its triangle when a corner of the triangle encroaches
+// it (Ruppert); after a segment split the triangle comes round again. A segment with one end at an input vertex
+// splits at a power-of-two distance from it (Shewchuk's concentric shells), else at its midpoint. A triangle whose
+// smallest angle lies between two segments (an input angle), or is no smaller than its original face's own, is left
+// as it is: no point widens it, and trying only cascades into the mesh's own slivers.
 // Supports: any budget (max_steiner_per_seam_vertex × seam + 1000 points at most). Does not support:
-// guaranteeing the angle where the original triangle itself is thinner, or where a circumcentre lies beyond an
-// original edge it does not encroach (counted: faces_under_bound; thin originals: faces_in_thin_originals).
+// guaranteeing the angle where the original triangle itself is thinner (counted: faces_under_bound; of those in
+// such faces: faces_in_thin_originals), or at a tight spot of the seam (tight_spots.cpp).
 #include "embed_loop.hpp"
 
 #include <algorithm>
