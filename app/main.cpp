@@ -80,8 +80,8 @@ struct CutArgs {
   std::string mesh, loop, out, units = "mm";
   double move_out = 0.0;
   bool has_move_out = false;
-  double snap = 0.05;
-  double snap_max_mm = std::numeric_limits<double>::infinity();
+  double snap = geometry::ScissorOptions{}.snap_fraction;
+  double snap_max_mm = geometry::ScissorOptions{}.snap_max_mm;
   double min_angle_deg = 1.0;
 };
 
@@ -448,7 +448,8 @@ int main(int argc, char** argv) {
   auto* move_opt = cut->add_option("--move-out", ca.move_out, "Move the sub-panel out along its average normal (mm)");
   cut->add_option("--snap", ca.snap, "Snap tolerance, fraction of the local edge length")->capture_default_str();
   cut->add_option("--snap-max", ca.snap_max_mm,
-                  "Farthest a snapped seam point may be from the drawn loop (mm; 0 = never snap; default: no cap)");
+                  "Farthest a snapped seam point may be from the drawn loop (mm; 0 = never snap; inf = no cap)")
+      ->capture_default_str();
   cut->add_option("--min-angle", ca.min_angle_deg,
                   "No face created or changed under this angle where the loop allows (deg)")
       ->capture_default_str();

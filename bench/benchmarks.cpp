@@ -125,10 +125,12 @@ BENCHMARK(BM_GeneratePanel)->Arg(60'000)->Arg(1'000'000)->Unit(benchmark::kMilli
 
 // The paper's case: a glove-box-sized loop (300 × 150 mm, R30 corners) on the passenger face. The same loop
 // at every size: the cost should follow the faces it crosses and encloses, not the mesh. Second argument: 0 the
-// default options, 1 snapping capped at 0.05 mm from the loop (issue 18's setting).
+// default options (snaps within 0.05 mm of the loop), 1 the former rule (5 % of the edge, no cap in mm).
 void BM_Scissor(benchmark::State& state) {
   const geometry::ScissorOptions opt =
-      state.range(1) == 0 ? geometry::ScissorOptions{} : geometry::ScissorOptions{.snap_max_mm = 0.05};
+      state.range(1) == 0
+          ? geometry::ScissorOptions{}
+          : geometry::ScissorOptions{.snap_fraction = 0.05, .snap_max_mm = std::numeric_limits<double>::infinity()};
   const auto& original = panel(size_t(state.range(0)));
   auto loop = geometry::read_loop_json(TAPELINE_SOURCE_DIR "/assets/loops/glovebox.json");
   if (!loop) {

@@ -18,6 +18,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
+#include <limits>
 #include <random>
 #include <string>
 
@@ -219,9 +220,9 @@ Figures cut_many(const PanelMesh& mesh, const std::string& name, const ScissorOp
   return F;
 }
 
-// Two settings: the default (snap within 5 % of the local edge, no cap in mm) and the cap (snap only where a
-// piece's opposite angle would be under 1°, about 2 % of the edge, and never beyond 0.05 mm from the loop).
-const ScissorOptions kCapped{.snap_fraction = 0.0202, .snap_max_mm = 0.05};
+// Two settings: the default (snap only where a piece's opposite angle would be under 1°, about 2 % of the edge, and
+// never beyond 0.05 mm from the loop) and the former rule (within 5 % of the local edge, no cap in mm).
+const ScissorOptions kFormerRule{.snap_fraction = 0.05, .snap_max_mm = std::numeric_limits<double>::infinity()};
 PanelMesh scaled_cgal(const std::string& name) {
   auto loaded = load_mesh((fs::path(test::kCgalMeshes) / (name + ".off")).string());
   EXPECT_TRUE(loaded.has_value()) << (loaded ? "" : loaded.error());
@@ -250,9 +251,9 @@ TEST(ScissorCoarse, SeamStaysOnTheLoopOnCgalMeshes) {
     const Figures D = cut_many(mesh, name + std::string(" (default)"), {}, seed, view_directions(), kAcrossMm, kLoops);
     EXPECT_EQ(D.internal, 0) << name;
     const Figures C =
-        cut_many(mesh, name + std::string(" (capped)"), kCapped, seed, view_directions(), kAcrossMm, kLoops);
+        cut_many(mesh, name + std::string(" (former)"), kFormerRule, seed, view_directions(), kAcrossMm, kLoops);
     EXPECT_EQ(C.internal, 0) << name;
-    EXPECT_LE(C.worst_seam_mm, kCapped.snap_max_mm * (1 + 1e-9)) << name;
+    EXPECT_LE(D.worst_seam_mm, ScissorOptions{}.snap_max_mm * (1 + 1e-9)) << name;
     ++seed;
   }
 }
@@ -270,14 +271,14 @@ TEST(ScissorCoarse, SeamStaysOnTheLoopOnTheBundledPanel) {
   constexpr int kLoops = kLoopsPerMesh;
 #endif
   const Figures D = cut_many(loaded->mesh, "panel (default)", {}, 7, driver, kAcrossMm, kLoops);
-  const Figures C = cut_many(loaded->mesh, "panel (capped)", kCapped, 7, driver, kAcrossMm, kLoops);
-  // Found by this test: two winding bands (loops 2 and 38, default setting) planned seams no flips could recover
+  const Figures C = cut_many(loaded->mesh, "panel (former)", kFormerRule, 7, driver, kAcrossMm, kLoops);
+  // Found by this test: two winding bands (loops 2 and 38, under the former rule) planned seams no flips could recover
   // ("internal error: could not recover seam edge"): one folded over itself where a snapped corner passed the other
   // side of the band, one crossed an edge at its end and put a second vertex at that end's position. Neither may
   // come back.
   EXPECT_EQ(D.internal, 0);
   EXPECT_EQ(C.internal, 0);
-  EXPECT_LE(C.worst_seam_mm, kCapped.snap_max_mm * (1 + 1e-9));
+  EXPECT_LE(D.worst_seam_mm, ScissorOptions{}.snap_max_mm * (1 + 1e-9));
 }
 
 }  // namespace tapeline::geometry

@@ -8,6 +8,7 @@
 
 #include <cmath>
 #include <filesystem>
+#include <limits>
 #include <numbers>
 #include <unordered_set>
 
@@ -353,6 +354,9 @@ TEST(Scissor, ThinBandIsPlannedAgainUnsnappedWhereSnapsWouldMeet) {
 
 namespace {
 
+// The rule before issue 18: snap within 5 % of the local edge, however far that is from the loop.
+const ScissorOptions kFormerRule{.snap_fraction = 0.05, .snap_max_mm = std::numeric_limits<double>::infinity()};
+
 // A (0,0), B (100,0), C (101,2) — an obtuse angle at B — and a frame [-50, 150] × [-50, 50] around them.
 PanelMesh obtuse_fan() {
   TriangleSoup s{{{0, 0, 0}, {100, 0, 0}, {101, 2, 0}, {-50, -50, 0}, {150, -50, 0}, {150, 50, 0}, {-50, 50, 0}},
@@ -364,16 +368,16 @@ PanelMesh obtuse_fan() {
 
 }  // namespace
 
-// A loop corner inside triangle ABC 0.51 mm from B and 0.5 mm from the long edge AB (within 5 % of its 100 mm) but
-// beyond B along it: the nearest point of that edge (the nearest edge: CA is 1.5 mm away) is B itself. The seam goes
-// through the vertex B — never through a second vertex at B's position, which would leave pieces without area (and
-// a seam edge no flip can recover).
+// Under the former rule (5 % of the edge, no cap in mm): a loop corner inside triangle ABC 0.51 mm from B and 0.5 mm
+// from the long edge AB (within 5 % of its 100 mm) but beyond B along it: the nearest point of that edge (the nearest
+// edge: CA is 1.5 mm away) is B itself. The seam goes through the vertex B — never through a second vertex at B's
+// position, which would leave pieces without area (and a seam edge no flip can recover).
 TEST(Scissor, CornerNearAnEdgeBeyondItsEndSnapsToTheEnd) {
   CutCase c(obtuse_fan());
   const size_t vertices_before = c.mesh.n_vertices();
   Loop l;
   l.points = {{60, -30}, {100.1, 0.5}, {60, 20}};
-  const auto r = c.cut(l);
+  const auto r = c.cut(l, kFormerRule);
   const auto b = std::find(r.seam.begin(), r.seam.end(), PanelMesh::VertexHandle(1));
   EXPECT_NE(b, r.seam.end()) << "the corner did not go to B";
   EXPECT_GE(r.largest_snap_mm, glm::length(glm::dvec2(0.1, 0.5)) * (1 - 1e-9));
@@ -384,14 +388,14 @@ TEST(Scissor, CornerNearAnEdgeBeyondItsEndSnapsToTheEnd) {
   EXPECT_EQ(at_b, 1u) << "new vertices at B's position besides its seam copy";
 }
 
-// The loop's first point snaps 6.3 mm onto the long edge B-(-50,-50) (within 5 % of its 158 mm) while the closing
-// segment crosses that edge 1.8 mm further along: snapped, the seam would run along the edge and back over itself.
-// Those segments are planned again unsnapped and the cut is made, its seam a simple polygon.
+// Under the former rule: the loop's first point snaps 6.3 mm onto the long edge B-(-50,-50) (within 5 % of its 158 mm)
+// while the closing segment crosses that edge 1.8 mm further along: snapped, the seam would run along the edge and
+// back over itself. Those segments are planned again unsnapped and the cut is made, its seam a simple polygon.
 TEST(Scissor, SnapThatFoldsTheSeamAlongAnEdgeIsUndone) {
   CutCase c(obtuse_fan());
   Loop l;
   l.points = {{60, -20}, {100.1, 0.5}, {60, 20}};
-  const auto r = c.cut(l);
+  const auto r = c.cut(l, kFormerRule);
   ASSERT_GE(r.seam.size(), 3u);
   std::vector<glm::dvec2> seam;
   for (auto v : r.seam) seam.push_back(glm::dvec2(c.mesh.point(v)[0], c.mesh.point(v)[1]));

@@ -7,6 +7,11 @@
 
 namespace tapeline::geometry::scissor_steps {
 
+namespace {
+// Cotangent sums this close to zero count as cocircular (no flip): rounding, not a better triangle.
+constexpr double kDelaunayCotSlack = 1e-12;
+}  // namespace
+
 Embedding::Embedding(PanelMesh& mesh, const ImagingPlane& plane, const ScissorOptions& opt)
     : m_mesh(mesh), m_plane(plane), m_opt(opt), m_origin(mesh.scratch()) {}
 
@@ -64,6 +69,16 @@ double Embedding::angle_at(VH apex, VH x, VH y) const {
   return std::atan2(glm::length(glm::cross(u, w)), glm::dot(u, w));
 }
 
+// The angles at r and s opposite edge pq sum to at most π (to kDelaunayCotSlack): cot α + cot β ≥ 0, without atan2.
+bool Embedding::locally_delaunay(VH r, VH s, VH p, VH q) const {
+  auto cot_at = [&](VH apex) {
+    const glm::dvec3 u = pos(m_mesh, p) - pos(m_mesh, apex), w = pos(m_mesh, q) - pos(m_mesh, apex);
+    return glm::dot(u, w) / glm::length(glm::cross(u, w));
+  };
+  const double sum = cot_at(r) + cot_at(s);
+  return !(sum < -kDelaunayCotSlack);  // a degenerate corner (NaN) is left alone
+}
+
 void Embedding::lawson() {
   auto& mesh = m_mesh;
   size_t flips = 0;
@@ -78,7 +93,7 @@ void Embedding::lawson() {
     const VH p = mesh.to_vertex_handle(h0), q = mesh.to_vertex_handle(h1);
     const VH r = mesh.to_vertex_handle(mesh.next_halfedge_handle(h0)),
              s2 = mesh.to_vertex_handle(mesh.next_halfedge_handle(h1));
-    if (angle_at(r, p, q) + angle_at(s2, p, q) <= kPi + 1e-12) continue;             // locally Delaunay
+    if (locally_delaunay(r, s2, p, q)) continue;
     if (orient(uv(r), uv(s2), uv(p)) * orient(uv(r), uv(s2), uv(q)) >= 0) continue;  // not convex
     // Both faces are pieces of one planar original triangle and the quad is strictly convex, so the new
     // diagonal cannot already exist (OpenMesh's is_flip_ok would check that in O(valence)).

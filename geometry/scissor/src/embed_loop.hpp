@@ -63,6 +63,8 @@ class Embedding {
   [[nodiscard]] bool flippable(EH e) const;
   void push_edges(FH f);
   [[nodiscard]] double angle_at(VH apex, VH x, VH y) const;
+  // Edge pq, with r and s the corners opposite it, needs no flip.
+  [[nodiscard]] bool locally_delaunay(VH r, VH s, VH p, VH q) const;
   void lawson();
   void settle(VH v);
   // Splits edge e at v (conformal: the faces on both sides too); the halves keep e's flags, the new inner edges none.

@@ -74,17 +74,22 @@ HH opposite_halfedge_in(const PanelMesh& m, FH f, VH v) {
   return HH();
 }
 
+// The smallest angle is the one opposite the shortest edge: one atan2, not three (this runs for every face the
+// refinement looks at).
 double min_angle_deg(const PanelMesh& m, FH f) {
   const auto vs = face_vertices(m, f);
-  double best = 180;
-  for (int k = 0; k < 3; ++k) {
-    const glm::dvec3 p = pos(m, vs[size_t(k)]), a = pos(m, vs[size_t((k + 1) % 3)]),
-                     b = pos(m, vs[size_t((k + 2) % 3)]);
-    const glm::dvec3 u = a - p, w = b - p;
-    const double ang = std::atan2(glm::length(glm::cross(u, w)), glm::dot(u, w)) * 180.0 / kPi;
-    best = std::min(best, ang);
+  const glm::dvec3 p[3] = {pos(m, vs[0]), pos(m, vs[1]), pos(m, vs[2])};
+  size_t k = 0;  // the corner opposite the shortest edge
+  double shortest = 1e300;
+  for (size_t i = 0; i < 3; ++i) {
+    const glm::dvec3 d = p[(i + 2) % 3] - p[(i + 1) % 3];
+    if (const double len2 = glm::dot(d, d); len2 < shortest) {
+      shortest = len2;
+      k = i;
+    }
   }
-  return best;
+  const glm::dvec3 u = p[(k + 1) % 3] - p[k], w = p[(k + 2) % 3] - p[k];
+  return std::atan2(glm::length(glm::cross(u, w)), glm::dot(u, w)) * 180.0 / kPi;
 }
 
 }  // namespace tapeline::geometry::scissor_steps
