@@ -220,9 +220,10 @@ Figures cut_many(const PanelMesh& mesh, const std::string& name, const ScissorOp
   return F;
 }
 
-// Two settings: the default (snap only where a piece's opposite angle would be under 1°, about 2 % of the edge, and
-// never beyond 0.05 mm from the loop) and the former rule (within 5 % of the local edge, no cap in mm).
+// Two settings: the default (snap within 5 % of the local edge, never beyond 0.05 mm from the loop) and the rule before
+// issue 18 (within 5 % of the local edge, no cap in mm).
 const ScissorOptions kFormerRule{.snap_fraction = 0.05, .snap_max_mm = std::numeric_limits<double>::infinity()};
+
 PanelMesh scaled_cgal(const std::string& name) {
   auto loaded = load_mesh((fs::path(test::kCgalMeshes) / (name + ".off")).string());
   EXPECT_TRUE(loaded.has_value()) << (loaded ? "" : loaded.error());

@@ -335,9 +335,9 @@ TEST(Scissor, SnapMaxZeroKeepsTheSeamExact) {
 }
 
 // A band 0.02 mm wide around the grid line x = 50: both sides cross each horizontal grid edge 0.01 mm from its
-// vertex (50, y), well within the default snap (5 % of 10 mm). Snapped, both sides would pass through the same
-// vertex and the seam would fold onto itself; the planner plans those segments again unsnapped, so the cut is
-// made and no seam vertex lies on the line between the sides.
+// vertex (50, y), within the default snap (5 % of 10 mm, at most 0.05 mm). Snapped, both sides would pass through the
+// same vertex and the seam would fold onto itself; the planner plans those segments again unsnapped, so the cut is made
+// and no seam vertex lies on the line between the sides.
 TEST(Scissor, ThinBandIsPlannedAgainUnsnappedWhereSnapsWouldMeet) {
   CutCase c(flat_grid(100, 10));
   Loop l;

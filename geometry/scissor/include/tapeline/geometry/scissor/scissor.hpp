@@ -52,11 +52,12 @@ tl::expected<Loop, std::string> parse_loop_json(const std::string& text, const s
 std::string loop_to_json(const Loop& loop);
 
 struct ScissorOptions {
-  double min_angle_deg = 1.0;     // no face created or changed under this angle where the loop allows, degrees
-  double snap_fraction = 0.0202;  // snap to a vertex/edge closer than this × the local edge length: where a piece's
-                                  // opposite angle would be under 1° in a regular triangle (the former rule: 0.05)
-  double snap_max_mm = 0.05;      // and never further than this from the drawn loop (on the plane), mm; 0 = never
-                                  // snap, infinity = no cap (the former rule)
+  double min_angle_deg = 1.0;   // no face created or changed under this angle where the loop allows, degrees
+  double snap_fraction = 0.05;  // snap to a vertex/edge closer than this × the local edge length (0.0202: only
+                                // where a piece's opposite angle would be under 1° in a regular triangle — the seam
+                                // then needs ~9× the Steiner points on the 1M bench, for at most 0.05 mm)
+  double snap_max_mm = 0.05;    // and never further than this from the drawn loop (on the plane), mm; 0 = never
+                                // snap, infinity = no cap (the rule before issue 18)
   double occlusion_tolerance_mm = 0.05;    // the walked surface may be this far behind the first hit (mm)
   bool make_delaunay = true;               // flip re-triangulated faces to constrained Delaunay
   double refine_min_angle_deg = 10.0;      // refine (Steiner points) triangles with a smaller angle, degrees; 0 = off
