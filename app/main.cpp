@@ -82,7 +82,7 @@ struct CutArgs {
   bool has_move_out = false;
   double snap = geometry::ScissorOptions{}.snap_fraction;
   double snap_max_mm = geometry::ScissorOptions{}.snap_max_mm;
-  double min_angle_deg = 1.0;
+  double min_angle_deg = geometry::ScissorOptions{}.min_angle_deg;
 };
 
 int run_cut(const CutArgs& a) {

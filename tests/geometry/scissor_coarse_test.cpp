@@ -18,7 +18,6 @@
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
-#include <limits>
 #include <random>
 #include <string>
 
@@ -221,8 +220,7 @@ Figures cut_many(const PanelMesh& mesh, const std::string& name, const ScissorOp
 }
 
 // Two settings: the default (snap within 5 % of the local edge, never beyond 0.05 mm from the loop) and the rule before
-// issue 18 (within 5 % of the local edge, no cap in mm).
-const ScissorOptions kFormerRule{.snap_fraction = 0.05, .snap_max_mm = std::numeric_limits<double>::infinity()};
+// issue 18 (kFormerRule: within 5 % of the local edge, no cap in mm).
 
 PanelMesh scaled_cgal(const std::string& name) {
   auto loaded = load_mesh((fs::path(test::kCgalMeshes) / (name + ".off")).string());

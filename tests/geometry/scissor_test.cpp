@@ -8,7 +8,6 @@
 
 #include <cmath>
 #include <filesystem>
-#include <limits>
 #include <numbers>
 #include <unordered_set>
 
@@ -353,9 +352,6 @@ TEST(Scissor, ThinBandIsPlannedAgainUnsnappedWhereSnapsWouldMeet) {
 }
 
 namespace {
-
-// The rule before issue 18: snap within 5 % of the local edge, however far that is from the loop.
-const ScissorOptions kFormerRule{.snap_fraction = 0.05, .snap_max_mm = std::numeric_limits<double>::infinity()};
 
 // A (0,0), B (100,0), C (101,2) — an obtuse angle at B — and a frame [-50, 150] × [-50, 50] around them.
 PanelMesh obtuse_fan() {

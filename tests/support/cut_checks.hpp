@@ -9,6 +9,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <numbers>
 #include <unordered_set>
 #include <vector>
@@ -22,6 +23,8 @@ constexpr double kAreaRelative = 1e-9;
 constexpr double kMinNewAngleDeg = 1.0;
 // Unsnapped seam vertices lie on the drawn polygon within this fraction of the loop's size.
 constexpr double kOnLoopRelative = 1e-9;
+// The snapping rule before issue 18: within 5 % of the local edge, however far that is from the loop.
+inline const ScissorOptions kFormerRule{.snap_fraction = 0.05, .snap_max_mm = std::numeric_limits<double>::infinity()};
 
 // Flat square [0, size]² at z = 0 with n×n cells, alternating diagonals, facing +z (the driver).
 inline PanelMesh flat_grid(double size, int n, double z = 0.0) {

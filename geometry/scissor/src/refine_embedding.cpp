@@ -18,6 +18,12 @@
 
 namespace tapeline::geometry::scissor_steps {
 
+namespace {
+// A corner on a segment's diametral circle to within this share of its radius does not encroach it: rounding (a
+// right angle at the corner), not a reason to split.
+constexpr double kCornerEncroachSlack = 1e-12;
+}  // namespace
+
 bool Embedding::in_original(int o, glm::dvec2 q) const {
   const auto& t = m_original_uv.at(o);
   const double area = orient(t[0], t[1], t[2]);
@@ -140,19 +146,18 @@ void Embedding::refine_face(FH f, std::vector<VH>& seam, std::deque<FH>& bad, si
   // circumcentre, is split at its midpoint instead (Ruppert): a seam edge at a point on the loop, a piece of
   // an original edge at a point on that edge (its neighbour is split with it, so the mesh stays conformal).
   auto segment = [&](EH e) { return m_constrained.count(e.idx()) > 0 || !flippable(e); };
-  auto encroaches = [&](EH e) {
+  // x lies inside the diametral circle of segment e, shrunk by `shrink` of its radius.
+  auto in_diametral_circle = [&](EH e, glm::dvec3 x, double shrink) {
     const HH h = mesh.halfedge_handle(e, 0);
     const glm::dvec3 p = pos(mesh, mesh.from_vertex_handle(h)), q = pos(mesh, mesh.to_vertex_handle(h));
-    return glm::length(cc - 0.5 * (p + q)) < 0.5 * glm::length(q - p);
+    return glm::length(x - 0.5 * (p + q)) < 0.5 * glm::length(q - p) * (1 - shrink);
   };
+  auto encroaches = [&](EH e) { return in_diametral_circle(e, cc, 0.0); };
   // Ruppert: a segment hiding the circumcentre from its triangle is encroached by a corner of the triangle (within
-  // its diametral circle) — split it then too, or the triangle could never be refined.
+  // its diametral circle, beyond rounding) — split it then too, or the triangle could never be refined.
   auto encroached_by_corner = [&](EH e) {
-    const HH h = mesh.halfedge_handle(e, 0);
-    const glm::dvec3 p = pos(mesh, mesh.from_vertex_handle(h)), q = pos(mesh, mesh.to_vertex_handle(h));
-    for (VH w : vs)
-      if (glm::length(pos(mesh, w) - 0.5 * (p + q)) < 0.5 * glm::length(q - p) * (1 - 1e-12)) return true;
-    return false;
+    return std::any_of(vs.begin(), vs.end(),
+                       [&](VH w) { return in_diametral_circle(e, pos(mesh, w), kCornerEncroachSlack); });
   };
   const Located at = locate(f, cuv, segment);
   EH split_me;
