@@ -3,6 +3,7 @@ add_library(tapeline_geometry_mesh
   src/mesh.cpp
   src/mesh_io.cpp
   src/mesh_file_checks.cpp
+  src/off_reader.cpp
   src/mesh_repair.cpp
   src/text_vertices.cpp
   src/panel_generator.cpp

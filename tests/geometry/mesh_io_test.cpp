@@ -9,6 +9,8 @@
 #include <filesystem>
 #include <fstream>
 #include <random>
+#include <sstream>
+#include <vector>
 
 namespace fs = std::filesystem;
 using namespace tapeline::geometry;
@@ -307,4 +309,91 @@ TEST(MeshIo, UnitsScaleToMillimetresAndImplausibleSizesWarn) {
   EXPECT_NE(implausible_size_warning(1.2e7, MeshUnit::mm).find("in any of"), std::string::npos);
   // A 300 mm part exported in inches and read as mm: 11.8 "mm".
   EXPECT_NE(implausible_size_warning(11.8, MeshUnit::mm).find("--units in"), std::string::npos);
+}
+
+// OFF files from elsewhere (off_reader.hpp): every OFF mesh of CGAL's data set loads, with the counts its header
+// declares. (OpenMesh's reader, used before, knows no '#' comments: 7 of them failed and 2 loaded without faces.)
+TEST(MeshIo, EveryCgalOffMeshLoadsWithTheCountsItsHeaderDeclares) {
+  ASSERT_TRUE(fs::is_directory(tapeline::test::kCgalMeshes)) << "install libcgal-demo (scripts/install-deps.sh)";
+#ifdef TAPELINE_SANITIZED
+  constexpr uintmax_t kMaxBytes = 300'000;  // the same reader on the smaller files; the big ones only add time
+#else
+  constexpr uintmax_t kMaxBytes = UINTMAX_MAX;
+#endif
+  size_t files = 0, with_comments = 0;
+  for (const auto& entry : fs::directory_iterator(tapeline::test::kCgalMeshes)) {
+    if (entry.path().extension() != ".off" || entry.file_size() > kMaxBytes) continue;
+    ++files;
+    // The header's counts, read here independently: the first line that is not blank or a comment is the magic
+    // (its counts may follow on it), else the next such line holds them.
+    std::ifstream in(entry.path());
+    std::vector<std::string> words;
+    bool comment = false;
+    for (std::string line; words.size() < 3 && std::getline(in, line);) {
+      const auto hash = line.find('#');
+      comment |= hash != std::string::npos;
+      std::istringstream ls(line.substr(0, hash));
+      for (std::string w; ls >> w;) words.push_back(w);
+    }
+    with_comments += comment;
+    ASSERT_GE(words.size(), 3u) << entry.path();
+    const size_t nv = std::stoul(words[1]), nf = std::stoul(words[2]);
+    auto r = load_mesh(entry.path().string());
+    ASSERT_TRUE(r.has_value()) << r.error();
+    EXPECT_EQ(r->report.file_vertices, nv) << entry.path();
+    EXPECT_EQ(r->report.file_faces, nf) << entry.path();
+    EXPECT_GT(r->report.faces, 0u) << entry.path();
+  }
+  EXPECT_GE(files, 20u) << "CGAL's data set should have more OFF meshes than this";
+  EXPECT_GE(with_comments, 1u) << "the set should include files with comments (sphere966.off, prim.off)";
+}
+
+// A plain OFF face line may carry a colour after its corners; the next face keeps its own line. (OpenMesh read
+// plain OFF faces as one token stream: the colour became the next face; the fuzzer turned that into 1.2 GB.)
+TEST(MeshIo, OffValuesAfterAFacesCornersStayOnItsLine) {
+  const std::string square = "OFF\n4 2 0\n0 0 0\n1 0 0\n1 1 0\n0 1 0\n";
+  write_text(scratch("face_colour.off"), square + "3 0 1 2 255 0 0\n3 0 2 3 0.5 0.5 0.5 1\n");
+  auto r = load_mesh(scratch("face_colour.off").string());
+  ASSERT_TRUE(r.has_value()) << r.error();
+  ASSERT_EQ(r->mesh.n_faces(), 2u);
+  EXPECT_EQ(r->report.missing_vertex_faces, 0u);
+  const auto second = corners(r->mesh, PanelMesh::FaceHandle(1));
+  EXPECT_EQ(second[0], glm::dvec3(0, 0, 0));
+  EXPECT_EQ(second[1], glm::dvec3(1, 1, 0));
+  EXPECT_EQ(second[2], glm::dvec3(0, 1, 0));
+  // The fuzzer's file: a face line with three values after its corners, one of them 07777777777.
+  write_text(scratch("fuzz_colour.off"), square + "3 1 2 0 07777777777 1 3\n3 0 2 3\n");
+  auto f = load_mesh(scratch("fuzz_colour.off").string());
+  ASSERT_TRUE(f.has_value()) << f.error();
+  EXPECT_EQ(f->mesh.n_faces(), 2u);
+  // More values than any colour has: refused, naming the line.
+  write_text(scratch("face_extra.off"), square + "3 0 1 2\n3 0 2 3 1 2 3 4 5\n");
+  auto e = load_mesh(scratch("face_extra.off").string());
+  ASSERT_FALSE(e.has_value());
+  EXPECT_NE(e.error().find("line 8"), std::string::npos) << e.error();
+  EXPECT_NE(e.error().find("not a colour"), std::string::npos) << e.error();
+}
+
+// Comments anywhere, counts on the magic line, positions in double precision; binary OFF and 4D vertices refused
+// with the reason.
+TEST(MeshIo, OffCommentsPrecisionAndUnsupportedVariants) {
+  write_text(scratch("commented.off"),
+             "# written by hand\nNOFF 3 1 3  # counts here\n\n# vertices: x y z nx ny nz\n"
+             "0.1234567890123 0 0 0 0 1\n1 0 0 0 0 1 # a comment after a vertex\n0 1 0 0 0 1\n# faces\n3 0 1 2\n");
+  auto r = load_mesh(scratch("commented.off").string());
+  ASSERT_TRUE(r.has_value()) << r.error();
+  EXPECT_EQ(r->report.file_vertices, 3u);
+  ASSERT_EQ(r->mesh.n_faces(), 1u);
+  EXPECT_EQ(corners(r->mesh, PanelMesh::FaceHandle(0))[0].x, 0.1234567890123);  // not its float, 0.12345679
+  auto expect_off_error = [](const std::string& name, const std::string& text, const std::string& needle) {
+    write_text(scratch(name), text);
+    auto e = load_mesh(scratch(name).string());
+    ASSERT_FALSE(e.has_value()) << name;
+    EXPECT_NE(e.error().find(needle), std::string::npos) << e.error();
+  };
+  expect_off_error("binary.off", "OFF BINARY\n\x00\x00\x00\x03", "binary OFF is not supported");
+  expect_off_error("four.off", "4OFF\n3 1 0\n0 0 0 1\n1 0 0 1\n0 1 0 1\n3 0 1 2\n", "vertices must be x y z");
+  expect_off_error("short.off", "OFF\n3 2 0\n0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n", "ends after 1 of 2 faces");
+  expect_off_error("big.off", "OFF\n3 1 0\n0 0 0\n1e39 0 0\n0 1 0\n3 0 1 2\n", "line 4");
+  expect_off_error("counts.off", "OFF\n3 x 0\n", "line 2: OFF counts");
 }

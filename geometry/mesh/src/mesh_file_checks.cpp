@@ -5,7 +5,6 @@
 #include <cmath>
 #include <cstring>
 #include <fstream>
-#include <regex>
 #include <sstream>
 #include <vector>
 
@@ -237,87 +236,6 @@ tl::expected<void, std::string> check_ply_header(const std::string& path, uint64
   const uint64_t header_end = uint64_t(in.tellg());
   if (schema->format == PlyFormat::ascii) return walk_ply_ascii(path, in, *schema);
   return walk_ply_binary(path, in, *schema, file_size, header_end);
-}
-
-// ASCII OFF is checked line by line (OpenMesh's reader allocates without bound on a malformed face line):
-// "OFF" magic, counts, nv vertex lines of >= 3 numbers, nf face lines "n i1 .. in" with 3 <= n <= kMaxCorners
-// and every index < nv. Binary OFF is left to the reader.
-constexpr uint64_t kMaxOffCorners = 4096;  // corners of one polygon
-
-// The longest value after a face's corners (a colour component) an OFF face line may carry, characters.
-constexpr std::size_t kMaxOffExtraChars = 12;
-
-tl::expected<void, std::string> check_off_header(const std::string& path, uint64_t file_size) {
-  std::ifstream in(path, std::ios::binary);
-  std::string line;
-  size_t lineno = 0;
-  auto next_line = [&](std::vector<std::string>& toks) {
-    while (std::getline(in, line)) {
-      ++lineno;
-      if (auto hash = line.find('#'); hash != std::string::npos) line.resize(hash);
-      std::istringstream ls(line);
-      toks.clear();
-      for (std::string t; ls >> t;) toks.push_back(t);
-      if (!toks.empty()) return true;
-    }
-    return false;
-  };
-  auto is_uint = [](const std::string& t) {
-    return !t.empty() && t.size() <= 19 && t.find_first_not_of("0123456789") == std::string::npos;
-  };
-  auto is_number = [](const std::string& t) {
-    char* end = nullptr;
-    std::strtod(t.c_str(), &end);
-    return end && *end == '\0' && !t.empty();
-  };
-  std::vector<std::string> toks;
-  static const std::regex kMagic("^(ST)?C?N?4?n?OFF$");
-  if (!next_line(toks) || !std::regex_match(toks[0], kMagic))
-    return tl::unexpected(path + ": not an OFF file (no 'OFF' magic)");
-  if (toks[0] != "OFF" && toks[0] != "COFF" && toks[0] != "NOFF" && toks[0] != "CNOFF")
-    return tl::unexpected(path + ": OFF variant '" + toks[0] + "' is not supported (use OFF, COFF, NOFF or CNOFF)");
-  if (toks.size() > 1 && toks[1] == "BINARY") return {};  // binary OFF: left to the reader (rare)
-  if (toks.size() == 1) {
-    if (!next_line(toks)) return tl::unexpected(path + ": OFF counts are missing");
-  } else {
-    toks.erase(toks.begin());  // counts on the magic line
-  }
-  if (toks.size() < 2 || !is_uint(toks[0]) || !is_uint(toks[1]))
-    return tl::unexpected(path + ": line " + std::to_string(lineno) + ": OFF counts are not numbers");
-  const uint64_t nv = std::stoull(toks[0]), nf = std::stoull(toks[1]);
-  if (nf == 0) return tl::unexpected(path + ": no faces (the OFF header declares 0)");
-  if (nv * 6 + nf * 8 > file_size || nv > (uint64_t(1) << 40) || nf > (uint64_t(1) << 40))
-    return tl::unexpected(path + ": OFF header declares " + std::to_string(nv) + " vertices and " + std::to_string(nf) +
-                          " faces, more than the " + std::to_string(file_size) + "-byte file can hold (truncated?)");
-  for (uint64_t i = 0; i < nv; ++i) {
-    if (!next_line(toks))
-      return tl::unexpected(path + ": OFF ends after " + std::to_string(i) + " of " + std::to_string(nv) +
-                            " vertices (truncated?)");
-    if (toks.size() < 3 || !is_number(toks[0]) || !is_number(toks[1]) || !is_number(toks[2]))
-      return tl::unexpected(path + ": line " + std::to_string(lineno) + ": a vertex needs three numbers");
-  }
-  for (uint64_t i = 0; i < nf; ++i) {
-    if (!next_line(toks))
-      return tl::unexpected(path + ": OFF ends after " + std::to_string(i) + " of " + std::to_string(nf) +
-                            " faces (truncated?)");
-    if (!is_uint(toks[0]))
-      return tl::unexpected(path + ": line " + std::to_string(lineno) + ": face corner count is not a number");
-    const uint64_t n = std::stoull(toks[0]);
-    if (n < 3 || n > kMaxOffCorners || toks.size() < n + 1)
-      return tl::unexpected(path + ": line " + std::to_string(lineno) + ": a face needs 3.." +
-                            std::to_string(kMaxOffCorners) + " corner indices");
-    for (uint64_t k = 1; k <= n; ++k)
-      if (!is_uint(toks[k]) || std::stoull(toks[k]) >= nv)
-        return tl::unexpected(path + ": line " + std::to_string(lineno) + ": corner index '" + toks[k].substr(0, 24) +
-                              "' is not a vertex (0.." + std::to_string(nv) + ")");
-    // After the corners only a colour: short numbers. (OpenMesh's reader loses its place on a number it cannot
-    // hold, such as 37 digits, and then grows one face without bound: the fuzzer found 12 GB.)
-    for (std::size_t k = n + 1; k < toks.size(); ++k)
-      if (toks[k].size() > kMaxOffExtraChars || !is_number(toks[k]))
-        return tl::unexpected(path + ": line " + std::to_string(lineno) + ": '" + toks[k].substr(0, 24) +
-                              "' after the corners is not a colour value");
-  }
-  return {};
 }
 
 // OBJ is checked line by line (OpenMesh's reader asserts on malformed face tokens): known keywords only,

@@ -1,13 +1,14 @@
 // Mesh import/export. See mesh_io.hpp for what is supported.
 //
-// Reading goes through OpenMesh's readers into a polygon soup (SoupImporter), so that the file's own
-// faces can be checked before any halfedge structure exists: OpenMesh silently refuses non-manifold
-// faces, which would mangle a scan without a word. Headers are checked against the file size first so a
-// lying header cannot make a reader loop or allocate without bound.
+// Reading goes through OpenMesh's readers (OFF: our own, off_reader.cpp) into a polygon soup (SoupImporter),
+// so that the file's own faces can be checked before any halfedge structure exists: OpenMesh silently refuses
+// non-manifold faces, which would mangle a scan without a word. Headers are checked against the file size
+// first so a lying header cannot make a reader loop or allocate without bound.
 #include "tapeline/geometry/mesh/mesh_io.hpp"
 
 #include "mesh_file_checks.hpp"
 #include "mesh_repair.hpp"
+#include "off_reader.hpp"
 #include "text_vertices.hpp"
 
 #include <OpenMesh/Core/IO/importer/BaseImporter.hh>
@@ -34,7 +35,6 @@ namespace fs = std::filesystem;
 using mesh_steps::analyze_soup;
 using mesh_steps::analyze_soup_edges;
 using mesh_steps::check_obj;
-using mesh_steps::check_off_header;
 using mesh_steps::check_ply_header;
 using mesh_steps::check_stl;
 using mesh_steps::check_text_numbers;
@@ -324,8 +324,7 @@ tl::expected<MeshReport, std::string> load_mesh_into(const std::string& path, Pa
     format = "ply";
     if (auto ok = check_ply_header(path, size); !ok) return tl::unexpected(ok.error());
   } else if (ext == ".off") {
-    format = "off";
-    if (auto ok = check_off_header(path, size); !ok) return tl::unexpected(ok.error());
+    format = "off";  // read by off_reader.cpp below, not by OpenMesh
   } else if (ext == ".stl" || ext == ".stla" || ext == ".stlb") {
     format = "stl";
     if (auto ok = check_stl(path, size); !ok) return tl::unexpected(ok.error());
@@ -341,22 +340,27 @@ tl::expected<MeshReport, std::string> load_mesh_into(const std::string& path, Pa
     if (auto ok = check_text_numbers(path); !ok) return tl::unexpected(ok.error());
   // No element can take less than one byte, so the file size bounds every count.
   SoupImporter importer(size_t(size) + 16);
-  bool ok = false;
-  {
-    QuietOpenMesh quiet;
-    OpenMesh::IO::Options opt;
-    try {
-      ok = OpenMesh::IO::IOManager().read(path, importer, opt);
-    } catch (const std::exception& e) {
-      return tl::unexpected(path + ": reader failed (" + e.what() + ")");
+  if (format == "off") {
+    if (auto read = mesh_steps::read_off(path, size, importer); !read) return tl::unexpected(read.error());
+  } else {
+    bool ok = false;
+    {
+      QuietOpenMesh quiet;
+      OpenMesh::IO::Options opt;
+      try {
+        ok = OpenMesh::IO::IOManager().read(path, importer, opt);
+      } catch (const std::exception& e) {
+        return tl::unexpected(path + ": reader failed (" + e.what() + ")");
+      }
     }
+    if (!ok)
+      return tl::unexpected(path + ": OpenMesh could not parse this " + format + " file (malformed or truncated)");
   }
-  if (!ok) return tl::unexpected(path + ": OpenMesh could not parse this " + format + " file (malformed or truncated)");
   if (importer.overflow) return tl::unexpected(path + ": more elements than the file size allows (malformed)");
   if (importer.triangles.empty())
     return tl::unexpected(path + ": no faces (" + std::to_string(importer.points.size()) + " vertices read)");
-  // Text files: the positions in double precision (OpenMesh's readers keep single).
-  if (format == "off" || format == "obj")
+  // OBJ: the positions in double precision (OpenMesh's reader keeps single; off_reader reads double).
+  if (format == "obj")
     if (auto exact = mesh_steps::read_text_vertices(path, format, importer.points.size()))
       importer.points = std::move(*exact);
   TriangleSoup soup{std::move(importer.points), std::move(importer.triangles)};

@@ -1,24 +1,14 @@
-// Double-precision vertex positions of OFF and OBJ files (see text_vertices.hpp).
+// Double-precision vertex positions of OBJ files (see text_vertices.hpp).
 #include "text_vertices.hpp"
 
 #include <cmath>
 #include <cstdlib>
 #include <fstream>
 #include <limits>
-#include <sstream>
 
 namespace tapeline::geometry::mesh_steps {
 
 namespace {
-
-// Next line that is neither empty nor a comment, its comment cut off.
-bool next_content_line(std::istream& in, std::string& line) {
-  while (std::getline(in, line)) {
-    if (const auto hash = line.find('#'); hash != std::string::npos) line.resize(hash);
-    if (line.find_first_not_of(" \t\r") != std::string::npos) return true;
-  }
-  return false;
-}
 
 // A coordinate single precision cannot hold is refused (the caller keeps OpenMesh's values: infinite, which the
 // loader reports as non-finite), so the re-read never admits values the readers would not (grid keys overflow).
@@ -30,27 +20,6 @@ bool parse_xyz(const char* s, glm::dvec3& p) {
     s = end;
   }
   return true;
-}
-
-std::optional<std::vector<glm::dvec3>> read_off(std::istream& in, std::size_t expected) {
-  std::string line;
-  if (!next_content_line(in, line)) return std::nullopt;
-  // "OFF" alone, or "OFF nv nf ne" on one line; variants with prefixes (NOFF, COFF, STOFF) carry x y z first.
-  std::istringstream head(line);
-  std::string word;
-  head >> word;
-  if (word.size() < 3 || word.compare(word.size() - 3, 3, "OFF") != 0) return std::nullopt;
-  std::size_t nv = 0;
-  if (!(head >> nv)) {
-    if (!next_content_line(in, line)) return std::nullopt;
-    std::istringstream counts(line);
-    if (!(counts >> nv)) return std::nullopt;
-  }
-  if (nv != expected) return std::nullopt;
-  std::vector<glm::dvec3> out(nv);
-  for (auto& p : out)
-    if (!next_content_line(in, line) || !parse_xyz(line.c_str(), p)) return std::nullopt;
-  return out;
 }
 
 std::optional<std::vector<glm::dvec3>> read_obj(std::istream& in, std::size_t expected) {
@@ -74,7 +43,6 @@ std::optional<std::vector<glm::dvec3>> read_text_vertices(const std::string& pat
                                                           std::size_t expected_count) {
   std::ifstream in(path);
   if (!in) return std::nullopt;
-  if (format == "off") return read_off(in, expected_count);
   if (format == "obj") return read_obj(in, expected_count);
   return std::nullopt;
 }

@@ -1,8 +1,9 @@
-// Vertex positions of text mesh files (OFF, OBJ) in double precision. OpenMesh's readers parse coordinates into
-// single-precision floats: a panel written in metres loses ~3e-5 mm per point at 500 mm, enough to tilt a
-// 0.01 mm sliver's normal by a tenth of a degree. The loader re-reads the positions with strtod.
-// Supports: OFF (with its optional "OFF" line variants NOFF/COFF/..., comments, per-vertex extra values
-// after x y z); OBJ "v x y z [w]" lines. Does not support: PLY (ASCII PLY keeps OpenMesh's values), binary files.
+// Vertex positions of OBJ files in double precision. OpenMesh's readers parse coordinates into single-precision
+// floats: a panel written in metres loses ~3e-5 mm per point at 500 mm, enough to tilt a 0.01 mm sliver's normal
+// by a tenth of a degree. The loader re-reads the positions with strtod. (OFF is read in double precision by
+// off_reader.cpp from the start.)
+// Supports: OBJ "v x y z [w]" lines. Does not support: OFF (see above), PLY (ASCII PLY keeps OpenMesh's values),
+// binary files.
 #pragma once
 
 #include <glm/glm.hpp>

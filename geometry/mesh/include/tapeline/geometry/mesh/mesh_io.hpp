@@ -1,5 +1,6 @@
-// Mesh import/export: OBJ, PLY (ASCII/binary), STL (ASCII/binary), OFF through OpenMesh's readers and
-// writers, with a validation report and opt-in safe repairs. OFF and OBJ positions are read in double precision
+// Mesh import/export: OBJ, PLY (ASCII/binary), STL (ASCII/binary) through OpenMesh's readers, ASCII OFF
+// through our own (comments, colours; binary OFF is refused), all formats through OpenMesh's writers, with a
+// validation report and opt-in safe repairs. OFF and OBJ positions are read in double precision
 // (OpenMesh's readers, and so PLY and STL here, keep single precision: ~6e-8 of a coordinate).
 //
 // Supports: triangle and polygon faces (polygons are fan-triangulated and reported), non-manifold input
