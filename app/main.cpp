@@ -83,6 +83,7 @@ struct CutArgs {
   double snap = geometry::ScissorOptions{}.snap_fraction;
   double snap_max_mm = geometry::ScissorOptions{}.snap_max_mm;
   double min_angle_deg = geometry::ScissorOptions{}.min_angle_deg;
+  double refine_angle_deg = geometry::ScissorOptions{}.refine_min_angle_deg;
 };
 
 int run_cut(const CutArgs& a) {
@@ -95,8 +96,11 @@ int run_cut(const CutArgs& a) {
   fs::create_directories(a.out, ec);
   if (ec) return fail(a.out + ": cannot create folder (" + ec.message() + ")");
   geometry::VisibilityIndex index(mesh, loop->plane);
-  auto cut = geometry::scissor(
-      mesh, index, *loop, {.min_angle_deg = a.min_angle_deg, .snap_fraction = a.snap, .snap_max_mm = a.snap_max_mm});
+  auto cut = geometry::scissor(mesh, index, *loop,
+                               {.min_angle_deg = a.min_angle_deg,
+                                .snap_fraction = a.snap,
+                                .snap_max_mm = a.snap_max_mm,
+                                .refine_min_angle_deg = a.refine_angle_deg});
   if (!cut) return fail(a.loop + ": " + cut.error().message);
   const auto& r = *cut;
   auto save = [&](const geometry::PanelMesh& m, const std::string& name) -> bool {
@@ -131,6 +135,7 @@ int run_cut(const CutArgs& a) {
   j["largest_snap_mm"] = r.largest_snap_mm;
   j["snapped_points"] = r.snapped_points;
   j["min_angle_deg"] = a.min_angle_deg;
+  j["refine_angle_deg"] = a.refine_angle_deg;
   j["snap_max_mm"] = std::isfinite(a.snap_max_mm) ? nlohmann::ordered_json(a.snap_max_mm) : nlohmann::ordered_json();
   j["faces_under_min_angle"] = r.faces_under_bound;
   auto& tight = j["tight_spots"] = nlohmann::ordered_json::array();
@@ -404,6 +409,30 @@ CLI::App* add_render_command(CLI::App& cli, RenderArgs& ra) {
   return render;
 }
 
+struct CutCommand {
+  CLI::App* app;
+  CLI::Option* move_out;
+};
+CutCommand add_cut_command(CLI::App& cli, CutArgs& ca) {
+  auto* cut = cli.add_subcommand("cut", "Scissor a mesh along a loop drawn on the imaging plane");
+  cut->add_option("--mesh", ca.mesh, "Mesh file")->required();
+  cut->add_option("--loop", ca.loop, "Loop JSON ({units, plane: {origin, right, up, forward}, points: [[u, v], ...]})")
+      ->required();
+  auto* move_opt = cut->add_option("--move-out", ca.move_out, "Move the sub-panel out along its average normal (mm)");
+  cut->add_option("--snap", ca.snap, "Snap tolerance, fraction of the local edge length")->capture_default_str();
+  cut->add_option("--snap-max", ca.snap_max_mm,
+                  "Farthest a snapped seam point may be from the drawn loop (mm; 0 = never snap; inf = no cap)")
+      ->capture_default_str();
+  cut->add_option("--min-angle", ca.min_angle_deg,
+                  "No face created or changed under this angle where the loop allows (deg)")
+      ->capture_default_str();
+  cut->add_option("--refine-angle", ca.refine_angle_deg,
+                  "Add Steiner points until no new face has a smaller angle, where possible (deg; 0 = no refinement)")
+      ->capture_default_str();
+  cut->add_option("--out", ca.out, "Output folder")->required();
+  return {cut, move_opt};
+}
+
 int main(int argc, char** argv) {
   CLI::App cli{"Tapeline: sketch-based configuration design of instrument panels (all lengths in mm)"};
   cli.require_subcommand(1);
@@ -441,19 +470,9 @@ int main(int argc, char** argv) {
   view->add_flag("--wireframe", va.wireframe, "Start with the wireframe overlay");
 
   CutArgs ca;
-  auto* cut = cli.add_subcommand("cut", "Scissor a mesh along a loop drawn on the imaging plane");
-  cut->add_option("--mesh", ca.mesh, "Mesh file")->required();
-  cut->add_option("--loop", ca.loop, "Loop JSON ({units, plane: {origin, right, up, forward}, points: [[u, v], ...]})")
-      ->required();
-  auto* move_opt = cut->add_option("--move-out", ca.move_out, "Move the sub-panel out along its average normal (mm)");
-  cut->add_option("--snap", ca.snap, "Snap tolerance, fraction of the local edge length")->capture_default_str();
-  cut->add_option("--snap-max", ca.snap_max_mm,
-                  "Farthest a snapped seam point may be from the drawn loop (mm; 0 = never snap; inf = no cap)")
-      ->capture_default_str();
-  cut->add_option("--min-angle", ca.min_angle_deg,
-                  "No face created or changed under this angle where the loop allows (deg)")
-      ->capture_default_str();
-  cut->add_option("--out", ca.out, "Output folder")->required();
+  const CutCommand cut_command = add_cut_command(cli, ca);
+  auto* cut = cut_command.app;
+  auto* move_opt = cut_command.move_out;
 
   FeaturesArgs fa;
   auto* features = cli.add_subcommand("features", "Extract (or import) the panel's feature curves");

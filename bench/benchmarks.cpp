@@ -139,6 +139,7 @@ void BM_Scissor(benchmark::State& state) {
   }
   double index_ms = 0, angle = 180;
   size_t enclosed = 0, seam = 0, steiner = 0;
+  geometry::ScissorResult::StepTimes steps;  // summed over the iterations
   for (auto _ : state) {
     state.PauseTiming();
     geometry::PanelMesh mesh = original;
@@ -157,6 +158,14 @@ void BM_Scissor(benchmark::State& state) {
     enclosed = r->subpanel_faces;
     seam = r->loop_vertices;
     steiner = r->steiner_points;
+    for (auto [sum, t] : {std::pair{&steps.plan, r->step_ms.plan},
+                          {&steps.insert, r->step_ms.insert},
+                          {&steps.recover, r->step_ms.recover},
+                          {&steps.delaunay, r->step_ms.delaunay},
+                          {&steps.refine, r->step_ms.refine},
+                          {&steps.separate, r->step_ms.separate},
+                          {&steps.finish, r->step_ms.finish}})
+      *sum += t;
   }
   state.counters["faces"] = double(original.n_faces());
   state.counters["index_ms"] = index_ms;
@@ -164,6 +173,15 @@ void BM_Scissor(benchmark::State& state) {
   state.counters["seam_verts"] = double(seam);
   state.counters["min_angle"] = angle;
   state.counters["steiner"] = double(steiner);
+  const double n = double(std::max<std::int64_t>(1, state.iterations()));
+  for (auto [name, sum] : {std::pair{"plan_ms", steps.plan},
+                           {"insert_ms", steps.insert},
+                           {"recover_ms", steps.recover},
+                           {"delaunay_ms", steps.delaunay},
+                           {"refine_ms", steps.refine},
+                           {"separate_ms", steps.separate},
+                           {"finish_ms", steps.finish}})
+    state.counters[name] = sum / n;
 }
 BENCHMARK(BM_Scissor)
     ->ArgsProduct({{60'000, 1'000'000, 4'000'000}, {0, 1}})

@@ -13,24 +13,22 @@ constexpr double kDelaunayCotSlack = 1e-12;
 }  // namespace
 
 Embedding::Embedding(PanelMesh& mesh, const ImagingPlane& plane, const ScissorOptions& opt)
-    : m_mesh(mesh), m_plane(plane), m_opt(opt), m_origin(mesh.scratch()) {}
+    : m_mesh(mesh), m_plane(plane), m_opt(opt), m_origin(mesh.scratch()), m_first_new_face(int(mesh.n_faces())) {}
 
 void Embedding::touch(FH f) {
   if (m_mesh.property(m_origin, f) == 0) {
-    m_mesh.property(m_origin, f) = f.idx() + 1;
-    m_original_angle[f.idx() + 1] = min_angle_deg(m_mesh, f);
-    m_pieces.insert(f.idx());
+    assert(f.idx() < m_first_new_face);  // new faces are pieces already
     const auto vs = face_vertices(m_mesh, f);
-    m_original_uv[f.idx() + 1] = {m_plane.to_plane(pos(m_mesh, vs[0])), m_plane.to_plane(pos(m_mesh, vs[1])),
-                                  m_plane.to_plane(pos(m_mesh, vs[2]))};
+    m_touched.push_back({f,
+                         {m_plane.to_plane(pos(m_mesh, vs[0])), m_plane.to_plane(pos(m_mesh, vs[1])),
+                          m_plane.to_plane(pos(m_mesh, vs[2]))},
+                         min_angle_deg(m_mesh, f),
+                         min_angle_tan(m_mesh, f)});
+    m_mesh.property(m_origin, f) = int(m_touched.size());
   }
 }
 
-void Embedding::register_new_faces(VH v) {
-  for (auto f : m_mesh.vf_range(v)) m_pieces.insert(f.idx());
-}
-
-Embedding::Located Embedding::locate(FH start, glm::dvec2 q, const std::function<bool(EH)>& stop_at) const {
+Embedding::Located Embedding::locate(FH start, glm::dvec2 q, bool stop_at_segments) const {
   const auto& mesh = m_mesh;
   FH cur = start;
   for (int step = 0; step < 1000000; ++step) {
@@ -45,7 +43,8 @@ Embedding::Located Embedding::locate(FH start, glm::dvec2 q, const std::function
     const HH h = opposite_halfedge_in(mesh, cur, vs[size_t(worst)]);
     const EH e = mesh.edge_handle(h);
     const FH next = mesh.face_handle(mesh.opposite_halfedge_handle(h));
-    if (!next.is_valid() || stop_at(e) || mesh.property(m_origin, next) != mesh.property(m_origin, cur))
+    if (!next.is_valid() || (stop_at_segments && is_segment(e)) ||
+        mesh.property(m_origin, next) != mesh.property(m_origin, cur))
       return {FH(), e};
     cur = next;
   }
@@ -54,14 +53,14 @@ Embedding::Located Embedding::locate(FH start, glm::dvec2 q, const std::function
 
 // Constrained Delaunay (in 3D, inside each original triangle): Lawson flips.
 bool Embedding::flippable(EH e) const {
-  if (m_constrained.count(e.idx()) || m_mesh.is_boundary(e)) return false;
+  if (is_seam(e) || m_mesh.is_boundary(e)) return false;
   const FH f0 = m_mesh.face_handle(m_mesh.halfedge_handle(e, 0)), f1 = m_mesh.face_handle(m_mesh.halfedge_handle(e, 1));
   return m_mesh.property(m_origin, f0) > 0 && m_mesh.property(m_origin, f0) == m_mesh.property(m_origin, f1);
 }
 
 void Embedding::push_edges(FH f) {
   for (auto e2 : m_mesh.fe_range(f))
-    if (flippable(e2) && m_queued.insert(e2.idx()).second) m_queue.push_back(e2);
+    if (flippable(e2)) m_queue.push_back(e2);
 }
 
 double Embedding::angle_at(VH apex, VH x, VH y) const {
@@ -87,7 +86,6 @@ void Embedding::lawson() {
   while (!m_queue.empty() && flips < max_flips) {
     const EH e = m_queue.front();
     m_queue.pop_front();
-    m_queued.erase(e.idx());
     if (!flippable(e)) continue;
     const HH h0 = mesh.halfedge_handle(e, 0), h1 = mesh.halfedge_handle(e, 1);
     const VH p = mesh.to_vertex_handle(h0), q = mesh.to_vertex_handle(h1);
@@ -106,7 +104,6 @@ void Embedding::lawson() {
     push_edges(mesh.face_handle(h1));
   }
   m_queue.clear();
-  m_queued.clear();
 }
 
 // After each inserted point the triangulation is made Delaunay again around it (incremental Delaunay), so
@@ -162,7 +159,6 @@ VH Embedding::insert_edge_point(const Location& l, std::map<std::pair<int, int>,
     if (f.is_valid()) touch(f);
   const VH v = mesh.add_vertex(to_om(l.p));
   split_edge(mesh.edge_handle(sub), v);
-  register_new_faces(v);
   settle(v);
   pts_on.emplace(lam, v);
   return v;
@@ -171,11 +167,10 @@ VH Embedding::insert_edge_point(const Location& l, std::map<std::pair<int, int>,
 // Inside an original face: locate the piece containing it.
 VH Embedding::insert_face_point(const Location& l) {
   touch(l.f);
-  const Located at = locate(l.f, l.uv, [](EH) { return false; });
+  const Located at = locate(l.f, l.uv, false);
   assert(at.face.is_valid());
   const VH v = m_mesh.add_vertex(to_om(l.p));
   split_piece(at.face, l.uv, v);
-  register_new_faces(v);
   settle(v);
   return v;
 }
@@ -225,7 +220,7 @@ bool Embedding::flip_towards(VH a, VH b) {
     }
   }
   for (EH e : crossing) {
-    if (m_constrained.count(e.idx())) continue;
+    if (is_seam(e)) continue;
     const HH h0 = mesh.halfedge_handle(e, 0), h1 = mesh.halfedge_handle(e, 1);
     const FH f0 = mesh.face_handle(h0), f1 = mesh.face_handle(h1);
     if (!f0.is_valid() || !f1.is_valid() || mesh.property(m_origin, f0) == 0 ||
@@ -274,46 +269,44 @@ tl::expected<void, ScissorError> Embedding::recover_seam(const std::vector<VH>& 
 
 void Embedding::make_delaunay() {
   if (!m_opt.make_delaunay) return;
-  for (int fi : m_pieces) push_edges(FH(fi));
+  for_each_piece([&](FH f) { push_edges(f); });
   lawson();
 }
 
-double Embedding::smallest_angle_deg() const {
-  double smallest = 180.0;
-  for (int fi : m_pieces) smallest = std::min(smallest, min_angle_deg(m_mesh, FH(fi)));
-  return smallest;
+Embedding::AngleStats Embedding::angle_stats(double bound_deg) const {
+  AngleStats s;
+  for_each_piece([&](FH f) {
+    const double a = min_angle_deg(m_mesh, f);
+    s.smallest_deg = std::min(s.smallest_deg, a);
+    s.under_bound += a < bound_deg;
+  });
+  return s;
 }
 
 size_t Embedding::thin_originals(double bound_deg, std::vector<ScissorResult::TightSpot>& spots) const {
   std::vector<int> origins;
-  for (int fi : m_pieces) {
-    const FH f(fi);
-    if (min_angle_deg(m_mesh, f) >= bound_deg) continue;
+  for_each_piece([&](FH f) {
+    if (min_angle_deg(m_mesh, f) >= bound_deg) return;
     const int o = m_mesh.property(m_origin, f);
-    if (const auto it = m_original_angle.find(o); it != m_original_angle.end() && it->second < bound_deg)
-      origins.push_back(o);
-  }
+    if (original(o).angle_deg < bound_deg) origins.push_back(o);
+  });
   const size_t faces = origins.size();
   std::sort(origins.begin(), origins.end());
   origins.erase(std::unique(origins.begin(), origins.end()), origins.end());
   for (int o : origins) {
-    const auto& t = m_original_uv.at(o);
-    spots.push_back({(t[0] + t[1] + t[2]) / 3.0, m_original_angle.at(o), -1});
+    const auto& t = original(o).uv;
+    spots.push_back({(t[0] + t[1] + t[2]) / 3.0, original(o).angle_deg, -1});
   }
   return faces;
 }
 
-size_t Embedding::faces_under_deg(double bound_deg) const {
-  size_t n = 0;
-  for (int fi : m_pieces) n += min_angle_deg(m_mesh, FH(fi)) < bound_deg;
-  return n;
-}
-
 void Embedding::finish(VisibilityIndex& index, const std::vector<VH>& seam, const std::vector<VH>& copies) {
   auto& mesh = m_mesh;
-  // New faces on the panel side (the split pieces outside) go into the index too.
-  for (int fi : m_pieces)
-    if (!mesh.status(FH(fi)).deleted()) index.insert(mesh, FH(fi));
+  // New faces go into the index. The touched originals are there already (the plan found them there), over
+  // cells their pieces lie within.
+  for_each_piece([&](FH f) {
+    if (f.idx() >= m_first_new_face && !mesh.status(f).deleted()) index.insert(mesh, f);
+  });
   for (size_t k = 0; k < seam.size(); ++k) {
     for (VH w : {seam[k], copies[k]}) {
       OpenMesh::Vec3d nsum(0, 0, 0);
@@ -321,13 +314,14 @@ void Embedding::finish(VisibilityIndex& index, const std::vector<VH>& seam, cons
       mesh.set_normal(w, nsum.norm() > 0 ? nsum / nsum.norm() : nsum);
     }
   }
-  for (int fi : m_pieces)
-    if (!mesh.status(FH(fi)).deleted()) mesh.set_normal(FH(fi), mesh.calc_face_normal(FH(fi)));
+  for_each_piece([&](FH f) {
+    if (!mesh.status(f).deleted()) mesh.set_normal(f, mesh.calc_face_normal(f));
+  });
   reset();
 }
 
 void Embedding::reset() {
-  for (int fi : m_pieces) m_mesh.property(m_origin, FH(fi)) = 0;
+  for_each_piece([&](FH f) { m_mesh.property(m_origin, f) = 0; });
 }
 
 }  // namespace tapeline::geometry::scissor_steps

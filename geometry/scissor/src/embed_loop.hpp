@@ -13,9 +13,7 @@
 #include <tl/expected.hpp>
 
 #include <deque>
-#include <functional>
 #include <map>
-#include <unordered_map>
 #include <unordered_set>
 
 namespace tapeline::geometry::scissor_steps {
@@ -23,7 +21,7 @@ namespace tapeline::geometry::scissor_steps {
 class Embedding {
  public:
   // Uses the mesh's scratch face property (0 everywhere between algorithms) for each piece's original face
-  // (1 + its index); reset() puts it back to 0.
+  // (1 + its place among the touched faces); reset() puts it back to 0.
   Embedding(PanelMesh& mesh, const ImagingPlane& plane, const ScissorOptions& opt);
 
   // The seam's vertices in loop order, new ones inserted where the plan has edge or face points.
@@ -35,9 +33,12 @@ class Embedding {
   // Steiner points until no piece has an angle under refine_min_angle_deg (within the budget); seam-edge
   // midpoints join `seam` in loop order. Returns how many points went in.
   size_t refine(std::vector<VH>& seam);
-  // Smallest angle over the touched faces, degrees.
-  [[nodiscard]] double smallest_angle_deg() const;
-  [[nodiscard]] size_t faces_under_deg(double bound_deg) const;
+  // Over the touched faces: the smallest angle (degrees) and how many faces have an angle under bound_deg.
+  struct AngleStats {
+    double smallest_deg = 180.0;
+    size_t under_bound = 0;
+  };
+  [[nodiscard]] AngleStats angle_stats(double bound_deg) const;
   // Appends a tight spot (centroid on the plane, the face's own smallest angle, loop segment -1) for each original
   // face that was already under `bound_deg` and has a piece under it now: the mesh's own sliver, not the cut's.
   // Returns how many pieces under the bound lie in such faces.
@@ -49,17 +50,28 @@ class Embedding {
 
   [[nodiscard]] const std::unordered_set<int>& constrained() const { return m_constrained; }
 
+  // Every piece once: the touched original faces, then every face made since the embedding began (splits make
+  // faces only inside touched faces; flips make none).
+  template <class Fn>
+  void for_each_piece(Fn&& fn) const {
+    for (const Original& o : m_touched) fn(o.face);
+    for (int i = m_first_new_face; i < int(m_mesh.n_faces()); ++i) fn(FH(i));
+  }
+
  private:
   // Walks from `start` towards q through faces of the same origin. Returns the face holding q, or the
-  // first edge in the way that leaves the origin or is a seam edge (when `stop_at` says so).
+  // first edge in the way that leaves the origin or, with `stop_at_segments`, is a segment (is_segment).
   struct Located {
     FH face;
     EH blocked;
   };
-  Located locate(FH start, glm::dvec2 q, const std::function<bool(EH)>& stop_at) const;
+  Located locate(FH start, glm::dvec2 q, bool stop_at_segments) const;
+  // A seam edge or a piece of an original edge: refinement splits it, never flips it.
+  [[nodiscard]] bool is_segment(EH e) const { return is_seam(e) || !flippable(e); }
   void touch(FH f);
-  void register_new_faces(VH v);
   [[nodiscard]] glm::dvec2 uv(VH v) const { return m_plane.to_plane(pos(m_mesh, v)); }
+  // A seam edge (recover_seam flags it kEdgeSeam; a split seam edge's halves keep the flag).
+  [[nodiscard]] bool is_seam(EH e) const { return (m_mesh.feature(e) & kEdgeSeam) != 0; }
   [[nodiscard]] bool flippable(EH e) const;
   void push_edges(FH f);
   [[nodiscard]] double angle_at(VH apex, VH x, VH y) const;
@@ -88,16 +100,24 @@ class Embedding {
   const ImagingPlane& m_plane;
   const ScissorOptions& m_opt;
   const OpenMesh::FPropHandleT<int> m_origin;
-  // Every face that is a piece of a touched original face. An original face's own handle always stays one
-  // of its pieces (OpenMesh's splits and flips keep face handles), so FH(o) is where walks start.
-  std::unordered_set<int> m_pieces;
-  std::unordered_map<int, std::array<glm::dvec2, 3>> m_original_uv;  // original face -> its corners on the plane
-  std::unordered_map<int, double> m_original_angle;                  // original face -> its smallest angle, degrees
-  std::unordered_set<int> m_constrained;                             // seam edges (never flipped)
-  std::deque<EH> m_queue;                                            // edges to check for Lawson flips
-  std::unordered_set<int> m_queued;
-  std::vector<FH> m_flipped;  // faces the last lawson() changed by flips
+  // A touched original face; its pieces carry 1 + its index in m_touched in the scratch property (m_origin).
+  struct Original {
+    FH face;
+    std::array<glm::dvec2, 3> uv;  // its corners on the plane, mm
+    double angle_deg = 0.0;        // its smallest angle
+    double angle_tan = 0.0;        // and that angle's tangent
+  };
+  [[nodiscard]] const Original& original(int o) const { return m_touched.at(size_t(o - 1)); }
+  // The pieces of touched original faces: the originals themselves (OpenMesh's splits and flips keep face
+  // handles, so an original face's own handle always stays one of its pieces) and every face from
+  // m_first_new_face on (see for_each_piece).
+  std::vector<Original> m_touched;
+  int m_first_new_face = 0;
+  std::unordered_set<int> m_constrained;  // seam edges, for separate_region (the steps here ask is_seam)
+  std::deque<EH> m_queue;                 // edges to check for Lawson flips (an edge may be queued twice)
+  std::vector<FH> m_flipped;              // faces the last lawson() changed by flips
   int m_first_steiner = 0;    // vertices before refinement: those below are input vertices (refine_embedding.cpp)
+  double m_refine_tan = 0.0;  // tan(refine_min_angle_deg): a piece with a smaller min_angle_tan is refined
 };
 
 }  // namespace tapeline::geometry::scissor_steps

@@ -25,7 +25,7 @@ constexpr double kCornerEncroachSlack = 1e-12;
 }  // namespace
 
 bool Embedding::in_original(int o, glm::dvec2 q) const {
-  const auto& t = m_original_uv.at(o);
+  const auto& t = original(o).uv;
   const double area = orient(t[0], t[1], t[2]);
   const double w0 = orient(t[1], t[2], q) / area, w1 = orient(t[2], t[0], q) / area, w2 = 1.0 - w0 - w1;
   constexpr double kMargin = 1e-6;  // keep Steiner points off the original edges
@@ -34,13 +34,12 @@ bool Embedding::in_original(int o, glm::dvec2 q) const {
 
 // The faces around v and every face a flip changed on the way (flips spread beyond v's star) are checked again.
 void Embedding::after_insert(VH v, std::deque<FH>& bad, size_t& steiner) {
-  register_new_faces(v);
   for (auto f : m_mesh.vf_range(v)) push_edges(f);
   lawson();
   for (auto f : m_mesh.vf_range(v))
-    if (min_angle_deg(m_mesh, f) < m_opt.refine_min_angle_deg) bad.push_back(f);
+    if (min_angle_tan(m_mesh, f) < m_refine_tan) bad.push_back(f);
   for (FH f : m_flipped)
-    if (min_angle_deg(m_mesh, f) < m_opt.refine_min_angle_deg) bad.push_back(f);
+    if (min_angle_tan(m_mesh, f) < m_refine_tan) bad.push_back(f);
   ++steiner;
 }
 
@@ -94,7 +93,6 @@ glm::dvec3 Embedding::off_centre(FH f, glm::dvec3 circumcentre) const {
 // thin original triangle, a shallow crossing) that no inserted point can widen; refining there only cascades.
 bool Embedding::angle_between_segments(FH f) const {
   const auto& mesh = m_mesh;
-  auto segment = [&](EH e) { return m_constrained.count(e.idx()) > 0 || !flippable(e); };
   double best = 1e300;
   HH at;  // the halfedge into the vertex with the smallest angle
   for (auto h : mesh.fh_range(f)) {
@@ -105,7 +103,7 @@ bool Embedding::angle_between_segments(FH f) const {
       at = h;
     }
   }
-  return segment(mesh.edge_handle(at)) && segment(mesh.edge_handle(mesh.next_halfedge_handle(at)));
+  return is_segment(mesh.edge_handle(at)) && is_segment(mesh.edge_handle(mesh.next_halfedge_handle(at)));
 }
 
 // Where a segment splits: at its midpoint, or, when exactly one end is an input vertex (the mesh's own, the
@@ -126,12 +124,12 @@ glm::dvec3 Embedding::split_point(EH e) const {
 void Embedding::refine_face(FH f, std::vector<VH>& seam, std::deque<FH>& bad, size_t& steiner) {
   auto& mesh = m_mesh;
   if (mesh.status(f).deleted()) return;
-  const double smallest = min_angle_deg(mesh, f);
-  if (smallest >= m_opt.refine_min_angle_deg) return;
+  const double smallest = min_angle_tan(mesh, f);
+  if (smallest >= m_refine_tan) return;
   const int o = mesh.property(m_origin, f);
   if (o == 0) return;
   // No better than its original face asks for: a piece as wide as the face's own smallest angle is as the mesh was.
-  if (smallest >= m_original_angle.at(o) || angle_between_segments(f)) return;
+  if (smallest >= original(o).angle_tan || angle_between_segments(f)) return;
   const auto vs = face_vertices(mesh, f);
   const glm::dvec3 A = pos(mesh, vs[0]), ab = pos(mesh, vs[1]) - A, ac = pos(mesh, vs[2]) - A;
   const glm::dvec3 nrm = glm::cross(ab, ac);
@@ -145,7 +143,6 @@ void Embedding::refine_face(FH f, std::vector<VH>& seam, std::deque<FH>& bad, si
   // circumcentre inside the original face. A segment in the way, or one whose diametral circle holds the
   // circumcentre, is split at its midpoint instead (Ruppert): a seam edge at a point on the loop, a piece of
   // an original edge at a point on that edge (its neighbour is split with it, so the mesh stays conformal).
-  auto segment = [&](EH e) { return m_constrained.count(e.idx()) > 0 || !flippable(e); };
   // x lies inside the diametral circle of segment e, shrunk by `shrink` of its radius.
   auto in_diametral_circle = [&](EH e, glm::dvec3 x, double shrink) {
     const HH h = mesh.halfedge_handle(e, 0);
@@ -159,7 +156,7 @@ void Embedding::refine_face(FH f, std::vector<VH>& seam, std::deque<FH>& bad, si
     return std::any_of(vs.begin(), vs.end(),
                        [&](VH w) { return in_diametral_circle(e, pos(mesh, w), kCornerEncroachSlack); });
   };
-  const Located at = locate(f, cuv, segment);
+  const Located at = locate(f, cuv, true);
   EH split_me;
   if (!at.face.is_valid()) {
     if (at.blocked.is_valid() && (encroaches(at.blocked) || encroached_by_corner(at.blocked)))
@@ -168,13 +165,13 @@ void Embedding::refine_face(FH f, std::vector<VH>& seam, std::deque<FH>& bad, si
       return;
   } else {
     for (auto e : mesh.fe_range(at.face))
-      if (segment(e) && encroaches(e)) {
+      if (is_segment(e) && encroaches(e)) {
         split_me = e;
         break;
       }
   }
   if (split_me.is_valid()) {
-    if (m_constrained.count(split_me.idx())) {
+    if (is_seam(split_me)) {
       split_seam_edge(split_me, seam, bad, steiner);
     } else {
       for (int side = 0; side < 2; ++side) {
@@ -201,13 +198,12 @@ size_t Embedding::refine(std::vector<VH>& seam) {
   if (!m_opt.make_delaunay || !(m_opt.refine_min_angle_deg > 0)) return steiner;
   const size_t budget = m_opt.max_steiner_per_seam_vertex * seam.size() + 1000;
   m_first_steiner = int(m_mesh.n_vertices());
+  // Every smallest angle is at most 60°: a target at or above it refines every piece, as its tangent does.
+  m_refine_tan = std::tan(std::min(m_opt.refine_min_angle_deg, 89.0) * kPi / 180.0);
   std::deque<FH> bad;
-  {
-    std::vector<int> sorted(m_pieces.begin(), m_pieces.end());
-    std::sort(sorted.begin(), sorted.end());  // deterministic
-    for (int fi : sorted)
-      if (min_angle_deg(m_mesh, FH(fi)) < m_opt.refine_min_angle_deg) bad.push_back(FH(fi));
-  }
+  for_each_piece([&](FH f) {
+    if (min_angle_tan(m_mesh, f) < m_refine_tan) bad.push_back(f);
+  });
   while (!bad.empty() && steiner < budget) {
     const FH f = bad.front();
     bad.pop_front();

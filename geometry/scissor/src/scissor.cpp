@@ -101,6 +101,12 @@ void report_cut(const PanelMesh& mesh, int region, ScissorResult& R) {
 tl::expected<ScissorResult, ScissorError> scissor(PanelMesh& mesh, VisibilityIndex& index, const Loop& drawn,
                                                   const ScissorOptions& opt) {
   const auto t0 = std::chrono::steady_clock::now();
+  auto lap = [last = t0]() mutable {  // milliseconds since the previous lap
+    const auto now = std::chrono::steady_clock::now();
+    const double ms = std::chrono::duration<double, std::milli>(now - last).count();
+    last = now;
+    return ms;
+  };
   // A left-handed frame cuts as its right-handed twin (the same points), with the index on the twin's plane.
   if (auto ok = check_plane(drawn.plane, {.allow_left_handed = true}); !ok)
     return tl::unexpected(ScissorError{ok.error(), -1});
@@ -113,6 +119,7 @@ tl::expected<ScissorResult, ScissorError> scissor(PanelMesh& mesh, VisibilityInd
   R.vertices_before = mesh.n_vertices();
   auto pts = checked_loop(index, loop, opt);
   if (!pts) return tl::unexpected(pts.error());
+  lap();
 
   // 1. Plan (read-only).
   auto plan = plan_seam(mesh, index, opt, *pts);
@@ -120,21 +127,29 @@ tl::expected<ScissorResult, ScissorError> scissor(PanelMesh& mesh, VisibilityInd
   R.largest_snap_mm = plan->largest_snap_mm;
   R.snapped_points = plan->snapped;
   R.tight_spots = plan->tight_spots;
+  R.step_ms.plan = lap();
 
   // 2. Apply: points, seam edges, Delaunay, refinement.
   Embedding embedding(mesh, index.plane(), opt);
   std::vector<VH> seam = embedding.insert_points(plan->locations);
   R.new_vertices = mesh.n_vertices() - R.vertices_before;
+  R.step_ms.insert = lap();
   if (auto ok = embedding.recover_seam(seam); !ok) return tl::unexpected(ok.error());
+  R.step_ms.recover = lap();
   embedding.make_delaunay();
+  R.step_ms.delaunay = lap();
   R.steiner_points = embedding.refine(seam);
-  R.smallest_new_angle_deg = embedding.smallest_angle_deg();
-  R.faces_under_bound = embedding.faces_under_deg(opt.min_angle_deg);
+  const auto angles = embedding.angle_stats(opt.min_angle_deg);
+  R.smallest_new_angle_deg = angles.smallest_deg;
+  R.faces_under_bound = angles.under_bound;
   if (R.faces_under_bound > 0) R.faces_in_thin_originals = embedding.thin_originals(opt.min_angle_deg, R.tight_spots);
+  R.step_ms.refine = lap();
 
   // 3. Separate the inside, then the index and normals.
   const Separated separated = separate_region(mesh, seam, embedding.constrained());
+  R.step_ms.separate = lap();
   embedding.finish(index, seam, separated.copies);
+  R.step_ms.finish = lap();
   const int region = separated.region;
   R.subpanel_region = region;
   R.loop_vertices = seam.size();

@@ -74,9 +74,10 @@ HH opposite_halfedge_in(const PanelMesh& m, FH f, VH v) {
   return HH();
 }
 
-// The smallest angle is the one opposite the shortest edge: one atan2, not three (this runs for every face the
-// refinement looks at).
-double min_angle_deg(const PanelMesh& m, FH f) {
+namespace {
+// The sine and cosine parts of f's smallest angle, the one opposite the shortest edge: |u × w| and u · w for the
+// edges u, w from that corner.
+std::pair<double, double> smallest_corner(const PanelMesh& m, FH f) {
   const auto vs = face_vertices(m, f);
   const glm::dvec3 p[3] = {pos(m, vs[0]), pos(m, vs[1]), pos(m, vs[2])};
   size_t k = 0;  // the corner opposite the shortest edge
@@ -89,7 +90,20 @@ double min_angle_deg(const PanelMesh& m, FH f) {
     }
   }
   const glm::dvec3 u = p[(k + 1) % 3] - p[k], w = p[(k + 2) % 3] - p[k];
-  return std::atan2(glm::length(glm::cross(u, w)), glm::dot(u, w)) * 180.0 / kPi;
+  return {glm::length(glm::cross(u, w)), glm::dot(u, w)};
+}
+}  // namespace
+
+// One atan2, not three (this runs for every face the refinement reports on).
+double min_angle_deg(const PanelMesh& m, FH f) {
+  const auto [s, c] = smallest_corner(m, f);
+  return std::atan2(s, c) * 180.0 / kPi;
+}
+
+// The smallest angle is at most 60°, so its cosine part is positive unless the face has no area.
+double min_angle_tan(const PanelMesh& m, FH f) {
+  const auto [s, c] = smallest_corner(m, f);
+  return c > 0 ? s / c : 0.0;
 }
 
 }  // namespace tapeline::geometry::scissor_steps

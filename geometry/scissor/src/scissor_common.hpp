@@ -81,5 +81,8 @@ HH opposite_halfedge_in(const PanelMesh& m, FH f, VH v);
 
 // Smallest corner angle of face f, degrees.
 double min_angle_deg(const PanelMesh& m, FH f);
+// The tangent of f's smallest angle (0 for a face without area): monotone in the angle, without atan2, for
+// comparisons against a bound's tangent in the refinement's inner loop.
+double min_angle_tan(const PanelMesh& m, FH f);
 
 }  // namespace tapeline::geometry::scissor_steps

@@ -58,9 +58,12 @@ struct ScissorOptions {
                                 // then needs ~9× the Steiner points on the 1M bench, for at most 0.05 mm)
   double snap_max_mm = 0.05;    // and never further than this from the drawn loop (on the plane), mm; 0 = never
                                 // snap, infinity = no cap (the rule before issue 18)
-  double occlusion_tolerance_mm = 0.05;    // the walked surface may be this far behind the first hit (mm)
-  bool make_delaunay = true;               // flip re-triangulated faces to constrained Delaunay
-  double refine_min_angle_deg = 10.0;      // refine (Steiner points) triangles with a smaller angle, degrees; 0 = off
+  double occlusion_tolerance_mm = 0.05;  // the walked surface may be this far behind the first hit (mm)
+  bool make_delaunay = true;             // flip re-triangulated faces to constrained Delaunay
+  // Refine (Steiner points) triangles with a smaller angle, degrees; 0 = off. 7 (7× the quality bound above), not
+  // the 10 before: on the 60k glove-box bench 10 needs 173 points (1.6 ms), 7 needs 102 (1.36 ms); most of them
+  // split original edges in graded shells around grid vertices the exact seam passes within a few tenths of a mm.
+  double refine_min_angle_deg = 7.0;
   size_t max_steiner_per_seam_vertex = 8;  // refinement budget, relative to the seam length
 };
 
@@ -89,7 +92,10 @@ struct ScissorResult {
   size_t new_vertices = 0;       // on the seam (loop crossings and corners)
   size_t steiner_points = 0;     // quality points: inside original faces, or seam midpoints
   size_t subpanel_boundary_loops = 0;
-  double cut_ms = 0.0;                        // time in scissor(), milliseconds
+  double cut_ms = 0.0;  // time in scissor(), milliseconds
+  struct StepTimes {    // cut_ms by step, milliseconds (the rest: checks, the frame)
+    double plan = 0, insert = 0, recover = 0, delaunay = 0, refine = 0, separate = 0, finish = 0;
+  } step_ms;
   std::vector<PanelMesh::VertexHandle> seam;  // the panel-side seam vertices, in loop order
 };
 
