@@ -334,8 +334,9 @@ tl::expected<MeshReport, std::string> load_mesh_into(const std::string& path, Pa
   } else {
     return tl::unexpected(path + ": unknown mesh format '" + ext + "' (use .obj, .ply, .stl or .off)");
   }
-  const bool text = format == "obj" || format == "off" || (format == "ply" && ply_is_ascii(path)) ||
-                    (format == "stl" && stl_is_ascii(path, size));
+  // (OFF: off_reader refuses non-finite values itself, with the line, in its one pass.)
+  const bool text =
+      format == "obj" || (format == "ply" && ply_is_ascii(path)) || (format == "stl" && stl_is_ascii(path, size));
   if (text)
     if (auto ok = check_text_numbers(path); !ok) return tl::unexpected(ok.error());
   // No element can take less than one byte, so the file size bounds every count.

@@ -103,9 +103,9 @@ tl::expected<OffCounts, std::string> read_header(OffLines& lines, const std::str
       (counts.size() == 3 && !parse_uint(counts[2], edges)))
     return tl::unexpected(lines.error("OFF counts must be 'vertices faces [edges]'"));
   if (c.faces == 0) return tl::unexpected(path + ": no faces (the OFF header declares 0)");
-  const uint64_t cap = file_size;  // no element takes less than kMin*Bytes: the file size bounds both counts
-  if (c.vertices > uint64_t(std::numeric_limits<int>::max()) || c.vertices > cap / kMinVertexBytes ||
-      c.faces > cap / kMinFaceBytes || c.vertices * kMinVertexBytes + c.faces * kMinFaceBytes > cap)
+  // No element takes less than kMin*Bytes: the file size bounds both counts.
+  if (c.vertices > uint64_t(std::numeric_limits<int>::max()) || c.vertices > file_size / kMinVertexBytes ||
+      c.faces > file_size / kMinFaceBytes || c.vertices * kMinVertexBytes + c.faces * kMinFaceBytes > file_size)
     return tl::unexpected(path + ": OFF header declares " + std::to_string(c.vertices) + " vertices and " +
                           std::to_string(c.faces) + " faces, more than the " + std::to_string(file_size) +
                           "-byte file can hold (truncated?)");
@@ -118,8 +118,8 @@ tl::expected<void, std::string> read_vertex(OffLines& lines, OpenMesh::IO::BaseI
   if (t.size() < 3) return tl::unexpected(lines.error("a vertex needs three numbers x y z"));
   for (std::size_t k = 0; k < 3; ++k)
     if (!parse_real(t[k], p[k]))
-      return tl::unexpected(lines.error("coordinate " + OffLines::quote(t[k]) +
-                                        " is not a finite number within single precision's range"));
+      return tl::unexpected(
+          lines.error("coordinate " + OffLines::quote(t[k]) + " is non-finite or beyond single precision's range"));
   importer.add_vertex(p);
   return {};
 }
