@@ -179,7 +179,12 @@ void repair_soup(TriangleSoup& s, const LoadOptions& opt, MeshReport& r) {
   {
     const double h = std::max(opt.weld_tolerance_mm, 1e-300);
     std::unordered_map<uint64_t, std::vector<uint32_t>> grid;
-    auto cell = [&](const glm::dvec3& p) { return glm::i64vec3(glm::floor(p / h)); };
+    // Cells beyond ±2^62 (coordinates ~1e28 at the default tolerance) share the outermost ones, so the cast and the
+    // ±1 neighbour steps stay within int64; the distance test below still decides every weld.
+    constexpr double kMaxCell = 4611686018427387904.0;  // 2^62
+    auto cell = [&](const glm::dvec3& p) {
+      return glm::i64vec3(glm::clamp(glm::floor(p / h), glm::dvec3(-kMaxCell), glm::dvec3(kMaxCell)));
+    };
     auto key = [](glm::i64vec3 c) {
       return (uint64_t(c.x) * 73856093ull) ^ (uint64_t(c.y) * 19349663ull) ^ (uint64_t(c.z) * 83492791ull);
     };
