@@ -145,7 +145,8 @@ TEST(FeatureCurves, NoisyScanPanel) {
 
 // The same design at a laser scan's resolution (1M faces, median edge ~1.4 mm): where a scan of a clay
 // model is, and where the mesh resolves its features (within the tolerance of all of the truth). The
-// acceptance: >= 0.95 / 0.95 and mean <= 0.2 mm (this version: 0.967 / 0.976, 0.096 mm; seed 5: 0.972 / 0.981).
+// acceptance: >= 0.95 / 0.95 and mean <= 0.2 mm (this version: 0.966 / 0.976, 0.096 mm; before the scan-speed work of
+// issue 17 0.967 / 0.976).
 TEST(FeatureCurves, NoisyScanPanelAtScanResolution) {
 #ifdef TAPELINE_SANITIZED
   GTEST_SKIP() << "4 min under ASan at -O0; NoisyScanPanel runs the same code at 60k faces there";

@@ -85,6 +85,16 @@ ClosestPointIndex::Hit ClosestPointIndex::closest(const glm::dvec3& p) const {
   const glm::dvec3 hi = gr.lo + gr.cell * glm::dvec3(double(gr.nx), double(gr.ny), double(gr.nz));
   const double outside = glm::length(glm::max(glm::dvec3(0.0), glm::max(gr.lo - p, p - hi)));
   const int max_ring = std::max({gr.nx, gr.ny, gr.nz});
+  // How far p lies inside its own cell from the cell's nearest side (0 when p is outside the grid): the
+  // cells not yet visited after ring r lie at least r cells plus this away. A triangle nearer than that
+  // touches a visited cell (it is listed in every cell its box meets), so the search may stop.
+  const glm::dvec3 in_cell = (p - gr.lo) / gr.cell - glm::dvec3(c);
+  double inset = 0.0;
+  if (outside == 0.0) {
+    inset = kInf;
+    for (int a = 0; a < 3; ++a) inset = std::min({inset, in_cell[a], 1.0 - in_cell[a]});
+    inset = std::clamp(inset, 0.0, 1.0) * gr.cell;
+  }
   for (int r = 0; r <= max_ring; ++r) {
     for (int z = c.z - r; z <= c.z + r; ++z) {
       if (z < 0 || z >= gr.nz) continue;
@@ -105,7 +115,7 @@ ClosestPointIndex::Hit ClosestPointIndex::closest(const glm::dvec3& p) const {
     }
     // Everything not yet visited lies in cells at least r + 1 rings out: at least r cells (plus the gap to
     // the grid when p is outside it) away.
-    if (best.distance_mm <= double(r) * gr.cell + outside) break;
+    if (best.distance_mm <= double(r) * gr.cell + std::max(outside, inset)) break;
   }
   return best;
 }

@@ -33,6 +33,9 @@ constexpr double kBevelEdges = 2.0;
 // A fillet found across a flat from a far boundary is a new one when it starts at least this far from it,
 // mm (nearer, it is the far boundary found again).
 constexpr double kPlateauMinMm = 1.0;
+// The gathered cylinder is this much wider than the windows it holds (their frames are orthonormal to
+// rounding, ~1e-16 relative: the slack only has to exceed that at a window's size), mm and mm².
+constexpr double kWindowSlackMm = 1e-6, kWindowSlackMm2 = 1e-6;
 // Border points handed to a thread at a time.
 constexpr std::size_t kRefineBlock = 64;
 
@@ -44,8 +47,10 @@ struct CrossSectionScratch {
   std::array<std::vector<double>, 6> prefix;  // their prefix sums (and of area · s, area · s², area · s · sin θ)
   std::vector<glm::dvec3> section;            // (s, h, area) of the faces in the cross-section window
   std::vector<uint32_t> section_faces, nearby, section_vertices;
-  std::vector<glm::dvec3> vsection;  // (s, h, 1) of the section faces' vertices (on the surface)
-  double local_face_mm = 0.0;        // the longest edge of the faces around the gathered point, mm
+  std::vector<glm::dvec3> vsection;    // (s, h, 1) of the section faces' vertices (on the surface)
+  std::vector<uint32_t> vertex_stamp;  // per mesh vertex: the vertex_round it was last listed in
+  uint32_t vertex_round = 0;
+  double local_face_mm = 0.0;  // the longest edge of the faces around the gathered point, mm
 };
 using Scratch = CrossSectionScratch;
 
@@ -60,6 +65,8 @@ CrossSection::CrossSection(const PanelMesh& mesh, const FaceTables& faces, const
   m_along = std::max(rho, 1.0);
   m_bin = o.profile_bin_mm;
   m_nbins = std::max(4, int(std::ceil(2.0 * m_w / m_bin)));
+  m_inv_ramp.assign(std::size_t(m_nbins) + 1, 0.0);
+  for (std::size_t k = 1; k < m_inv_ramp.size(); ++k) m_inv_ramp[k] = 1.0 / (double(k) * m_bin);
   glm::dvec3 lo(kInf), hi(-kInf);
   for (std::size_t i = 0; i < nf; ++i)
     if (alive[i]) {
@@ -70,9 +77,10 @@ CrossSection::CrossSection(const PanelMesh& mesh, const FaceTables& faces, const
                         [&](std::size_t i, glm::dvec3& a, glm::dvec3& b) { a = b = alive[i] ? fc[i] : lo; });
 }
 
-// Faces within a ball of radius W·√2 of p (any slab orientation of the two passes fits in it), and the
-// longest edge of the faces around p.
-void CrossSection::gather_nearby(Scratch& sc, const glm::dvec3& p) const {
+// Faces within a ball of radius W·√2 of p that can lie in a section window about p across any direction
+// perpendicular to n (both passes of refine_across take theirs so): within W of the tangent plane and
+// √(W² + along²) of p in it. And the longest edge of the faces around p.
+void CrossSection::gather_nearby(Scratch& sc, const glm::dvec3& p, const glm::dvec3& n) const {
   const double W = m_w;
   const auto& centroid_grid = m_centroid_grid;
   const auto& alive = m_faces.alive;
@@ -80,7 +88,9 @@ void CrossSection::gather_nearby(Scratch& sc, const glm::dvec3& p) const {
   const auto& fl = m_scan.longest_edge;
   auto& nearby = sc.nearby;
   auto& local_face_mm = sc.local_face_mm;
-  // Faces within a ball of radius W·√2 (any slab orientation of the two passes fits in it).
+  // Faces within a ball of radius W·√2, and the cylinder about n that holds every window perpendicular to n
+  // (a hair wider: the windows' frames are orthonormal to rounding).
+  const double in_plane2 = W * W + m_along * m_along + kWindowSlackMm2;
   nearby.clear();
   local_face_mm = 0.0;
   const glm::ivec3 a = centroid_grid.at(p - glm::dvec3(W)), b = centroid_grid.at(p + glm::dvec3(W));
@@ -91,8 +101,9 @@ void CrossSection::gather_nearby(Scratch& sc, const glm::dvec3& p) const {
         for (auto i = centroid_grid.start[k]; i < centroid_grid.start[k + 1]; ++i) {
           const uint32_t f = centroid_grid.items[i];
           if (!alive[f]) continue;
-          const double d2 = glm::dot(fc[f] - p, fc[f] - p);
-          if (d2 <= 2.0 * W * W) nearby.push_back(f);
+          const glm::dvec3 d = fc[f] - p;
+          const double d2 = glm::dot(d, d), h = glm::dot(d, n);
+          if (d2 <= 2.0 * W * W && std::abs(h) <= W + kWindowSlackMm && d2 - h * h <= in_plane2) nearby.push_back(f);
           if (d2 <= fl[f] * fl[f]) local_face_mm = std::max(local_face_mm, fl[f]);
         }
       }
@@ -149,9 +160,11 @@ CrossSection::RampFit CrossSection::fit_ramp(const Scratch& sc, double flat_mm) 
   const double local_face_mm = sc.local_face_mm;
   const auto& [P0, P1, P2, T0, T1, TT] = sc.prefix;
   int b1 = -1, b2 = -1;
-  double best_a = 0, best_b = 0;
+  // Least squares: sse = TT - r' A^-1 r = TT - q / det with q = r' adj(A) r, so the best pair has the largest
+  // q / det, compared without dividing (det > 0); the levels are solved for that pair alone.
+  double best_q = -1.0, best_det = 1.0;
+  double bA00 = 0, bA01 = 0, bA11 = 0, br0 = 0, br1 = 0;
   {
-    double best = kInf;
     // Our side's breakpoint lies near the border: within [-rho, 2 rho] of it, or two of the faces there
     // (the faces straddling a fillet's start make the curved class begin up to two faces early).
     const double reach_in = std::max(2.0 * rho, 2.0 * local_face_mm);
@@ -160,17 +173,17 @@ CrossSection::RampFit CrossSection::fit_ramp(const Scratch& sc, double flat_mm) 
     for (int k1 = k1lo; k1 <= k1hi; ++k1) {
       const double e1 = -W + k1 * bin;
       for (int k2 = k1; k2 < nbins; ++k2) {
-        const double e2 = -W + k2 * bin, len = e2 - e1;
         const auto K1 = std::size_t(k1), K2 = std::size_t(k2);
         const double wl = P0[K1], tl = T0[K1];
         const double wr = P0.back() - P0[K2], tr = T0.back() - T0[K2];
         double A00 = wl, A01 = 0, A11 = wr, r0 = tl, r1 = tr;
         if (k2 > k1) {
           // Mid bins: lambda = (s - e1) / len.
+          const double inv = m_inv_ramp[std::size_t(k2 - k1)];
           const double s0 = P0[K2] - P0[K1], s1 = P1[K2] - P1[K1], s2 = P2[K2] - P2[K1];
           const double m0 = T0[K2] - T0[K1], m1 = T1[K2] - T1[K1];
-          const double l1 = (s1 - e1 * s0) / len, l2 = (s2 - 2 * e1 * s1 + e1 * e1 * s0) / (len * len);
-          const double lt = (m1 - e1 * m0) / len;
+          const double l1 = (s1 - e1 * s0) * inv, l2 = (s2 - 2 * e1 * s1 + e1 * e1 * s0) * (inv * inv);
+          const double lt = (m1 - e1 * m0) * inv;
           A00 += s0 - 2 * l1 + l2;
           A01 += l1 - l2;
           A11 += l2;
@@ -179,19 +192,19 @@ CrossSection::RampFit CrossSection::fit_ramp(const Scratch& sc, double flat_mm) 
         }
         const double det = A00 * A11 - A01 * A01;
         if (!(det > 1e-18)) continue;
-        const double av = (A11 * r0 - A01 * r1) / det, bv = (A00 * r1 - A01 * r0) / det;
-        const double sse = TT.back() - 2 * (av * r0 + bv * r1) + av * av * A00 + 2 * av * bv * A01 + bv * bv * A11;
-        if (sse < best) {
-          best = sse;
+        const double q = A11 * r0 * r0 - 2 * A01 * r0 * r1 + A00 * r1 * r1;
+        if (q * best_det > best_q * det) {
+          best_q = q;
+          best_det = det;
           b1 = k1;
           b2 = k2;
-          best_a = av;
-          best_b = bv;
+          bA00 = A00, bA01 = A01, bA11 = A11, br0 = r0, br1 = r1;
         }
       }
     }
   }
-  return {.b1 = b1, .b2 = b2, .a = best_a, .b = best_b};
+  if (b1 < 0) return {};
+  return {.b1 = b1, .b2 = b2, .a = (bA11 * br0 - bA01 * br1) / best_det, .b = (bA00 * br1 - bA01 * br0) / best_det};
 }
 
 // The section's vertices (in the same window): they lie on the surface, where the face centroids of a
@@ -207,10 +220,19 @@ const std::vector<glm::dvec3>& CrossSection::vertex_section(Scratch& sc, const g
   auto& ids = sc.section_vertices;
   vs.clear();
   ids.clear();
+  // Each vertex once (a stamp per vertex, not a sort of every corner), in index order.
+  if (sc.vertex_stamp.size() != mesh.n_vertices() || sc.vertex_round == UINT32_MAX) {
+    sc.vertex_stamp.assign(mesh.n_vertices(), 0);
+    sc.vertex_round = 0;
+  }
+  const uint32_t round = ++sc.vertex_round;
   for (const uint32_t f : section_faces)
-    for (const uint32_t v : fv[f]) ids.push_back(v);
+    for (const uint32_t v : fv[f])
+      if (sc.vertex_stamp[v] != round) {
+        sc.vertex_stamp[v] = round;
+        ids.push_back(v);
+      }
   std::sort(ids.begin(), ids.end());
-  ids.erase(std::unique(ids.begin(), ids.end()), ids.end());
   for (const uint32_t v : ids) {
     const glm::dvec3 d = g(mesh.point(PanelMesh::VertexHandle(int(v)))) - p;
     const double sv = glm::dot(d, u);
@@ -241,7 +263,7 @@ Refined CrossSection::refine_once(Scratch& sc, const glm::dvec3& p, const glm::d
   std::fill(sc.btt.begin(), sc.btt.end(), 0.0);
   sc.section.clear();
   sc.section_faces.clear();
-  if (gather) gather_nearby(sc, p);
+  if (gather) gather_nearby(sc, p, n);
   bin_profile(sc, p, u, n, t, flat_mm);
   if (sc.prefix[0].back() <= 0) return r;
   const RampFit fit = fit_ramp(sc, flat_mm);

@@ -61,7 +61,7 @@ class CrossSection {
                         glm::dvec3& far, double flat_mm) const;
   Refined refine_once(CrossSectionScratch& sc, const glm::dvec3& p, const glm::dvec3& u, const glm::dvec3& n,
                       glm::dvec3* far_normal, bool gather, double flat_mm) const;
-  void gather_nearby(CrossSectionScratch& sc, const glm::dvec3& p) const;
+  void gather_nearby(CrossSectionScratch& sc, const glm::dvec3& p, const glm::dvec3& n) const;
   void bin_profile(CrossSectionScratch& sc, const glm::dvec3& p, const glm::dvec3& u, const glm::dvec3& n,
                    const glm::dvec3& t, double flat_mm) const;
   [[nodiscard]] RampFit fit_ramp(const CrossSectionScratch& sc, double flat_mm) const;
@@ -77,6 +77,7 @@ class CrossSection {
   double m_along;  // the window's half-width along the border, mm
   double m_bin;    // profile bin, mm
   int m_nbins;
+  std::vector<double> m_inv_ramp;  // 1 / (k bins' width) for a ramp k bins wide, 1/mm
   detail::Grid3 m_centroid_grid;
 };
 

@@ -73,9 +73,12 @@ void average_normals(const FaceTables& faces, int threads, ScanTables& s) {
   const auto& alive = faces.alive;
   const auto& ff = s.neighbours;
   const auto& fc = s.centroid;
-  const double rho = s.rho;
+  const double rho2 = s.rho * s.rho;
   s.averaged_normal.assign(nf, glm::dvec3(0.0));
   auto& sn = s.averaged_normal;
+  // Area-weighted normals, read once per face reached.
+  std::vector<glm::dvec3> weighted(nf);
+  for (std::size_t i = 0; i < nf; ++i) weighted[i] = fa[i] * fn[i];
   struct Walk {
     std::vector<uint32_t> stamp, queue;  // stamp[f] = i + 1: f reached from face i
   };
@@ -91,13 +94,14 @@ void average_normals(const FaceTables& faces, int threads, ScanTables& s) {
       stamp[i] = uint32_t(i + 1);
       for (std::size_t q = 0; q < queue.size(); ++q) {
         const uint32_t f = queue[q];
-        sum += fa[f] * fn[f];
+        sum += weighted[f];
         for (const int32_t o2 : ff[f]) {
           if (o2 < 0) continue;
           const auto gidx = uint32_t(o2);
           if (stamp[gidx] == uint32_t(i + 1) || !alive[gidx]) continue;
           stamp[gidx] = uint32_t(i + 1);
-          if (glm::length(fc[gidx] - fc[i]) <= rho) queue.push_back(gidx);
+          const glm::dvec3 d = fc[gidx] - fc[i];
+          if (glm::dot(d, d) <= rho2) queue.push_back(gidx);
         }
       }
       const double l = glm::length(sum);

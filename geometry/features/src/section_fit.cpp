@@ -104,12 +104,30 @@ double arc_cost(const std::vector<glm::dvec3>& pts, const Corner& k, double reac
   return sum;
 }
 
-// The radius in [0, r_max] of least cost: a coarse scan, then a golden-section search around its best.
+// The golden-section search stops when the radius is bracketed this closely, mm: a radius's error moves the
+// tangent points by about as much (times tan(turn / 2) <= 1 for the turns of a fillet), far under the
+// positions' noise (a scan's 0.05 mm) and the 0.5 mm the curves are matched to.
+constexpr double kRadiusToleranceMm = 1e-3;
+
+// Later rounds move the lines by a fraction of the noise: their coarse scan covers this many steps either side
+// of the last round's radius (a step is r_max / 24, ~0.3 mm on a 4 mm fillet) instead of all of [0, r_max].
+constexpr int kLocalScanSteps = 3;
+// A round that moves both tangent points less than this ends the refits, mm (the next would move them less).
+constexpr double kConvergedMm = 1e-3;
+
+// The radius in [0, r_max] of least cost: a coarse scan (of the whole range, or only of kLocalScanSteps steps
+// about `around` when that is >= 0), then a golden-section search around its best.
 template <typename Cost>
-double best_radius(double r_max, Cost&& cost) {
+double best_radius(double r_max, double around, Cost&& cost) {
   constexpr int kScan = 24;
+  int k_lo = 0, k_hi = kScan;
+  if (around >= 0) {
+    const int kc = int(std::lround(around / r_max * kScan));
+    k_lo = std::clamp(kc - kLocalScanSteps, 0, kScan);
+    k_hi = std::clamp(kc + kLocalScanSteps, 0, kScan);
+  }
   double best_r = 0.0, best_c = kInf;
-  for (int k = 0; k <= kScan; ++k) {
+  for (int k = k_lo; k <= k_hi; ++k) {
     const double r = r_max * double(k) / kScan;
     const double c = cost(r);
     if (c < best_c) {
@@ -120,7 +138,7 @@ double best_radius(double r_max, Cost&& cost) {
   double lo = std::max(0.0, best_r - r_max / kScan), hi = best_r + r_max / kScan;
   constexpr double kGolden = 0.6180339887498949;
   double x1 = hi - kGolden * (hi - lo), x2 = lo + kGolden * (hi - lo), c1 = cost(x1), c2 = cost(x2);
-  for (int it = 0; it < 20; ++it) {
+  for (int it = 0; it < 20 && hi - lo > kRadiusToleranceMm; ++it) {
     if (c1 < c2) {
       hi = x2;
       x2 = x1;
@@ -145,6 +163,21 @@ SectionFit fit_section(const std::vector<glm::dvec3>& pts, double e1, double e2,
   glm::dvec2 T1(e1, 0.0), T2(e2, 0.0);
   glm::dvec2 d2_prev(0.0);
   bool have_t2_dir = false;
+  // The last round's corner and radius: the F statistic is computed once, for the round returned.
+  Corner last{};
+  double last_r = 0.0;
+  auto finish = [&] {
+    if (!out.ok) return out;
+    // The arc's one parameter against the corner, on the same points: F = (SSE_0 - SSE_r) / (SSE_r / (n - 5))
+    // (two lines and r: five parameters), with area weights normalised to a mean of one.
+    double wsum = 0.0;
+    int n = 0;
+    const double sse_r = arc_cost(pts, last, reach, last_r, last_r, &wsum, &n);
+    const double sse_0 = arc_cost(pts, last, reach, 0.0, last_r, nullptr, nullptr);
+    out.corner_gain = kInf;
+    if (n > 6 && wsum > 0 && sse_r > 0) out.corner_gain = (sse_0 - sse_r) / (sse_r / double(n - 5));
+    return out;
+  };
   for (int iter = 0; iter < 3; ++iter) {
     const glm::dvec2 t1 = T1, t2 = T2, d2p = d2_prev;
     const bool use_dir = have_t2_dir;
@@ -155,27 +188,24 @@ SectionFit fit_section(const std::vector<glm::dvec3>& pts, double e1, double e2,
       const double a = glm::dot(glm::dvec2(q.x, q.y) - t2, d2p);
       return a >= 0 && a <= reach;
     });
-    if (!L1.ok || !L2.ok) return out;
+    if (!L1.ok || !L2.ok) return finish();
     const Corner k = corner_of(L1, L2);
-    if (!k.ok) return out;
+    if (!k.ok) return finish();
     const double r_max = std::max(2.0 * (e2 - e1) / std::max(k.turn, kMinTurnRad), 1.0);
-    const double r = best_radius(r_max, [&](double rr) { return arc_cost(pts, k, reach, rr, rr, nullptr, nullptr); });
+    const double r = best_radius(r_max, iter == 0 ? -1.0 : last_r,
+                                 [&](double rr) { return arc_cost(pts, k, reach, rr, rr, nullptr, nullptr); });
     const double dt = r * k.tan_half;
     T1 = k.x - dt * k.d1;
     T2 = k.x + dt * k.d2;
+    const bool converged = iter > 0 && glm::length(T1 - t1) < kConvergedMm && glm::length(T2 - t2) < kConvergedMm;
     d2_prev = k.d2;
     have_t2_dir = true;
-    // The arc's one parameter against the corner, on the same points: F = (SSE_0 - SSE_r) / (SSE_r / (n - 5))
-    // (two lines and r: five parameters), with area weights normalised to a mean of one.
-    double wsum = 0.0;
-    int n = 0;
-    const double sse_r = arc_cost(pts, k, reach, r, r, &wsum, &n);
-    const double sse_0 = arc_cost(pts, k, reach, 0.0, r, nullptr, nullptr);
-    double gain = kInf;
-    if (n > 6 && wsum > 0 && sse_r > 0) gain = (sse_0 - sse_r) / (sse_r / double(n - 5));
-    out = {.ok = true, .t1 = T1, .t2 = T2, .corner = k.x, .radius = r, .turn = k.turn, .corner_gain = gain};
+    out = {.ok = true, .t1 = T1, .t2 = T2, .corner = k.x, .radius = r, .turn = k.turn, .corner_gain = 0.0};
+    last = k;
+    last_r = r;
+    if (converged) break;
   }
-  return out;
+  return finish();
 }
 
 }  // namespace tapeline::geometry::feature_steps
