@@ -50,6 +50,8 @@ struct ClosestPointIndex::Impl {
 ClosestPointIndex::ClosestPointIndex(const PanelMesh& mesh) : m_impl(std::make_unique<Impl>()) {
   glm::dvec3 lo(kInf), hi(-kInf);
   double edge_sum = 0.0;
+  m_impl->tris.reserve(mesh.n_faces());
+  m_impl->face_ids.reserve(mesh.n_faces());
   for (auto f : mesh.faces()) {
     if (mesh.status(f).deleted()) continue;
     std::array<glm::dvec3, 3> t;

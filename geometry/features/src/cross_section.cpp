@@ -42,13 +42,14 @@ constexpr std::size_t kRefineBlock = 64;
 }  // namespace
 
 // One per thread: the fits' working storage.
-struct CrossSectionScratch {
+struct alignas(64) CrossSectionScratch {      // (own cache lines: one per worker)
   std::vector<double> bw, bt, btt;            // per profile bin: area, area · sin θ, area · sin² θ
   std::array<std::vector<double>, 6> prefix;  // their prefix sums (and of area · s, area · s², area · s · sin θ)
   std::vector<glm::dvec3> section;            // (s, h, area) of the faces in the cross-section window
-  std::vector<uint32_t> section_faces, nearby, section_vertices;
-  std::vector<glm::dvec3> vsection;    // (s, h, 1) of the section faces' vertices (on the surface)
-  std::vector<uint32_t> vertex_stamp;  // per mesh vertex: the vertex_round it was last listed in
+  std::vector<uint32_t> section_faces, section_vertices;  // faces (their indices) and vertices of the section
+  std::vector<uint32_t> nearby;                           // the gathered faces: indices into the face records
+  std::vector<glm::dvec3> vsection;                       // (s, h, 1) of the section faces' vertices (on the surface)
+  std::vector<uint32_t> vertex_stamp;                     // per mesh vertex: the vertex_round it was last listed in
   uint32_t vertex_round = 0;
   double local_face_mm = 0.0;  // the longest edge of the faces around the gathered point, mm
 };
@@ -73,8 +74,25 @@ CrossSection::CrossSection(const PanelMesh& mesh, const FaceTables& faces, const
       lo = glm::min(lo, fc[i]);
       hi = glm::max(hi, fc[i]);
     }
-  m_centroid_grid.build(nf, lo, hi, m_w,
+  m_centroid_grid.build(nf, lo, hi, 0.5 * m_w,
                         [&](std::size_t i, glm::dvec3& a, glm::dvec3& b) { a = b = alive[i] ? fc[i] : lo; });
+  // The live faces' data in the grid's order: a gather reads its cells' faces from one stretch of memory.
+  const auto& grid = m_centroid_grid;
+  m_cell_start.assign(grid.start.size(), 0);
+  m_records.reserve(grid.items.size());
+  for (std::size_t k = 0; k + 1 < grid.start.size(); ++k) {
+    m_cell_start[k] = uint32_t(m_records.size());
+    for (auto i = grid.start[k]; i < grid.start[k + 1]; ++i) {
+      const uint32_t f = grid.items[i];
+      if (alive[f])
+        m_records.push_back({.centroid = fc[f],
+                             .normal = faces.normal[f],
+                             .area = faces.area[f],
+                             .longest_edge = scan.longest_edge[f],
+                             .face = f});
+    }
+  }
+  m_cell_start.back() = uint32_t(m_records.size());
 }
 
 // Faces within a ball of radius W·√2 of p that can lie in a section window about p across any direction
@@ -83,9 +101,6 @@ CrossSection::CrossSection(const PanelMesh& mesh, const FaceTables& faces, const
 void CrossSection::gather_nearby(Scratch& sc, const glm::dvec3& p, const glm::dvec3& n) const {
   const double W = m_w;
   const auto& centroid_grid = m_centroid_grid;
-  const auto& alive = m_faces.alive;
-  const auto& fc = m_scan.centroid;
-  const auto& fl = m_scan.longest_edge;
   auto& nearby = sc.nearby;
   auto& local_face_mm = sc.local_face_mm;
   // Faces within a ball of radius W·√2, and the cylinder about n that holds every window perpendicular to n
@@ -98,13 +113,12 @@ void CrossSection::gather_nearby(Scratch& sc, const glm::dvec3& p, const glm::dv
     for (int y = a.y; y <= b.y; ++y)
       for (int x = a.x; x <= b.x; ++x) {
         const std::size_t k = centroid_grid.id(x, y, z);
-        for (auto i = centroid_grid.start[k]; i < centroid_grid.start[k + 1]; ++i) {
-          const uint32_t f = centroid_grid.items[i];
-          if (!alive[f]) continue;
-          const glm::dvec3 d = fc[f] - p;
+        for (auto i = m_cell_start[k]; i < m_cell_start[k + 1]; ++i) {
+          const FaceRecord& r = m_records[i];
+          const glm::dvec3 d = r.centroid - p;
           const double d2 = glm::dot(d, d), h = glm::dot(d, n);
-          if (d2 <= 2.0 * W * W && std::abs(h) <= W + kWindowSlackMm && d2 - h * h <= in_plane2) nearby.push_back(f);
-          if (d2 <= fl[f] * fl[f]) local_face_mm = std::max(local_face_mm, fl[f]);
+          if (d2 <= 2.0 * W * W && std::abs(h) <= W + kWindowSlackMm && d2 - h * h <= in_plane2) nearby.push_back(i);
+          if (d2 <= r.longest_edge * r.longest_edge) local_face_mm = std::max(local_face_mm, r.longest_edge);
         }
       }
 }
@@ -115,29 +129,28 @@ void CrossSection::bin_profile(Scratch& sc, const glm::dvec3& p, const glm::dvec
                                const glm::dvec3& t, double flat_mm) const {
   const double W = m_w, along = m_along, bin = m_bin;
   const int nbins = m_nbins;
-  const auto& fn = m_faces.normal;
-  const auto& fa = m_faces.area;
-  const auto& fc = m_scan.centroid;
   auto& bw = sc.bw;
   auto& bt = sc.bt;
   auto& btt = sc.btt;
   auto& section = sc.section;
   auto& section_faces = sc.section_faces;
   const auto& nearby = sc.nearby;
-  for (const uint32_t f : nearby) {
-    const glm::dvec3 d = fc[f] - p;
+  for (const uint32_t i : nearby) {
+    const FaceRecord& r = m_records[i];
+    const glm::dvec3 d = r.centroid - p;
     const double s = glm::dot(d, u);
     if (std::abs(glm::dot(d, t)) > along || std::abs(s) >= W || s < -flat_mm || std::abs(glm::dot(d, n)) > W) continue;
-    const double nu = glm::dot(fn[f], u), nn = glm::dot(fn[f], n);
+    const double nu = glm::dot(r.normal, u), nn = glm::dot(r.normal, n);
     // sin θ, not θ: across a circular fillet from a flat side, sin θ grows linearly with the
-    // distance s along the flat side's tangent (s = r sin θ), so flat–ramp–flat is exact there.
-    const double theta = nu / std::max(std::hypot(nu, nn), 1e-12);
+    // distance s along the flat side's tangent (s = r sin θ), so flat–ramp–flat is exact there. (nu, nn are
+    // parts of a unit vector: the plain root cannot overflow.)
+    const double theta = nu / std::max(std::sqrt(nu * nu + nn * nn), 1e-12);
     const auto bi = std::size_t(std::clamp(int((s + W) / bin), 0, nbins - 1));
-    section.push_back({s, glm::dot(d, n), fa[f]});
-    section_faces.push_back(f);
-    bw[bi] += fa[f];
-    bt[bi] += fa[f] * theta;
-    btt[bi] += fa[f] * theta * theta;
+    section.push_back({s, glm::dot(d, n), r.area});
+    section_faces.push_back(r.face);
+    bw[bi] += r.area;
+    bt[bi] += r.area * theta;
+    btt[bi] += r.area * theta * theta;
   }
   // Prefix sums over bins (bin centre s_j), for the flat–ramp–flat least squares.
   auto& [P0, P1, P2, T0, T1, TT] = sc.prefix;  // element 0 stays 0
@@ -153,58 +166,84 @@ void CrossSection::bin_profile(Scratch& sc, const glm::dvec3& p, const glm::dvec
   }
 }
 
+namespace {
+
+// The flat–ramp–flat least squares of one pair of breakpoints (bins k1 <= k2) from the profile's prefix sums:
+// levels (a, b) solve A (a, b)' = r; sse = TT - r' A^-1 r = TT - q / det with q = r' adj(A) r, so the best pair
+// has the largest q / det (compared without dividing: det > 0).
+struct RampPair {
+  bool ok = false;
+  double q = 0, det = 1, A00 = 0, A01 = 0, A11 = 0, r0 = 0, r1 = 0;
+  // Whether this pair fits better than `o` (strictly).
+  [[nodiscard]] bool beats(const RampPair& o) const { return ok && (!o.ok || q * o.det > o.q * det); }
+};
+
+RampPair ramp_pair(const std::array<std::vector<double>, 6>& prefix, const std::vector<double>& inv_ramp, double W,
+                   double bin, int k1, int k2) {
+  const auto& [P0, P1, P2, T0, T1, TT] = prefix;
+  const double e1 = -W + k1 * bin;
+  const auto K1 = std::size_t(k1), K2 = std::size_t(k2);
+  RampPair p;
+  p.A00 = P0[K1];
+  p.A11 = P0.back() - P0[K2];
+  p.r0 = T0[K1];
+  p.r1 = T0.back() - T0[K2];
+  if (k2 > k1) {
+    // Mid bins: lambda = (s - e1) / len.
+    const double inv = inv_ramp[std::size_t(k2 - k1)];
+    const double s0 = P0[K2] - P0[K1], s1 = P1[K2] - P1[K1], s2 = P2[K2] - P2[K1];
+    const double m0 = T0[K2] - T0[K1], m1 = T1[K2] - T1[K1];
+    const double l1 = (s1 - e1 * s0) * inv, l2 = (s2 - 2 * e1 * s1 + e1 * e1 * s0) * (inv * inv);
+    const double lt = (m1 - e1 * m0) * inv;
+    p.A00 += s0 - 2 * l1 + l2;
+    p.A01 += l1 - l2;
+    p.A11 += l2;
+    p.r0 += m0 - lt;
+    p.r1 += lt;
+  }
+  p.det = p.A00 * p.A11 - p.A01 * p.A01;
+  p.ok = p.det > 1e-18;
+  if (p.ok) p.q = p.A11 * p.r0 * p.r0 - 2 * p.A01 * p.r0 * p.r1 + p.A00 * p.r1 * p.r1;
+  return p;
+}
+
+// The ramp fit's search: every kRampCoarse-th pair of breakpoints, then every pair within kRampCoarse bins of
+// the best of those (the least squares vary smoothly with the breakpoints: a profile's noise moves the best pair
+// by a bin or two, not across the window).
+constexpr int kRampCoarse = 2;
+
+}  // namespace
+
 // Flat–ramp–flat least squares over the bins: breakpoints b1 <= b2, levels a (ours) and b.
 CrossSection::RampFit CrossSection::fit_ramp(const Scratch& sc, double flat_mm) const {
   const double W = m_w, bin = m_bin, rho = m_scan.rho;
   const int nbins = m_nbins;
-  const double local_face_mm = sc.local_face_mm;
-  const auto& [P0, P1, P2, T0, T1, TT] = sc.prefix;
+  // Our side's breakpoint lies near the border: within [-rho, 2 rho] of it, or two of the faces there
+  // (the faces straddling a fillet's start make the curved class begin up to two faces early).
+  const double reach_in = std::max(2.0 * rho, 2.0 * sc.local_face_mm);
+  const int k1lo = std::max(1, int((W - std::min(rho, flat_mm)) / bin) + 1),
+            k1hi = std::min(nbins - 1, int((W + reach_in) / bin));
   int b1 = -1, b2 = -1;
-  // Least squares: sse = TT - r' A^-1 r = TT - q / det with q = r' adj(A) r, so the best pair has the largest
-  // q / det, compared without dividing (det > 0); the levels are solved for that pair alone.
-  double best_q = -1.0, best_det = 1.0;
-  double bA00 = 0, bA01 = 0, bA11 = 0, br0 = 0, br1 = 0;
-  {
-    // Our side's breakpoint lies near the border: within [-rho, 2 rho] of it, or two of the faces there
-    // (the faces straddling a fillet's start make the curved class begin up to two faces early).
-    const double reach_in = std::max(2.0 * rho, 2.0 * local_face_mm);
-    const int k1lo = std::max(1, int((W - std::min(rho, flat_mm)) / bin) + 1),
-              k1hi = std::min(nbins - 1, int((W + reach_in) / bin));
-    for (int k1 = k1lo; k1 <= k1hi; ++k1) {
-      const double e1 = -W + k1 * bin;
-      for (int k2 = k1; k2 < nbins; ++k2) {
-        const auto K1 = std::size_t(k1), K2 = std::size_t(k2);
-        const double wl = P0[K1], tl = T0[K1];
-        const double wr = P0.back() - P0[K2], tr = T0.back() - T0[K2];
-        double A00 = wl, A01 = 0, A11 = wr, r0 = tl, r1 = tr;
-        if (k2 > k1) {
-          // Mid bins: lambda = (s - e1) / len.
-          const double inv = m_inv_ramp[std::size_t(k2 - k1)];
-          const double s0 = P0[K2] - P0[K1], s1 = P1[K2] - P1[K1], s2 = P2[K2] - P2[K1];
-          const double m0 = T0[K2] - T0[K1], m1 = T1[K2] - T1[K1];
-          const double l1 = (s1 - e1 * s0) * inv, l2 = (s2 - 2 * e1 * s1 + e1 * e1 * s0) * (inv * inv);
-          const double lt = (m1 - e1 * m0) * inv;
-          A00 += s0 - 2 * l1 + l2;
-          A01 += l1 - l2;
-          A11 += l2;
-          r0 += m0 - lt;
-          r1 += lt;
-        }
-        const double det = A00 * A11 - A01 * A01;
-        if (!(det > 1e-18)) continue;
-        const double q = A11 * r0 * r0 - 2 * A01 * r0 * r1 + A00 * r1 * r1;
-        if (q * best_det > best_q * det) {
-          best_q = q;
-          best_det = det;
-          b1 = k1;
-          b2 = k2;
-          bA00 = A00, bA01 = A01, bA11 = A11, br0 = r0, br1 = r1;
-        }
-      }
-    }
+  RampPair best;
+  auto consider = [&](int k1, int k2) {
+    const RampPair p = ramp_pair(sc.prefix, m_inv_ramp, W, bin, k1, k2);
+    if (!p.beats(best)) return;
+    best = p;
+    b1 = k1;
+    b2 = k2;
+  };
+  for (int k1 = k1lo; k1 <= k1hi; k1 += kRampCoarse)
+    for (int k2 = k1; k2 < nbins; k2 += kRampCoarse) consider(k1, k2);
+  if (b1 >= 0) {
+    const int c1 = b1, c2 = b2;
+    for (int k1 = std::max(k1lo, c1 - kRampCoarse); k1 <= std::min(k1hi, c1 + kRampCoarse); ++k1)
+      for (int k2 = std::max(k1, c2 - kRampCoarse); k2 <= std::min(nbins - 1, c2 + kRampCoarse); ++k2) consider(k1, k2);
   }
   if (b1 < 0) return {};
-  return {.b1 = b1, .b2 = b2, .a = (bA11 * br0 - bA01 * br1) / best_det, .b = (bA00 * br1 - bA01 * br0) / best_det};
+  return {.b1 = b1,
+          .b2 = b2,
+          .a = (best.A11 * best.r0 - best.A01 * best.r1) / best.det,
+          .b = (best.A00 * best.r1 - best.A01 * best.r0) / best.det};
 }
 
 // The section's vertices (in the same window): they lie on the surface, where the face centroids of a

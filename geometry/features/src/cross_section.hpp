@@ -16,6 +16,7 @@
 #include <glm/glm.hpp>
 
 #include <cstddef>
+#include <cstdint>
 #include <vector>
 
 namespace tapeline::geometry::feature_steps {
@@ -79,6 +80,14 @@ class CrossSection {
   int m_nbins;
   std::vector<double> m_inv_ramp;  // 1 / (k bins' width) for a ramp k bins wide, 1/mm
   detail::Grid3 m_centroid_grid;
+  // A live face's data, stored in the centroid grid's cell order (m_cell_start[k]: cell k's first).
+  struct FaceRecord {
+    glm::dvec3 centroid, normal;  // mm; unit
+    double area, longest_edge;    // mm², mm
+    uint32_t face;                // the face's index
+  };
+  std::vector<FaceRecord> m_records;
+  std::vector<uint32_t> m_cell_start;
 };
 
 // The refined points as curves: runs of good points per chain (typed sharp by majority), the far boundaries

@@ -72,15 +72,18 @@ EdgeDihedrals edge_dihedrals(const PanelMesh& mesh, const FaceTables& faces, con
   const double flat_cos = std::cos(kFlatToRoundingDeg * kPi / 180.0);
   std::vector<std::array<std::size_t, 3>> edge_counts(worker_count(ne, o.threads, kFaceBlock), {0, 0, 0});
   parallel_blocks(ne, o.threads, kFaceBlock, [&](std::size_t worker, std::size_t begin, std::size_t end) {
+    // Counted here and added once per block (the workers' counters share a cache line).
+    std::array<std::size_t, 3> counts{0, 0, 0};
     for (std::size_t i = begin; i < end; ++i) {
       const auto [f0, f1] = interior_faces(mesh, faces.alive, PanelMesh::EdgeHandle{int(i)});
       if (!f0.is_valid()) continue;
       const double c = std::clamp(glm::dot(fn[std::size_t(f0.idx())], fn[std::size_t(f1.idx())]), -1.0, 1.0);
       dihedral_cos[i] = c;
-      ++edge_counts[worker][0];
-      edge_counts[worker][1] += c > exact_cos;
-      edge_counts[worker][2] += c > flat_cos;
+      ++counts[0];
+      counts[1] += c > exact_cos;
+      counts[2] += c > flat_cos;
     }
+    for (std::size_t k = 0; k < 3; ++k) edge_counts[worker][k] += counts[k];
   });
   for (const auto& c : edge_counts) {
     out.interior += c[0];

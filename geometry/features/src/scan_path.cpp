@@ -76,10 +76,26 @@ void average_normals(const FaceTables& faces, int threads, ScanTables& s) {
   const double rho2 = s.rho * s.rho;
   s.averaged_normal.assign(nf, glm::dvec3(0.0));
   auto& sn = s.averaged_normal;
-  // Area-weighted normals, read once per face reached.
-  std::vector<glm::dvec3> weighted(nf);
-  for (std::size_t i = 0; i < nf; ++i) weighted[i] = fa[i] * fn[i];
-  struct Walk {
+  // Per face, what a walk reads of it, side by side: its centroid, its area-weighted normal, its live
+  // neighbours (-1: none or dead).
+  struct WalkFace {
+    glm::dvec3 centroid, weighted;
+    std::array<int32_t, 3> next;
+  };
+  std::vector<WalkFace> wf(nf);
+  parallel_blocks(nf, threads, kFaceBlock, [&](std::size_t, std::size_t begin, std::size_t end) {
+    for (std::size_t i = begin; i < end; ++i) {
+      wf[i].centroid = fc[i];
+      wf[i].weighted = fa[i] * fn[i];
+      for (std::size_t k = 0; k < 3; ++k) {
+        const int32_t o2 = ff[i][k];
+        wf[i].next[k] = o2 >= 0 && alive[std::size_t(o2)] ? o2 : -1;
+      }
+    }
+  });
+  // One per worker, on cache lines of its own: the queue's end moves with every face reached, and another
+  // worker's vector headers on the same line would bounce it between the cores (the walks did not scale).
+  struct alignas(64) Walk {
     std::vector<uint32_t> stamp, queue;  // stamp[f] = i + 1: f reached from face i
   };
   std::vector<Walk> walks(worker_count(nf, threads, kFaceBlock));
@@ -91,16 +107,18 @@ void average_normals(const FaceTables& faces, int threads, ScanTables& s) {
       if (!alive[i]) continue;
       glm::dvec3 sum(0.0);
       queue.assign(1, uint32_t(i));
-      stamp[i] = uint32_t(i + 1);
+      const auto mark = uint32_t(i + 1);
+      stamp[i] = mark;
+      const glm::dvec3 ci = wf[i].centroid;
       for (std::size_t q = 0; q < queue.size(); ++q) {
-        const uint32_t f = queue[q];
-        sum += weighted[f];
-        for (const int32_t o2 : ff[f]) {
+        const WalkFace& f = wf[queue[q]];
+        sum += f.weighted;
+        for (const int32_t o2 : f.next) {
           if (o2 < 0) continue;
           const auto gidx = uint32_t(o2);
-          if (stamp[gidx] == uint32_t(i + 1) || !alive[gidx]) continue;
-          stamp[gidx] = uint32_t(i + 1);
-          const glm::dvec3 d = fc[gidx] - fc[i];
+          if (stamp[gidx] == mark) continue;
+          stamp[gidx] = mark;
+          const glm::dvec3 d = wf[gidx].centroid - ci;
           if (glm::dot(d, d) <= rho2) queue.push_back(gidx);
         }
       }

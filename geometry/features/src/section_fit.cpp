@@ -112,13 +112,14 @@ constexpr double kRadiusToleranceMm = 1e-3;
 // Later rounds move the lines by a fraction of the noise: their coarse scan covers this many steps either side
 // of the last round's radius (a step is r_max / 24, ~0.3 mm on a 4 mm fillet) instead of all of [0, r_max].
 constexpr int kLocalScanSteps = 3;
-// A round that moves both tangent points less than this ends the refits, mm (the next would move them less).
-constexpr double kConvergedMm = 1e-3;
+// The rounds before the last only place the side lines' windows for the next (a point more or less in a window
+// of 2 normal radii): their radius is the coarse scan's best, r_max / 24 apart. (Where a later round fails, the
+// returned round's radius is searched precisely then.)
 
 // The radius in [0, r_max] of least cost: a coarse scan (of the whole range, or only of kLocalScanSteps steps
-// about `around` when that is >= 0), then a golden-section search around its best.
+// about `around` when that is >= 0), then (when `precise`) a golden-section search around its best.
 template <typename Cost>
-double best_radius(double r_max, double around, Cost&& cost) {
+double best_radius(double r_max, double around, bool precise, Cost&& cost) {
   constexpr int kScan = 24;
   int k_lo = 0, k_hi = kScan;
   if (around >= 0) {
@@ -135,6 +136,7 @@ double best_radius(double r_max, double around, Cost&& cost) {
       best_r = r;
     }
   }
+  if (!precise) return best_r;
   double lo = std::max(0.0, best_r - r_max / kScan), hi = best_r + r_max / kScan;
   constexpr double kGolden = 0.6180339887498949;
   double x1 = hi - kGolden * (hi - lo), x2 = lo + kGolden * (hi - lo), c1 = cost(x1), c2 = cost(x2);
@@ -166,8 +168,19 @@ SectionFit fit_section(const std::vector<glm::dvec3>& pts, double e1, double e2,
   // The last round's corner and radius: the F statistic is computed once, for the round returned.
   Corner last{};
   double last_r = 0.0;
+  double last_r_max = 1.0;
+  bool last_precise = false;
   auto finish = [&] {
     if (!out.ok) return out;
+    if (!last_precise) {
+      // A later round failed: this round's radius was only the coarse scan's.
+      last_r = best_radius(last_r_max, last_r, true,
+                           [&](double rr) { return arc_cost(pts, last, reach, rr, rr, nullptr, nullptr); });
+      const double dt = last_r * last.tan_half;
+      out.t1 = last.x - dt * last.d1;
+      out.t2 = last.x + dt * last.d2;
+      out.radius = last_r;
+    }
     // The arc's one parameter against the corner, on the same points: F = (SSE_0 - SSE_r) / (SSE_r / (n - 5))
     // (two lines and r: five parameters), with area weights normalised to a mean of one.
     double wsum = 0.0;
@@ -178,7 +191,8 @@ SectionFit fit_section(const std::vector<glm::dvec3>& pts, double e1, double e2,
     if (n > 6 && wsum > 0 && sse_r > 0) out.corner_gain = (sse_0 - sse_r) / (sse_r / double(n - 5));
     return out;
   };
-  for (int iter = 0; iter < 3; ++iter) {
+  constexpr int kRounds = 3;
+  for (int iter = 0; iter < kRounds; ++iter) {
     const glm::dvec2 t1 = T1, t2 = T2, d2p = d2_prev;
     const bool use_dir = have_t2_dir;
     const SideLine L1 =
@@ -192,18 +206,18 @@ SectionFit fit_section(const std::vector<glm::dvec3>& pts, double e1, double e2,
     const Corner k = corner_of(L1, L2);
     if (!k.ok) return finish();
     const double r_max = std::max(2.0 * (e2 - e1) / std::max(k.turn, kMinTurnRad), 1.0);
-    const double r = best_radius(r_max, iter == 0 ? -1.0 : last_r,
+    const double r = best_radius(r_max, iter == 0 ? -1.0 : last_r, iter == kRounds - 1,
                                  [&](double rr) { return arc_cost(pts, k, reach, rr, rr, nullptr, nullptr); });
     const double dt = r * k.tan_half;
     T1 = k.x - dt * k.d1;
     T2 = k.x + dt * k.d2;
-    const bool converged = iter > 0 && glm::length(T1 - t1) < kConvergedMm && glm::length(T2 - t2) < kConvergedMm;
     d2_prev = k.d2;
     have_t2_dir = true;
     out = {.ok = true, .t1 = T1, .t2 = T2, .corner = k.x, .radius = r, .turn = k.turn, .corner_gain = 0.0};
     last = k;
     last_r = r;
-    if (converged) break;
+    last_r_max = r_max;
+    last_precise = iter == kRounds - 1;
   }
   return finish();
 }

@@ -65,12 +65,22 @@ bool in_window(const CurvePiece& p, const OffsetOptions& o, double margin) {
          lo.y <= o.window_hi.y + margin;
 }
 
-std::vector<CurvePiece> raw_offset(const PlanarCurve& c, double d, const OffsetOptions& opt) {
-  std::vector<CurvePiece> raw;
+// The raw offset's pieces, each with the curve piece it comes from (a join: the piece after the corner).
+struct RawOffset {
+  std::vector<CurvePiece> pieces;
+  std::vector<uint32_t> source;  // index into the curve's pieces
+};
+
+RawOffset raw_offset(const PlanarCurve& c, double d, const OffsetOptions& opt) {
+  RawOffset out;
+  auto& raw = out.pieces;
   const std::size_t n = c.pieces.size();
   bool have_prev = false;
-  auto join = [&](const CurvePiece& before, const CurvePiece& after) {
-    if (auto j = join_arc(before, after, d)) raw.push_back(*j);
+  auto join = [&](const CurvePiece& before, const CurvePiece& after, std::size_t at) {
+    if (auto j = join_arc(before, after, d)) {
+      raw.push_back(*j);
+      out.source.push_back(uint32_t(at));
+    }
   };
   for (std::size_t i = 0; i < n; ++i) {
     CurvePiece o;
@@ -78,17 +88,18 @@ std::vector<CurvePiece> raw_offset(const PlanarCurve& c, double d, const OffsetO
       have_prev = false;
       continue;
     }
-    if (i > 0 && have_prev) join(c.pieces[i - 1], c.pieces[i]);
+    if (i > 0 && have_prev) join(c.pieces[i - 1], c.pieces[i], i);
     raw.push_back(o);
+    out.source.push_back(uint32_t(i));
     have_prev = true;
   }
   if (c.closed && n > 1) {
     CurvePiece first, last;
     if (in_window(c.pieces.front(), opt, 0.0) && in_window(c.pieces.back(), opt, 0.0) &&
         offset_piece(c.pieces.front(), d, first) && offset_piece(c.pieces.back(), d, last))
-      join(c.pieces.back(), c.pieces.front());
+      join(c.pieces.back(), c.pieces.front(), 0);
   }
-  return raw;
+  return out;
 }
 
 // A uniform grid over piece boxes that reports each piece once per visit.
@@ -197,22 +208,43 @@ std::vector<std::vector<double>> crossings(const std::vector<CurvePiece>& raw, c
   return cuts;
 }
 
+// A part is first tested against the curve pieces this many places either side of the one it comes from: on a
+// curve of many short pieces (a scan's, a noisy one) most of the raw offset lies inside the neighbourhood of a
+// piece close by in the curve's order, found before the grid search (which decides everything else).
+constexpr std::size_t kNeighbourPieces = 8;
+
 // 3. The raw pieces split at their crossings, keeping the parts no closer to the curve than |d|.
-std::vector<CurvePiece> valid_parts(const std::vector<CurvePiece>& raw, const std::vector<std::vector<double>>& cuts,
+std::vector<CurvePiece> valid_parts(const RawOffset& raw_parts, const std::vector<std::vector<double>>& cuts,
                                     const PlanarCurve& curve, double d, const OffsetOptions& o, double cell) {
+  const auto& raw = raw_parts.pieces;
   const double dist = std::abs(d);
   // Only the pieces near the window can come within the distance of the raw offset made there.
   std::vector<CurvePiece> near;
-  for (const auto& p : curve.pieces)
-    if (in_window(p, o, 2.0 * dist + o.coincide_mm)) near.push_back(p);
+  std::vector<int32_t> near_at(curve.pieces.size(), -1);  // a curve piece's place in `near` (-1: not there)
+  for (std::size_t i = 0; i < curve.pieces.size(); ++i)
+    if (in_window(curve.pieces[i], o, 2.0 * dist + o.coincide_mm)) {
+      near_at[i] = int32_t(near.size());
+      near.push_back(curve.pieces[i]);
+    }
   const PieceGrid original(near, cell);
   std::vector<std::pair<glm::dvec2, glm::dvec2>> boxes;
   boxes.reserve(near.size());
   for (const auto& p : near) boxes.push_back(p.bounds());
-  auto far_enough = [&](glm::dvec2 q) {
+  const std::size_t n = curve.pieces.size();
+  auto far_enough = [&](glm::dvec2 q, std::size_t source) {
     bool ok = true;
     const glm::dvec2 r(dist);
     const double limit = dist - o.keep_tolerance_mm;
+    // The pieces about its source first (the same test as below: only the order differs).
+    for (std::size_t k = 0; k <= 2 * kNeighbourPieces; ++k) {
+      if (!curve.closed && (source + k < kNeighbourPieces || source + k - kNeighbourPieces >= n)) continue;
+      const std::size_t i = (source + n * (kNeighbourPieces / n + 1) + k - kNeighbourPieces) % n;
+      const int32_t at = near_at[i];
+      if (at < 0) continue;
+      const auto& box = boxes[std::size_t(at)];
+      if (sketch_steps::box_gap2(box.first, box.second, q, q) >= sketch_steps::sq(limit)) continue;
+      if (near[std::size_t(at)].closest(q).distance < limit) return false;
+    }
     original.visit(q - r, q + r, [&](uint32_t k) {
       if (!ok) return;
       // A piece whose box lies at least the limit away cannot be nearer (the exact test is the cost here).
@@ -230,7 +262,7 @@ std::vector<CurvePiece> valid_parts(const std::vector<CurvePiece>& raw, const st
     for (std::size_t k = 0; k + 1 < s.size(); ++k) {
       if (s[k + 1] - s[k] <= o.coincide_mm) continue;
       const CurvePiece part = raw[i].part(s[k], s[k + 1]);
-      if (far_enough(part.point(0.5 * part.length()))) kept.push_back(part);
+      if (far_enough(part.point(0.5 * part.length()), raw_parts.source[i])) kept.push_back(part);
     }
   }
   return kept;
@@ -302,8 +334,8 @@ tl::expected<std::vector<PlanarCurve>, std::string> offset_curve(const PlanarCur
   if (curve.pieces.empty()) return tl::unexpected(std::string("the curve to offset has no pieces"));
   if (!std::isfinite(distance_mm)) return tl::unexpected(std::string("the offset distance is not finite"));
   if (distance_mm == 0.0) return std::vector<PlanarCurve>{curve};
-  const std::vector<CurvePiece> raw = raw_offset(curve, distance_mm, options);
-  if (raw.empty()) return std::vector<PlanarCurve>{};
+  const RawOffset raw = raw_offset(curve, distance_mm, options);
+  if (raw.pieces.empty()) return std::vector<PlanarCurve>{};
   // Cells about the distance (the distance search's radius) but no finer than the pieces' mean length.
   // Cells: for the distance search about the distance (its radius), for the crossings a few pieces long (the
   // boundary's pieces are as short as the curve's), both no finer than the pieces' mean length.
@@ -311,7 +343,7 @@ tl::expected<std::vector<PlanarCurve>, std::string> offset_curve(const PlanarCur
   const double cell = std::max(std::abs(distance_mm), mean_piece);
   const double crossing_cell = std::max(std::min(std::abs(distance_mm), kCrossingCellPieces * mean_piece), mean_piece);
   const auto cuts =
-      crossings(raw, neighbourhood_boundary(curve, distance_mm, options), crossing_cell, options.coincide_mm);
+      crossings(raw.pieces, neighbourhood_boundary(curve, distance_mm, options), crossing_cell, options.coincide_mm);
   return chain(valid_parts(raw, cuts, curve, distance_mm, options, cell), options.coincide_mm);
 }
 
