@@ -41,8 +41,8 @@ constexpr std::size_t kRefineBlock = 64;
 
 }  // namespace
 
-// One per thread: the fits' working storage.
-struct alignas(64) CrossSectionScratch {      // (own cache lines: one per worker)
+// One per thread (on cache lines of its own): the fits' working storage.
+struct alignas(64) CrossSectionScratch {
   std::vector<double> bw, bt, btt;            // per profile bin: area, area · sin θ, area · sin² θ
   std::array<std::vector<double>, 6> prefix;  // their prefix sums (and of area · s, area · s², area · s · sin θ)
   std::vector<glm::dvec3> section;            // (s, h, area) of the faces in the cross-section window
@@ -51,13 +51,14 @@ struct alignas(64) CrossSectionScratch {      // (own cache lines: one per worke
   std::vector<glm::dvec3> vsection;                       // (s, h, 1) of the section faces' vertices (on the surface)
   std::vector<uint32_t> vertex_stamp;                     // per mesh vertex: the vertex_round it was last listed in
   uint32_t vertex_round = 0;
-  double local_face_mm = 0.0;  // the longest edge of the faces around the gathered point, mm
+  double local_face_mm = 0.0;                  // the longest edge of the faces around the gathered point, mm
+  const ClosestPointIndex* closest = nullptr;  // the mesh's: the fitted points are placed on it
 };
 using Scratch = CrossSectionScratch;
 
 CrossSection::CrossSection(const PanelMesh& mesh, const FaceTables& faces, const ScanTables& scan,
-                           const ClosestPointIndex& closest, const FeatureOptions& o)
-    : m_mesh(mesh), m_faces(faces), m_scan(scan), m_closest(closest), m_o(o) {
+                           const FeatureOptions& o)
+    : m_mesh(mesh), m_faces(faces), m_scan(scan), m_o(o) {
   const double rho = scan.rho;
   const std::size_t nf = faces.normal.size();
   const auto& alive = faces.alive;
@@ -287,7 +288,7 @@ Refined CrossSection::refine_once(Scratch& sc, const glm::dvec3& p, const glm::d
   const double W = m_w, bin = m_bin, rho = m_scan.rho, median_edge = m_scan.median_edge;
   const auto nb = static_cast<std::size_t>(m_nbins);
   const auto& o = m_o;
-  const auto& closest = m_closest;
+  const auto& closest = *sc.closest;
   const auto& fn = m_faces.normal;
   const auto& fa = m_faces.area;
   Refined r;
@@ -422,7 +423,7 @@ Refined CrossSection::refine(Scratch& sc, const glm::dvec3& p, const glm::dvec3&
   return r;
 }
 
-RefinedChains CrossSection::refine_chains(const std::vector<Chain>& chains) const {
+RefinedChains CrossSection::refine_chains(const std::vector<Chain>& chains, const ClosestPointIndex& closest) const {
   const auto& o = m_o;
   RefinedChains out;
   auto& resampled = out.resampled;
@@ -438,6 +439,7 @@ RefinedChains CrossSection::refine_chains(const std::vector<Chain>& chains) cons
   }
   refined.resize(first_point.back());
   std::vector<Scratch> scratch(worker_count(refined.size(), o.threads, kRefineBlock));
+  for (auto& sc : scratch) sc.closest = &closest;
   parallel_blocks(refined.size(), o.threads, kRefineBlock, [&](std::size_t worker, std::size_t begin, std::size_t end) {
     Scratch& sc = scratch[worker];
     std::size_t k =

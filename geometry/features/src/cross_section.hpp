@@ -46,10 +46,10 @@ struct CrossSectionScratch;
 
 class CrossSection {
  public:
-  CrossSection(const PanelMesh& mesh, const FaceTables& faces, const ScanTables& scan, const ClosestPointIndex& closest,
-               const FeatureOptions& o);
-  // Every border point's fits, independent of each other: in parallel.
-  [[nodiscard]] RefinedChains refine_chains(const std::vector<Chain>& chains) const;
+  CrossSection(const PanelMesh& mesh, const FaceTables& faces, const ScanTables& scan, const FeatureOptions& o);
+  // Every border point's fits, independent of each other: in parallel; the fitted points placed on the mesh by
+  // `closest` (the same mesh's).
+  [[nodiscard]] RefinedChains refine_chains(const std::vector<Chain>& chains, const ClosestPointIndex& closest) const;
 
  private:
   // Flat–ramp–flat breakpoints (bins b1 <= b2) and levels of sin θ (ours a, the far side's b).
@@ -72,7 +72,6 @@ class CrossSection {
   const PanelMesh& m_mesh;
   const FaceTables& m_faces;
   const ScanTables& m_scan;
-  const ClosestPointIndex& m_closest;
   const FeatureOptions& m_o;
   double m_w;      // the cross-section window each side, mm
   double m_along;  // the window's half-width along the border, mm

@@ -14,6 +14,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <future>
 
 namespace tapeline::geometry::feature_steps {
 
@@ -78,15 +79,17 @@ void average_normals(const FaceTables& faces, int threads, ScanTables& s) {
   auto& sn = s.averaged_normal;
   // Per face, what a walk reads of it, side by side: its centroid, its area-weighted normal, its live
   // neighbours (-1: none or dead).
+  // In single precision: a centroid to ~6e-5 mm at a panel's 700 mm (the radius test moves by that), a weighted
+  // normal to ~1e-7 (the sums are kept in double); half the bytes a walk pulls through the caches.
   struct WalkFace {
-    glm::dvec3 centroid, weighted;
+    glm::vec3 centroid, weighted;
     std::array<int32_t, 3> next;
   };
   std::vector<WalkFace> wf(nf);
   parallel_blocks(nf, threads, kFaceBlock, [&](std::size_t, std::size_t begin, std::size_t end) {
     for (std::size_t i = begin; i < end; ++i) {
-      wf[i].centroid = fc[i];
-      wf[i].weighted = fa[i] * fn[i];
+      wf[i].centroid = glm::vec3(fc[i]);
+      wf[i].weighted = glm::vec3(fa[i] * fn[i]);
       for (std::size_t k = 0; k < 3; ++k) {
         const int32_t o2 = ff[i][k];
         wf[i].next[k] = o2 >= 0 && alive[std::size_t(o2)] ? o2 : -1;
@@ -109,17 +112,17 @@ void average_normals(const FaceTables& faces, int threads, ScanTables& s) {
       queue.assign(1, uint32_t(i));
       const auto mark = uint32_t(i + 1);
       stamp[i] = mark;
-      const glm::dvec3 ci = wf[i].centroid;
+      const glm::vec3 ci = wf[i].centroid;
       for (std::size_t q = 0; q < queue.size(); ++q) {
         const WalkFace& f = wf[queue[q]];
-        sum += f.weighted;
+        sum += glm::dvec3(f.weighted);
         for (const int32_t o2 : f.next) {
           if (o2 < 0) continue;
           const auto gidx = uint32_t(o2);
           if (stamp[gidx] == mark) continue;
           stamp[gidx] = mark;
-          const glm::dvec3 d = wf[gidx].centroid - ci;
-          if (glm::dot(d, d) <= rho2) queue.push_back(gidx);
+          const glm::vec3 d = wf[gidx].centroid - ci;
+          if (double(glm::dot(d, d)) <= rho2) queue.push_back(gidx);
         }
       }
       const double l = glm::length(sum);
@@ -317,13 +320,18 @@ void extract_scan(const PanelMesh& mesh, const FaceTables& faces, const CreaseEd
   set.normal_radius_mm = s.rho;
   face_neighbours(mesh, faces, s);
   average_normals(faces, o.threads, s);
+  // The closest-point index (a third of a second at 1M faces, on one thread) is built beside the
+  // classification, the borders and the sections' tables where a second thread is allowed.
+  const bool beside = worker_count(faces.normal.size(), o.threads, kFaceBlock) > 1;
+  std::future<ClosestPointIndex> index_job;
+  if (beside) index_job = std::async(std::launch::async, [&mesh] { return ClosestPointIndex(mesh); });
   classify_curved(mesh, faces, o, s);
   BorderChains chains = border_chains(mesh, faces, s, o);
 
   // 3. Cross-section re-location of every border point.
-  const ClosestPointIndex closest(mesh);
-  const CrossSection section(mesh, faces, s, closest, o);
-  const RefinedChains refined = section.refine_chains(chains.borders);
+  const CrossSection section(mesh, faces, s, o);
+  const ClosestPointIndex closest = beside ? index_job.get() : ClosestPointIndex(mesh);
+  const RefinedChains refined = section.refine_chains(chains.borders, closest);
   std::vector<RawCurve> curves = refined_curves(refined, o);
   // Where the mesh is not noise (creases.on), its sharp lines are the crease step's: the section fit's narrow
   // ramps there are averaged facets of a coarse curved surface, or a crease's duplicate a facet's width off it.

@@ -104,10 +104,58 @@ double arc_cost(const std::vector<glm::dvec3>& pts, const Corner& k, double reac
   return sum;
 }
 
+// The radius search's cost, arc_cost(pts, k, reach, r, r) for any r in [0, r_cap]: the points that can lie in
+// the window of some such r, each in the corner's frame (u along d1 from the corner, h along n1; u2, h2 the same
+// for the second line), so that a radius tried costs a few operations per point, not the frames' products.
+class CornerWindow {
+ public:
+  CornerWindow(const std::vector<glm::dvec3>& pts, const Corner& k, double reach, double r_cap)
+      : m_k(k), m_reach(reach) {
+    const glm::dvec2 X = k.x, d1 = k.d1, d2 = k.d2, n1 = k.n1;
+    // A point outside the window at both ends of [0, r_cap] is outside it for every r between (both bounds
+    // move monotonically with r).
+    const double dw_cap = r_cap * k.tan_half;
+    const double x_lim = X.x - (d1.x >= 0 ? dw_cap : 0.0) * d1.x - reach;
+    m_points.reserve(pts.size());
+    for (const auto& q : pts) {
+      const glm::dvec2 v = glm::dvec2(q.x, q.y) - X;
+      const double u2 = glm::dot(v, d2);
+      if (q.x < x_lim || u2 - dw_cap > reach) continue;
+      m_points.push_back({q.x, glm::dot(v, d1), glm::dot(v, n1), u2, d2.x * v.y - d2.y * v.x, q.z});
+    }
+  }
+  [[nodiscard]] double cost(double r) const {
+    const double dt = r * m_k.tan_half;
+    const double x_lim = m_k.x.x - dt * m_k.d1.x - m_reach;
+    double sum = 0.0;
+    for (const Point& p : m_points) {
+      if (p.x < x_lim || p.u2 - dt > m_reach) continue;
+      // Before the arc on the first line, after it on the second, else on the arc (its centre at (-dt, r)).
+      const double a1 = p.u1 + dt, a2 = p.u2 - dt;
+      const double dist = a1 <= 0 ? p.h1 : (a2 >= 0 ? p.h2 : std::sqrt(a1 * a1 + (p.h1 - r) * (p.h1 - r)) - r);
+      sum += p.w * dist * dist;
+    }
+    return sum;
+  }
+
+ private:
+  struct Point {
+    double x, u1, h1, u2, h2, w;  // mm (x: the section's s), weight
+  };
+  Corner m_k;
+  double m_reach;
+  std::vector<Point> m_points;
+};
+
 // The golden-section search stops when the radius is bracketed this closely, mm: a radius's error moves the
 // tangent points by about as much (times tan(turn / 2) <= 1 for the turns of a fillet), far under the
 // positions' noise (a scan's 0.05 mm) and the 0.5 mm the curves are matched to.
 constexpr double kRadiusToleranceMm = 1e-3;
+// The coarse scan's steps over [0, r_max].
+constexpr int kScan = 24;
+// best_radius tries radii up to r_max and a coarse step beyond (its golden section's bracket): the windows
+// are made for radii up to this many r_max (two steps, for margin).
+constexpr double kSearchCap = 1.0 + 2.0 / kScan;
 
 // Later rounds move the lines by a fraction of the noise: their coarse scan covers this many steps either side
 // of the last round's radius (a step is r_max / 24, ~0.3 mm on a 4 mm fillet) instead of all of [0, r_max].
@@ -120,7 +168,6 @@ constexpr int kLocalScanSteps = 3;
 // about `around` when that is >= 0), then (when `precise`) a golden-section search around its best.
 template <typename Cost>
 double best_radius(double r_max, double around, bool precise, Cost&& cost) {
-  constexpr int kScan = 24;
   int k_lo = 0, k_hi = kScan;
   if (around >= 0) {
     const int kc = int(std::lround(around / r_max * kScan));
@@ -174,8 +221,8 @@ SectionFit fit_section(const std::vector<glm::dvec3>& pts, double e1, double e2,
     if (!out.ok) return out;
     if (!last_precise) {
       // A later round failed: this round's radius was only the coarse scan's.
-      last_r = best_radius(last_r_max, last_r, true,
-                           [&](double rr) { return arc_cost(pts, last, reach, rr, rr, nullptr, nullptr); });
+      const CornerWindow window(pts, last, reach, kSearchCap * last_r_max);
+      last_r = best_radius(last_r_max, last_r, true, [&](double rr) { return window.cost(rr); });
       const double dt = last_r * last.tan_half;
       out.t1 = last.x - dt * last.d1;
       out.t2 = last.x + dt * last.d2;
@@ -206,8 +253,9 @@ SectionFit fit_section(const std::vector<glm::dvec3>& pts, double e1, double e2,
     const Corner k = corner_of(L1, L2);
     if (!k.ok) return finish();
     const double r_max = std::max(2.0 * (e2 - e1) / std::max(k.turn, kMinTurnRad), 1.0);
-    const double r = best_radius(r_max, iter == 0 ? -1.0 : last_r, iter == kRounds - 1,
-                                 [&](double rr) { return arc_cost(pts, k, reach, rr, rr, nullptr, nullptr); });
+    const CornerWindow window(pts, k, reach, kSearchCap * r_max);
+    const double r =
+        best_radius(r_max, iter == 0 ? -1.0 : last_r, iter == kRounds - 1, [&](double rr) { return window.cost(rr); });
     const double dt = r * k.tan_half;
     T1 = k.x - dt * k.d1;
     T2 = k.x + dt * k.d2;
