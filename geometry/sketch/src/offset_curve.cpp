@@ -185,10 +185,18 @@ std::vector<std::vector<double>> crossings(const std::vector<CurvePiece>& raw, c
                                            double cell, double eps) {
   std::vector<std::vector<double>> cuts(raw.size());
   const PieceGrid grid(boundary, cell);
+  // A crossing (or an end point taken as one) lies in both pieces' boxes, to rounding and eps: pairs whose boxes
+  // are farther apart than this have none (the grid lists pieces by cell, not by box).
+  const double margin = 2.0 * eps + 1e-9;
+  std::vector<std::pair<glm::dvec2, glm::dvec2>> boxes;
+  boxes.reserve(boundary.size());
+  for (const auto& b : boundary) boxes.push_back(b.bounds());
   for (std::size_t i = 0; i < raw.size(); ++i) {
     const auto [lo, hi] = raw[i].bounds();
     const double length = raw[i].length();
     grid.visit(lo, hi, [&](uint32_t j) {
+      const auto& [blo, bhi] = boxes[j];
+      if (blo.x > hi.x + margin || bhi.x < lo.x - margin || blo.y > hi.y + margin || bhi.y < lo.y - margin) return;
       for (const glm::dvec2 x : carrier_crossings(raw[i], boundary[j])) {
         double si = 0, sj = 0;
         if (!parameter_on(raw[i], x, si) || !parameter_on(boundary[j], x, sj)) continue;
