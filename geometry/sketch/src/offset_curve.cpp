@@ -192,7 +192,8 @@ std::vector<std::vector<double>> crossings(const std::vector<CurvePiece>& raw, c
   boxes.reserve(boundary.size());
   for (const auto& b : boundary) boxes.push_back(b.bounds());
   for (std::size_t i = 0; i < raw.size(); ++i) {
-    const auto [lo, hi] = raw[i].bounds();
+    const auto box = raw[i].bounds();  // (not a structured binding: a lambda below reads it)
+    const glm::dvec2 lo = box.first, hi = box.second;
     const double length = raw[i].length();
     grid.visit(lo, hi, [&](uint32_t j) {
       const auto& [blo, bhi] = boxes[j];
