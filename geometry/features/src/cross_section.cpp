@@ -75,6 +75,7 @@ CrossSection::CrossSection(const PanelMesh& mesh, const FaceTables& faces, const
       lo = glm::min(lo, fc[i]);
       hi = glm::max(hi, fc[i]);
     }
+  // Cells of half a window: a gather's box (p ± W) meets fewer faces outside it than with cells of a whole one.
   m_centroid_grid.build(nf, lo, hi, 0.5 * m_w,
                         [&](std::size_t i, glm::dvec3& a, glm::dvec3& b) { a = b = alive[i] ? fc[i] : lo; });
   // The live faces' data in the grid's order: a gather reads its cells' faces from one stretch of memory.

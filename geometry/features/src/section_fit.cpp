@@ -160,12 +160,11 @@ constexpr double kSearchCap = 1.0 + 2.0 / kScan;
 // Later rounds move the lines by a fraction of the noise: their coarse scan covers this many steps either side
 // of the last round's radius (a step is r_max / 24, ~0.3 mm on a 4 mm fillet) instead of all of [0, r_max].
 constexpr int kLocalScanSteps = 3;
-// The rounds before the last only place the side lines' windows for the next (a point more or less in a window
-// of 2 normal radii): their radius is the coarse scan's best, r_max / 24 apart. (Where a later round fails, the
-// returned round's radius is searched precisely then.)
-
 // The radius in [0, r_max] of least cost: a coarse scan (of the whole range, or only of kLocalScanSteps steps
-// about `around` when that is >= 0), then (when `precise`) a golden-section search around its best.
+// about `around` when that is >= 0), then (when `precise`) a golden-section search around its best. Rounds before
+// the last are not precise: they only place the side lines' windows for the next (a point more or less in a
+// window of 2 normal radii), so the coarse scan's best, r_max / 24 apart, does; where a later round fails, the
+// returned round's radius is searched precisely then.
 template <typename Cost>
 double best_radius(double r_max, double around, bool precise, Cost&& cost) {
   int k_lo = 0, k_hi = kScan;

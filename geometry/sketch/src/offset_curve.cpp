@@ -106,11 +106,12 @@ RawOffset raw_offset(const PlanarCurve& c, double d, const OffsetOptions& opt) {
 class PieceGrid {
  public:
   PieceGrid(const std::vector<CurvePiece>& pieces, double cell) : m_pieces(pieces) {
-    std::vector<std::pair<glm::dvec2, glm::dvec2>> boxes;
-    boxes.reserve(pieces.size());
-    for (const auto& p : pieces) boxes.push_back(p.bounds());
-    m_grid = BoxGrid(boxes, std::max(cell, 1e-9));
+    m_boxes.reserve(pieces.size());
+    for (const auto& p : pieces) m_boxes.push_back(p.bounds());
+    m_grid = BoxGrid(m_boxes, std::max(cell, 1e-9));
   }
+  // Piece i's bounding box (lo, hi), mm.
+  [[nodiscard]] const std::pair<glm::dvec2, glm::dvec2>& box(std::size_t i) const { return m_boxes[i]; }
   // Calls f(index) once for each piece listed in a cell meeting [lo, hi] (in no particular order).
   template <typename F>
   void visit(glm::dvec2 lo, glm::dvec2 hi, F&& f) const {
@@ -125,6 +126,7 @@ class PieceGrid {
 
  private:
   const std::vector<CurvePiece>& m_pieces;
+  std::vector<std::pair<glm::dvec2, glm::dvec2>> m_boxes;
   BoxGrid m_grid;
   mutable std::vector<uint32_t> m_stamp;
   mutable uint32_t m_round = 0;
@@ -188,15 +190,12 @@ std::vector<std::vector<double>> crossings(const std::vector<CurvePiece>& raw, c
   // A crossing (or an end point taken as one) lies in both pieces' boxes, to rounding and eps: pairs whose boxes
   // are farther apart than this have none (the grid lists pieces by cell, not by box).
   const double margin = 2.0 * eps + 1e-9;
-  std::vector<std::pair<glm::dvec2, glm::dvec2>> boxes;
-  boxes.reserve(boundary.size());
-  for (const auto& b : boundary) boxes.push_back(b.bounds());
   for (std::size_t i = 0; i < raw.size(); ++i) {
     const auto box = raw[i].bounds();  // (not a structured binding: a lambda below reads it)
     const glm::dvec2 lo = box.first, hi = box.second;
     const double length = raw[i].length();
     grid.visit(lo, hi, [&](uint32_t j) {
-      const auto& [blo, bhi] = boxes[j];
+      const auto& [blo, bhi] = grid.box(j);
       if (blo.x > hi.x + margin || bhi.x < lo.x - margin || blo.y > hi.y + margin || bhi.y < lo.y - margin) return;
       for (const glm::dvec2 x : carrier_crossings(raw[i], boundary[j])) {
         double si = 0, sj = 0;
@@ -236,28 +235,26 @@ std::vector<CurvePiece> valid_parts(const RawOffset& raw_parts, const std::vecto
       near.push_back(curve.pieces[i]);
     }
   const PieceGrid original(near, cell);
-  std::vector<std::pair<glm::dvec2, glm::dvec2>> boxes;
-  boxes.reserve(near.size());
-  for (const auto& p : near) boxes.push_back(p.bounds());
   const std::size_t n = curve.pieces.size();
   auto far_enough = [&](glm::dvec2 q, std::size_t source) {
     bool ok = true;
     const glm::dvec2 r(dist);
     const double limit = dist - o.keep_tolerance_mm;
     // The pieces about its source first (the same test as below: only the order differs).
-    for (std::size_t k = 0; k <= 2 * kNeighbourPieces; ++k) {
-      if (!curve.closed && (source + k < kNeighbourPieces || source + k - kNeighbourPieces >= n)) continue;
-      const std::size_t i = (source + n * (kNeighbourPieces / n + 1) + k - kNeighbourPieces) % n;
-      const int32_t at = near_at[i];
+    const auto reach = std::ptrdiff_t(kNeighbourPieces), count = std::ptrdiff_t(n);
+    for (std::ptrdiff_t j = std::ptrdiff_t(source) - reach; j <= std::ptrdiff_t(source) + reach; ++j) {
+      if (!curve.closed && (j < 0 || j >= count)) continue;
+      const int32_t at = near_at[std::size_t((j % count + count) % count)];
       if (at < 0) continue;
-      const auto& box = boxes[std::size_t(at)];
+      const auto& box = original.box(std::size_t(at));
       if (sketch_steps::box_gap2(box.first, box.second, q, q) >= sketch_steps::sq(limit)) continue;
       if (near[std::size_t(at)].closest(q).distance < limit) return false;
     }
     original.visit(q - r, q + r, [&](uint32_t k) {
       if (!ok) return;
       // A piece whose box lies at least the limit away cannot be nearer (the exact test is the cost here).
-      if (sketch_steps::box_gap2(boxes[k].first, boxes[k].second, q, q) >= sketch_steps::sq(limit)) return;
+      const auto& box = original.box(k);
+      if (sketch_steps::box_gap2(box.first, box.second, q, q) >= sketch_steps::sq(limit)) return;
       if (near[k].closest(q).distance < limit) ok = false;
     });
     return ok;
