@@ -63,6 +63,15 @@ int main(int argc, char** argv) {
         "mean distance %.3f mm\n",
         bound.recall_bound, kTolerance, bound.mean_distance_mm);
   }
+  if (const char* out = std::getenv("CURVES_OUT")) {
+    // The curves themselves, to compare two versions' output (scripts/compare_outputs.sh).
+    std::FILE* f = std::fopen(out, "wb");
+    const std::string json = feature_curves_json(*set);
+    if (!f || std::fwrite(json.data(), 1, json.size(), f) != json.size() || std::fclose(f) != 0) {
+      std::fprintf(stderr, "%s: cannot write the curves\n", out);
+      return 1;
+    }
+  }
   if (std::getenv("PER_CURVE")) {
     // Recall per truth curve.
     for (const auto& c : panel->curves) {

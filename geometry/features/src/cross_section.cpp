@@ -48,6 +48,7 @@ struct alignas(64) CrossSectionScratch {
   std::vector<glm::dvec3> section;            // (s, h, area) of the faces in the cross-section window
   std::vector<uint32_t> section_faces, section_vertices;  // faces (their indices) and vertices of the section
   std::vector<uint32_t> nearby;                           // the gathered faces: indices into the face records
+  std::vector<uint32_t> in_window;                        // of those, the section window's
   std::vector<glm::dvec3> vsection;                       // (s, h, 1) of the section faces' vertices (on the surface)
   std::vector<uint32_t> vertex_stamp;                     // per mesh vertex: the vertex_round it was last listed in
   uint32_t vertex_round = 0;
@@ -108,9 +109,19 @@ void CrossSection::gather_nearby(Scratch& sc, const glm::dvec3& p, const glm::dv
   // Faces within a ball of radius W·√2, and the cylinder about n that holds every window perpendicular to n
   // (a hair wider: the windows' frames are orthonormal to rounding).
   const double in_plane2 = W * W + m_along * m_along + kWindowSlackMm2;
-  nearby.clear();
   local_face_mm = 0.0;
   const glm::ivec3 a = centroid_grid.at(p - glm::dvec3(W)), b = centroid_grid.at(p + glm::dvec3(W));
+  // Room for every face of the box's cells: each is written at the list's end and kept only when it is in
+  // the cylinder (no branch: about half of a box's faces are).
+  std::size_t in_box = 0;
+  for (int z = a.z; z <= b.z; ++z)
+    for (int y = a.y; y <= b.y; ++y)
+      for (int x = a.x; x <= b.x; ++x) {
+        const std::size_t k = centroid_grid.id(x, y, z);
+        in_box += m_cell_start[k + 1] - m_cell_start[k];
+      }
+  nearby.resize(in_box);
+  std::size_t kept = 0;
   for (int z = a.z; z <= b.z; ++z)
     for (int y = a.y; y <= b.y; ++y)
       for (int x = a.x; x <= b.x; ++x) {
@@ -119,10 +130,12 @@ void CrossSection::gather_nearby(Scratch& sc, const glm::dvec3& p, const glm::dv
           const FaceRecord& r = m_records[i];
           const glm::dvec3 d = r.centroid - p;
           const double d2 = glm::dot(d, d), h = glm::dot(d, n);
-          if (d2 <= 2.0 * W * W && std::abs(h) <= W + kWindowSlackMm && d2 - h * h <= in_plane2) nearby.push_back(i);
-          if (d2 <= r.longest_edge * r.longest_edge) local_face_mm = std::max(local_face_mm, r.longest_edge);
+          nearby[kept] = i;
+          kept += std::size_t((d2 <= 2.0 * W * W) & (std::abs(h) <= W + kWindowSlackMm) & (d2 - h * h <= in_plane2));
+          local_face_mm = std::max(local_face_mm, d2 <= r.longest_edge * r.longest_edge ? r.longest_edge : 0.0);
         }
       }
+  nearby.resize(kept);
 }
 
 // The section's faces (centroid (s, h), area) in the window across the border at p, and the binned profile
@@ -137,11 +150,22 @@ void CrossSection::bin_profile(Scratch& sc, const glm::dvec3& p, const glm::dvec
   auto& section = sc.section;
   auto& section_faces = sc.section_faces;
   const auto& nearby = sc.nearby;
+  // The window's faces first (without a branch: about a third of the gathered faces are in it), then their bins.
+  auto& in_window = sc.in_window;
+  in_window.resize(nearby.size());
+  std::size_t kept = 0;
   for (const uint32_t i : nearby) {
+    const glm::dvec3 d = m_records[i].centroid - p;
+    const double s = glm::dot(d, u);
+    in_window[kept] = i;
+    kept += std::size_t((std::abs(glm::dot(d, t)) <= along) & (std::abs(s) < W) & (s >= -flat_mm) &
+                        (std::abs(glm::dot(d, n)) <= W));
+  }
+  in_window.resize(kept);
+  for (const uint32_t i : in_window) {
     const FaceRecord& r = m_records[i];
     const glm::dvec3 d = r.centroid - p;
     const double s = glm::dot(d, u);
-    if (std::abs(glm::dot(d, t)) > along || std::abs(s) >= W || s < -flat_mm || std::abs(glm::dot(d, n)) > W) continue;
     const double nu = glm::dot(r.normal, u), nn = glm::dot(r.normal, n);
     // sin θ, not θ: across a circular fillet from a flat side, sin θ grows linearly with the
     // distance s along the flat side's tangent (s = r sin θ), so flat–ramp–flat is exact there. (nu, nn are

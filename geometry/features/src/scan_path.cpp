@@ -15,6 +15,8 @@
 #include <algorithm>
 #include <cmath>
 #include <future>
+#include <limits>
+#include <optional>
 
 namespace tapeline::geometry::feature_steps {
 
@@ -78,51 +80,60 @@ void average_normals(const FaceTables& faces, int threads, ScanTables& s) {
   s.averaged_normal.assign(nf, glm::dvec3(0.0));
   auto& sn = s.averaged_normal;
   // Per face, what a walk reads of it, side by side: its centroid, its area-weighted normal, its live
-  // neighbours (-1: none or dead).
+  // neighbours (the sentinel record nf where there is none or it is dead: its centroid is infinitely far, so
+  // the walk tests it like any other and never takes it, without a branch).
   // In single precision: a centroid to ~6e-5 mm at a panel's 700 mm (the radius test moves by that), a weighted
   // normal to ~1e-7 (the sums are kept in double); half the bytes a walk pulls through the caches.
   struct WalkFace {
     glm::vec3 centroid, weighted;
-    std::array<int32_t, 3> next;
+    std::array<uint32_t, 3> next;
   };
-  std::vector<WalkFace> wf(nf);
+  const auto sentinel = uint32_t(nf);
+  std::vector<WalkFace> wf(nf + 1);
+  wf[nf] = {.centroid = glm::vec3(std::numeric_limits<float>::infinity()), .weighted = glm::vec3(0.0f), .next = {}};
   parallel_blocks(nf, threads, kFaceBlock, [&](std::size_t, std::size_t begin, std::size_t end) {
     for (std::size_t i = begin; i < end; ++i) {
       wf[i].centroid = glm::vec3(fc[i]);
       wf[i].weighted = glm::vec3(fa[i] * fn[i]);
       for (std::size_t k = 0; k < 3; ++k) {
         const int32_t o2 = ff[i][k];
-        wf[i].next[k] = o2 >= 0 && alive[std::size_t(o2)] ? o2 : -1;
+        wf[i].next[k] = o2 >= 0 && alive[std::size_t(o2)] ? uint32_t(o2) : sentinel;
       }
     }
   });
   // One per worker, on cache lines of its own: the queue's end moves with every face reached, and another
   // worker's vector headers on the same line would bounce it between the cores (the walks did not scale).
   struct alignas(64) Walk {
-    std::vector<uint32_t> stamp, queue;  // stamp[f] = i + 1: f reached from face i
+    std::vector<uint32_t> stamp, queue;  // stamp[f] = i + 1: f reached from face i (f = nf: the sentinel)
   };
   std::vector<Walk> walks(worker_count(nf, threads, kFaceBlock));
   parallel_blocks(nf, threads, kFaceBlock, [&](std::size_t worker, std::size_t begin, std::size_t end) {
     auto& stamp = walks[worker].stamp;
     auto& queue = walks[worker].queue;
-    if (stamp.empty()) stamp.assign(nf, 0);
+    if (stamp.empty()) {
+      stamp.assign(nf + 1, 0);
+      queue.assign(1024, 0);  // grown below: a walk writes up to 3 past the last face taken
+    }
     for (std::size_t i = begin; i < end; ++i) {
       if (!alive[i]) continue;
       glm::dvec3 sum(0.0);
-      queue.assign(1, uint32_t(i));
+      queue[0] = uint32_t(i);
+      std::size_t taken = 1;
       const auto mark = uint32_t(i + 1);
       stamp[i] = mark;
       const glm::vec3 ci = wf[i].centroid;
-      for (std::size_t q = 0; q < queue.size(); ++q) {
+      for (std::size_t q = 0; q < taken; ++q) {
+        if (queue.size() < taken + 3) queue.resize(2 * queue.size());
         const WalkFace& f = wf[queue[q]];
         sum += glm::dvec3(f.weighted);
-        for (const int32_t o2 : f.next) {
-          if (o2 < 0) continue;
-          const auto gidx = uint32_t(o2);
-          if (stamp[gidx] == mark) continue;
+        // Without branches (whether a neighbour was seen and whether it lies within rho are a coin toss near
+        // the walk's rim): the neighbour is written at the queue's end and kept there only when taken.
+        for (const uint32_t gidx : f.next) {
+          const bool seen = stamp[gidx] == mark;
           stamp[gidx] = mark;
           const glm::vec3 d = wf[gidx].centroid - ci;
-          if (double(glm::dot(d, d)) <= rho2) queue.push_back(gidx);
+          queue[taken] = gidx;
+          taken += std::size_t(!seen & (double(glm::dot(d, d)) <= rho2));
         }
       }
       const double l = glm::length(sum);
@@ -320,18 +331,27 @@ void extract_scan(const PanelMesh& mesh, const FaceTables& faces, const CreaseEd
   set.normal_radius_mm = s.rho;
   face_neighbours(mesh, faces, s);
   average_normals(faces, o.threads, s);
-  // The closest-point index (a third of a second at 1M faces, on one thread) is built beside the
-  // classification, the borders and the sections' tables where a second thread is allowed.
+  // The tables the cross-sections read, the closest-point index and the sections' face records (neither needs the
+  // classification: 60 and 45 ms at 1M faces), are built beside the classification and the borders where a second
+  // thread is allowed.
   const bool beside = worker_count(faces.normal.size(), o.threads, kFaceBlock) > 1;
-  std::future<ClosestPointIndex> index_job;
-  if (beside) index_job = std::async(std::launch::async, [&mesh] { return ClosestPointIndex(mesh); });
+  std::optional<ClosestPointIndex> closest;
+  std::optional<CrossSection> section;
+  auto build_tables = [&] {
+    closest.emplace(mesh);
+    section.emplace(mesh, faces, s, o);
+  };
+  std::future<void> tables_job;
+  if (beside) tables_job = std::async(std::launch::async, build_tables);
   classify_curved(mesh, faces, o, s);
   BorderChains chains = border_chains(mesh, faces, s, o);
 
   // 3. Cross-section re-location of every border point.
-  const CrossSection section(mesh, faces, s, o);
-  const ClosestPointIndex closest = beside ? index_job.get() : ClosestPointIndex(mesh);
-  const RefinedChains refined = section.refine_chains(chains.borders, closest);
+  if (beside)
+    tables_job.get();
+  else
+    build_tables();
+  const RefinedChains refined = section->refine_chains(chains.borders, *closest);
   std::vector<RawCurve> curves = refined_curves(refined, o);
   // Where the mesh is not noise (creases.on), its sharp lines are the crease step's: the section fit's narrow
   // ramps there are averaged facets of a coarse curved surface, or a crease's duplicate a facet's width off it.
@@ -340,7 +360,7 @@ void extract_scan(const PanelMesh& mesh, const FaceTables& faces, const CreaseEd
   for (auto& c : crease_curves(mesh, creases, o)) curves.push_back(std::move(c));
 
   // 4. Clean-up.
-  finish_curves(curves, o, set, &closest);
+  finish_curves(curves, o, set, &*closest);
 }
 
 }  // namespace tapeline::geometry::feature_steps
