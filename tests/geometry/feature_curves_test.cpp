@@ -143,28 +143,6 @@ TEST(FeatureCurves, NoisyScanPanel) {
   EXPECT_GE(m.precision, 0.53);  // this version: 0.565
 }
 
-// A fine scan with little noise: 0.01 mm at the 60k faces' 5.7 mm edges bends them by a few tenths of a degree, under
-// exact_median_dihedral_deg, but next to no edge is flat to rounding, as a CAD export's planes are. It takes the scan
-// path: the exact path's chains of kinked edges there are its noise (this version: scan path 0.600 / 0.460, the exact
-// path forced 0.309 / 0.390 with three times the curves; before the flat-edge test the automatic choice was exact).
-TEST(FeatureCurves, LowNoiseScanTakesTheScanPath) {
-  const GenerateOptions g{
-      .target_faces = 60000, .seed = 3, .triangulation = Triangulation::scan, .scan_noise_mm = 0.01};
-  auto panel = generate_panel(default_panel_design(), g);
-  ASSERT_TRUE(panel) << panel.error();
-  auto automatic = extract_feature_curves(panel->mesh);
-  auto exact = extract_feature_curves(panel->mesh, {.mode = FeatureMode::exact});
-  ASSERT_TRUE(automatic) << automatic.error();
-  ASSERT_TRUE(exact) << exact.error();
-  EXPECT_LT(automatic->median_dihedral_deg, 0.5) << "the case: the median alone takes this scan for a CAD mesh";
-  EXPECT_FALSE(automatic->exact_mesh);
-  const auto m = figures(*automatic, panel->curves), mx = figures(*exact, panel->curves);
-  report("scan-like panel, noise 0.01 mm", *automatic, m);
-  report("  the same, exact path forced", *exact, mx);
-  EXPECT_GT(m.precision, mx.precision + 0.2);
-  EXPECT_GT(m.recall, mx.recall);
-}
-
 // The same design at a laser scan's resolution (1M faces, median edge ~1.4 mm): where a scan of a clay
 // model is, and where the mesh resolves its features (within the tolerance of all of the truth). The
 // acceptance: >= 0.95 / 0.95 and mean <= 0.2 mm (this version: 0.966 / 0.976, 0.096 mm; before the scan-speed work of

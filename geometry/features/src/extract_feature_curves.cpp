@@ -41,15 +41,9 @@ tl::expected<FeatureCurveSet, std::string> extract_feature_curves(const PanelMes
   const feature_steps::EdgeDihedrals dihedrals = feature_steps::edge_dihedrals(mesh, faces, o);
   FeatureCurveSet set;
   set.median_dihedral_deg = dihedrals.median_deg;
-  // Median below the threshold <=> more than half of the interior edges are. And some edges flat to rounding (a
-  // CAD export's planes and quads, triangulated): a fine scan with little noise (0.01 mm at 2.6 mm edges) bends its
-  // edges by a few tenths of a degree, under the median's threshold, but next to none of them is flat, and the
-  // exact path's chains of kinked edges are its noise (generated 200k-face scan, 0.01 mm: precision / recall
-  // 0.27 / 0.36 on the exact path, 0.78 / 0.76 on the scan path).
-  set.exact_mesh =
-      o.mode == FeatureMode::exact ||
-      (o.mode == FeatureMode::automatic && dihedrals.interior > 0 && 2 * dihedrals.below_exact > dihedrals.interior &&
-       double(dihedrals.flat) >= feature_steps::kCadFlatShare * double(dihedrals.interior));
+  // Median below the threshold <=> more than half of the interior edges are.
+  set.exact_mesh = o.mode == FeatureMode::exact || (o.mode == FeatureMode::automatic && dihedrals.interior > 0 &&
+                                                    2 * dihedrals.below_exact > dihedrals.interior);
   // Creases by dihedral angle, on any tessellation, for both paths (not on a noisy scan).
   const bool noisy = !set.exact_mesh && feature_steps::noisy_scan(dihedrals, o);
   const feature_steps::CreaseEdges creases = feature_steps::crease_edges(mesh, dihedrals, o, noisy);

@@ -87,8 +87,7 @@ struct FeatureCurveSet {
 };
 
 enum class FeatureMode {
-  automatic,  // exact when the median dihedral angle is below exact_median_dihedral_deg and at least 5% of the
-              //   edges are flat to rounding (0.01 deg: a CAD export's planes), else scan
+  automatic,  // exact when the median dihedral angle is below exact_median_dihedral_deg, else scan
   exact,      // CAD-like mesh: flat is exactly flat, features are chains of mesh edges
   scan,       // noisy/irregular mesh: scale-aware normals and cross-section re-location
 };
