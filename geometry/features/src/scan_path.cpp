@@ -36,15 +36,20 @@ void scan_face_geometry(const PanelMesh& mesh, const FaceTables& faces, const Fe
   s.longest_edge.assign(nf, 0.0);
   auto& fc = s.centroid;
   auto& fl = s.longest_edge;
+  auto point = [&](std::size_t i, std::size_t k) { return g(mesh.point(PanelMesh::VertexHandle(int(fv[i][k])))); };
+  parallel_blocks(nf, o.threads, kFaceBlock, [&](std::size_t, std::size_t begin, std::size_t end) {
+    for (std::size_t i = begin; i < end; ++i) {
+      if (mesh.status(PanelMesh::FaceHandle(int(i))).deleted()) continue;
+      const glm::dvec3 p[3] = {point(i, 0), point(i, 1), point(i, 2)};
+      fc[i] = (p[0] + p[1] + p[2]) / 3.0;
+      fl[i] = std::max({glm::length(p[1] - p[0]), glm::length(p[2] - p[1]), glm::length(p[0] - p[2])});
+    }
+  });
+  // The median edge from the first live faces' first edges.
   std::vector<double> edge_lengths;
-  for (std::size_t i = 0; i < nf; ++i) {
-    if (mesh.status(PanelMesh::FaceHandle(int(i))).deleted()) continue;
-    glm::dvec3 p[3];
-    for (std::size_t k = 0; k < 3; ++k) p[k] = g(mesh.point(PanelMesh::VertexHandle(int(fv[i][k]))));
-    fc[i] = (p[0] + p[1] + p[2]) / 3.0;
-    fl[i] = std::max({glm::length(p[1] - p[0]), glm::length(p[2] - p[1]), glm::length(p[0] - p[2])});
-    if (edge_lengths.size() < 200'000) edge_lengths.push_back(glm::length(p[1] - p[0]));
-  }
+  for (std::size_t i = 0; i < nf && edge_lengths.size() < 200'000; ++i)
+    if (!mesh.status(PanelMesh::FaceHandle(int(i))).deleted())
+      edge_lengths.push_back(glm::length(point(i, 1) - point(i, 0)));
   std::nth_element(edge_lengths.begin(), edge_lengths.begin() + std::ptrdiff_t(edge_lengths.size() / 2),
                    edge_lengths.end());
   const double median_edge = edge_lengths.empty() ? 1.0 : edge_lengths[edge_lengths.size() / 2];
@@ -53,19 +58,21 @@ void scan_face_geometry(const PanelMesh& mesh, const FaceTables& faces, const Fe
 }
 
 // Face neighbours across each edge (-1: none), in the mesh's halfedge order: the walks below use them.
-void face_neighbours(const PanelMesh& mesh, const FaceTables& faces, ScanTables& s) {
+void face_neighbours(const PanelMesh& mesh, const FaceTables& faces, int threads, ScanTables& s) {
   const std::size_t nf = faces.normal.size();
   const auto& alive = faces.alive;
   s.neighbours.assign(nf, {-1, -1, -1});
   auto& ff = s.neighbours;
-  for (std::size_t i = 0; i < nf; ++i) {
-    if (!alive[i]) continue;
-    std::size_t k = 0;
-    for (auto h : mesh.fh_range(PanelMesh::FaceHandle(int(i)))) {
-      if (k == 3) break;
-      ff[i][k++] = mesh.opposite_face_handle(h).idx();
+  parallel_blocks(nf, threads, kFaceBlock, [&](std::size_t, std::size_t begin, std::size_t end) {
+    for (std::size_t i = begin; i < end; ++i) {
+      if (!alive[i]) continue;
+      std::size_t k = 0;
+      for (auto h : mesh.fh_range(PanelMesh::FaceHandle(int(i)))) {
+        if (k == 3) break;
+        ff[i][k++] = mesh.opposite_face_handle(h).idx();
+      }
     }
-  }
+  });
 }
 
 // 1. Normals averaged over a geodesic neighbourhood (faces reached through edges, centroids within rho).
@@ -329,7 +336,7 @@ void extract_scan(const PanelMesh& mesh, const FaceTables& faces, const CreaseEd
   ScanTables s;
   scan_face_geometry(mesh, faces, o, s);
   set.normal_radius_mm = s.rho;
-  face_neighbours(mesh, faces, s);
+  face_neighbours(mesh, faces, o.threads, s);
   average_normals(faces, o.threads, s);
   // The tables the cross-sections read, the closest-point index and the sections' face records (neither needs the
   // classification: 60 and 45 ms at 1M faces), are built beside the classification and the borders where a second
