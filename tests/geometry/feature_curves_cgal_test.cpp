@@ -49,9 +49,10 @@ std::optional<Run> run_on(const fs::path& path) {
   for (const auto& c : r.set.curves) sharp += c.type == FeatureCurveType::sharp;
   std::printf(
       "%-24s %7zu faces  %s  %3zu curves (%3d sharp) %8.1f ms  crease %7.0f mm  recall %.3f  sharp %7.0f mm "
-      "precision %.3f\n",
+      "precision %.3f  folded edges %zu\n",
       path.filename().string().c_str(), mesh.n_faces(), r.set.exact_mesh ? "exact" : "scan ", r.set.curves.size(),
-      sharp, r.set.extract_ms, r.f.crease_mm, r.f.recall, r.f.sharp_mm, r.f.sharp_precision);
+      sharp, r.set.extract_ms, r.f.crease_mm, r.f.recall, r.f.sharp_mm, r.f.sharp_precision,
+      loaded->report.folded_edges);
   return r;
 }
 
@@ -94,8 +95,11 @@ constexpr CgalCase kCases[] = {
     {"cheese", kRecall, kPrecision},  // a block with round holes in 20-40 degree facets: the holes' facet edges
                                       //   are creases of this mesh
     // Under the acceptance (floors at this version). Remeshed CAD parts without a single flat edge: taken for noisy
-    // scans (no dihedral creases), the section fit
-    // alone finds little (their creases are short: 53 and 115 mm).
+    // scans (no dihedral creases), the section fit alone finds little. Their crease length is short (53 and 115 mm)
+    // and mostly defects: smooth free-form surfaces whose edges over 40 degrees are, in ALSTOM_TEST4, 46 of 48 mm at
+    // its 12 folded edges (sliver faces flipped back over their neighbours, bent by 160-180 degrees: the load report
+    // warns of them), in mech-holes-shark 38 of 107 mm at its 4 folded edges and the rest in pinches of one to three
+    // edges about single vertices (measured by a separate script on the same scaled meshes).
     {"ALSTOM_TEST4", 0.60, 0.0},
     {"mech-holes-shark", 0.28, 0.09},
 };

@@ -4,6 +4,9 @@
 #include "test_paths.hpp"
 
 #include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+
+#include <algorithm>
 
 #include <cstring>
 #include <filesystem>
@@ -191,6 +194,26 @@ TEST(MeshIo, NonManifoldFanIsKeptAndReported) {
   EXPECT_EQ(r->report.faces, 3u);
   EXPECT_EQ(r->report.faces_on_duplicated_vertices, 1u);
   EXPECT_FALSE(r->report.warnings.empty());
+}
+
+TEST(MeshIo, FoldedFacesAreReportedWithWhere) {
+  // Triangle 0 1 2 in z = 0, and across its edge 1-2 a sliver whose far corner lies back over the first (0.2, 0.2):
+  // consistently oriented, but the two faces are back to back (bent by about 172 degrees). The same sliver with its
+  // corner beyond the edge (0.8, 0.8) is a gentle bend (under 5 degrees): no fold.
+  write_text(scratch("fold.obj"), "v 0 0 0\nv 1 0 0\nv 0 1 0\nv 0.2 0.2 0.05\nf 1 2 3\nf 3 2 4\n");
+  write_text(scratch("nofold.obj"), "v 0 0 0\nv 1 0 0\nv 0 1 0\nv 0.8 0.8 0.05\nf 1 2 3\nf 3 2 4\n");
+  auto folded = load_mesh(scratch("fold.obj").string());
+  auto plain = load_mesh(scratch("nofold.obj").string());
+  ASSERT_TRUE(folded.has_value()) << folded.error();
+  ASSERT_TRUE(plain.has_value()) << plain.error();
+  EXPECT_EQ(folded->report.inconsistent_edges, 0u);  // a fold, not a flipped orientation
+  EXPECT_EQ(folded->report.folded_edges, 1u);
+  EXPECT_EQ(plain->report.folded_edges, 0u);
+  const auto& w = folded->report.warnings;
+  const auto it = std::find_if(w.begin(), w.end(), [](const std::string& s) { return s.find("folded") != s.npos; });
+  ASSERT_NE(it, w.end());
+  EXPECT_NE(it->find("(0.500, 0.500, 0.000) mm"), std::string::npos) << *it;  // the edge's midpoint
+  EXPECT_EQ(nlohmann::json::parse(folded->report.to_json()).at("folded_edges"), 1);
 }
 
 TEST(MeshIo, BowTieVertexIsNonManifold) {

@@ -445,7 +445,7 @@ std::string MeshReport::to_text() const {
      << "  degenerate faces " << degenerate_faces << ", duplicate faces " << duplicate_faces << ", duplicate vertices "
      << duplicate_vertices << ", NaN/Inf vertices " << nonfinite_vertices << "\n"
      << "  inconsistently oriented edges " << inconsistent_edges << ", unreferenced vertices " << unreferenced_vertices
-     << "\n";
+     << ", folded edges " << folded_edges << "\n";
   for (const auto& w : warnings) os << "  warning: " << w << "\n";
   for (const auto& rp : repairs) os << "  repaired: " << rp << "\n";
   return os.str();
@@ -476,6 +476,7 @@ std::string MeshReport::to_json() const {
   j["inconsistent_edges"] = inconsistent_edges;
   j["missing_vertex_faces"] = missing_vertex_faces;
   j["unreferenced_vertices"] = unreferenced_vertices;
+  j["folded_edges"] = folded_edges;
   j["area_mm2"] = area_mm2;
   j["bounds_mm"] = {{bounds.min.x, bounds.min.y, bounds.min.z}, {bounds.max.x, bounds.max.y, bounds.max.z}};
   j["warnings"] = warnings;

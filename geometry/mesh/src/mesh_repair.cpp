@@ -4,7 +4,9 @@
 #include <algorithm>
 #include <cassert>
 #include <cmath>
+#include <cstdio>
 #include <cstring>
+#include <numbers>
 #include <numeric>
 #include <set>
 #include <unordered_map>
@@ -311,6 +313,42 @@ void repair_soup(TriangleSoup& s, const LoadOptions& opt, MeshReport& r) {
   }
 }
 
+namespace {
+
+// Interior edges whose two faces are bent back onto each other by more than kFoldDeg; the first one's midpoint.
+struct Folds {
+  size_t edges = 0;
+  glm::dvec3 first{0.0};
+};
+Folds find_folds(const PanelMesh& mesh) {
+  Folds out;
+  const double fold_cos = std::cos(kFoldDeg * std::numbers::pi / 180.0);
+  std::vector<glm::dvec3> normal(mesh.n_faces(), glm::dvec3(0.0));  // zero: a degenerate face, which folds nothing
+  for (auto f : mesh.faces()) {
+    glm::dvec3 p[3];
+    int k = 0;
+    for (auto v : mesh.fv_range(f))
+      if (k < 3) p[k++] = glm::dvec3(mesh.point(v)[0], mesh.point(v)[1], mesh.point(v)[2]);
+    const glm::dvec3 n = glm::cross(p[1] - p[0], p[2] - p[0]);
+    const double l = glm::length(n);
+    if (l > 0 && std::isfinite(l)) normal[size_t(f.idx())] = n / l;
+  }
+  for (auto e : mesh.edges()) {
+    const auto h = mesh.halfedge_handle(e, 0);
+    const auto f0 = mesh.face_handle(h), f1 = mesh.opposite_face_handle(h);
+    if (!f0.is_valid() || !f1.is_valid()) continue;
+    // (A degenerate face's zero normal gives 0, never below fold_cos.)
+    if (glm::dot(normal[size_t(f0.idx())], normal[size_t(f1.idx())]) >= fold_cos) continue;
+    if (out.edges++ == 0) {
+      const auto a = mesh.point(mesh.from_vertex_handle(h)), b = mesh.point(mesh.to_vertex_handle(h));
+      out.first = 0.5 * glm::dvec3(a[0] + b[0], a[1] + b[1], a[2] + b[2]);
+    }
+  }
+  return out;
+}
+
+}  // namespace
+
 void finish_report(const PanelMesh& mesh, MeshReport& r) {
   r.vertices = mesh.n_vertices();
   r.faces = mesh.n_faces();
@@ -357,6 +395,15 @@ void finish_report(const PanelMesh& mesh, MeshReport& r) {
     r.warnings.push_back(std::to_string(r.unreferenced_vertices) + " vertices are used by no face");
   if (r.nonfinite_vertices)
     r.warnings.push_back(std::to_string(r.nonfinite_vertices) + " vertices have NaN/Inf coordinates");
+  const Folds folds = find_folds(mesh);
+  r.folded_edges = folds.edges;
+  if (folds.edges) {
+    char at[96];
+    std::snprintf(at, sizeof at, "(%.3f, %.3f, %.3f) mm", folds.first.x, folds.first.y, folds.first.z);
+    r.warnings.push_back(
+        std::to_string(folds.edges) + " folded edges (their two faces bent back onto each other by over " +
+        std::to_string(int(kFoldDeg)) + " degrees: a face flipped over onto its neighbour), the first at " + at);
+  }
 }
 
 }  // namespace tapeline::geometry::mesh_steps

@@ -38,6 +38,11 @@ inline constexpr double kPlausiblePartMaxMm = 5000.0;  // mm
 // for an instrument-panel part; empty when it is plausible.
 [[nodiscard]] std::string implausible_size_warning(double diagonal_mm, MeshUnit unit);
 
+// Two faces across an edge bent by more than this lie nearly back to back: a fold, degrees. None of the 26 CAD meshes
+// of CGAL's data set that the feature tests run has an edge bent that far; its remeshed ALSTOM_TEST4 has 12, all
+// at sliver faces flipped over onto their neighbours.
+constexpr double kFoldDeg = 150.0;
+
 struct MeshReport {
   std::string path;
   MeshUnit unit = MeshUnit::mm;      // the file's unit (the mesh and every figure here are in mm)
@@ -59,7 +64,9 @@ struct MeshReport {
   size_t inconsistent_edges = 0;            // manifold edges whose two faces disagree on orientation (input)
   size_t missing_vertex_faces = 0;          // faces naming a vertex index the file does not have (dropped)
   size_t unreferenced_vertices = 0;         // vertices no face uses (input)
-  double area_mm2 = 0.0;                    // of the loaded mesh
+  size_t folded_edges = 0;  // interior edges of the loaded mesh whose two faces are bent back onto each other by more
+                            //   than kFoldDeg (a face flipped over onto its neighbour)
+  double area_mm2 = 0.0;    // of the loaded mesh
   BoundingBox bounds;
   std::string implausible_size;       // implausible_size_warning for this mesh in its unit (empty: plausible)
   std::vector<std::string> warnings;  // one line each, a person can act on it (implausible_size first, if any)
