@@ -156,10 +156,9 @@ void CrossSection::bin_profile(Scratch& sc, const glm::dvec3& p, const glm::dvec
   std::size_t kept = 0;
   for (const uint32_t i : nearby) {
     const glm::dvec3 d = m_records[i].centroid - p;
-    const double s = glm::dot(d, u);
+    const double s = glm::dot(d, u), along_t = std::abs(glm::dot(d, t)), off_n = std::abs(glm::dot(d, n));
     in_window[kept] = i;
-    kept += std::size_t((std::abs(glm::dot(d, t)) <= along) & (std::abs(s) < W) & (s >= -flat_mm) &
-                        (std::abs(glm::dot(d, n)) <= W));
+    kept += std::size_t((along_t <= along) & (std::abs(s) < W) & (s >= -flat_mm) & (off_n <= W));
   }
   in_window.resize(kept);
   for (const uint32_t i : in_window) {
