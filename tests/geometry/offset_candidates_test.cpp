@@ -270,6 +270,31 @@ TEST(OffsetCandidates, AStrokeAcrossAFeatureIsNoOffset) {
 // A stroke beside two parallel curves (the two boundaries of a fillet, 6 mm apart) reads first as the offset of the
 // nearer one and then as the same curve measured from the farther one (paper Fig. 4): a typed distance on that
 // second reading is a distance from the farther curve. Beside an overlap the other curve is only named.
+// A stroke within T_o of a feature, on its right and then on its left, never beyond T_o (so no side is counted):
+// the overlap's fit to the drawing is judged against the feature's offset where the stroke runs, at the distances'
+// signed mean. (It was the unsigned mean on the left side, the wrong side for a stroke on the right: on the bundled
+// panel three of the 60 strokes at 0.3 mm then ranked a far parallel feature's 30 mm offset first.)
+TEST(OffsetCandidates, AnOverlapIsJudgedWhereTheStrokeRuns) {
+  const std::vector<PlanarCurve> targets{polyline_curve(std::vector<glm::dvec2>{{0, 0}, {200, 0}}, false)};
+  for (const double side : {-1.0, 1.0}) {
+    std::vector<glm::dvec2> stroke;
+    double mean_y = 0.0;
+    for (int k = 0; k <= 120; ++k) {
+      stroke.push_back({40.0 + k, side * (0.3 + 0.5 * std::sin(2 * kPi * k / kDriftWavelengthMm))});
+      mean_y += stroke.back().y / 121.0;
+    }
+    const auto list = offset_candidates(stroke, targets);
+    ASSERT_TRUE(list) << list.error();
+    ASSERT_EQ(list->size(), 1u);
+    const OffsetCandidate& c = list->front();
+    EXPECT_TRUE(c.overlap);
+    ASSERT_FALSE(c.beside.empty());
+    double beside_y = 0.0;
+    for (const auto& q : c.beside) beside_y += q.y / double(c.beside.size());
+    EXPECT_NEAR(beside_y, mean_y, 0.05) << "side " << side << ": the stroke runs at " << mean_y;
+  }
+}
+
 TEST(OffsetCandidates, AParallelCurveIsOfferedAsTheAlternativeReference) {
   const PlanarCurve near_line = polyline_curve(std::vector<glm::dvec2>{{0, 6}, {200, 6}}, false);
   const PlanarCurve far_line = polyline_curve(std::vector<glm::dvec2>{{0, 0}, {200, 0}}, false);

@@ -51,13 +51,14 @@ struct Proximity {
   double spread = 0.0;                    // standard deviation of the distances, mm
   double direction_cos = 0.0;             // mean cosine of the stroke's direction against the target's tangent
   int side = 0;                           // the majority side beyond T_o (+1 left)
+  double signed_mean = 0.0;               // the mean of the distances signed by side (+ left), mm
   double side_share = 0.0;                // its share of those samples (1 when none is beyond T_o)
   std::vector<glm::dvec2> feet, normals;  // per sample: its foot on the target, the target's left normal there
 };
 
 Proximity measure(const StrokeSamples& s, const PlanarCurveIndex& index, const OffsetCandidateOptions& o) {
   Proximity p;
-  double sum = 0.0, sum2 = 0.0, cos_sum = 0.0;
+  double sum = 0.0, sum2 = 0.0, cos_sum = 0.0, signed_sum = 0.0;
   int left = 0, right = 0;
   const double n_all = double(s.points.size());
   std::size_t seed = PlanarCurveIndex::kNoPiece;
@@ -73,6 +74,7 @@ Proximity measure(const StrokeSamples& s, const PlanarCurveIndex& index, const O
     if (std::abs(cos_sum + c) + rest < o.min_direction_cos * n_all) return p;  // never parallel enough
     sum += foot->distance;
     sum2 += foot->distance * foot->distance;
+    signed_sum += foot->side > 0 ? foot->distance : -foot->distance;
     cos_sum += c;
     const glm::dvec2 t = index.tangent(*foot);
     p.feet.push_back(foot->point);
@@ -82,6 +84,7 @@ Proximity measure(const StrokeSamples& s, const PlanarCurveIndex& index, const O
   const double n = double(s.points.size());
   p.near = true;
   p.mean = sum / n;
+  p.signed_mean = signed_sum / n;
   p.spread = std::sqrt(std::max(0.0, sum2 / n - p.mean * p.mean));
   p.direction_cos = cos_sum / n;
   p.side = left >= right ? 1 : -1;
@@ -199,7 +202,10 @@ tl::expected<std::vector<OffsetCandidate>, std::string> offset_candidates(std::s
     c.score = p.spread / o.hand_spread_mm + o.direction_weight * (1.0 - std::abs(p.direction_cos)) +
               p.mean / o.parallel_tolerance_mm;
     Reading r{std::move(c), {}};
-    const double d = r.c.side * r.c.offset_mm, beside = p.side * p.mean;
+    // Where the stroke runs: beside an offset, at its distance on its side; beside an overlap, at the signed mean (a
+    // stroke within T_o may lie on either side or cross the curve; no side is counted there, and the unsigned mean
+    // on the default side put it on the wrong side of the feature half the time).
+    const double d = r.c.side * r.c.offset_mm, beside = overlap ? p.signed_mean : p.side * p.mean;
     for (std::size_t i = 0; i < p.feet.size(); ++i) {
       r.predicted.push_back(p.feet[i] + d * p.normals[i]);
       r.c.beside.push_back(p.feet[i] + beside * p.normals[i]);

@@ -74,8 +74,9 @@ struct OffsetCandidate {
   std::optional<std::size_t> same_curve_as;   // this reading's curve is that (better) candidate's, measured from
                                               //   another target (index into the same result)
   std::vector<glm::dvec2> beside;             // the target's offset at the measured mean distance on the stroke's
-                                              //   side, at the stroke's samples: what the stroke follows (an
-                                              //   overlap's fit to the drawing is judged against it), mm
+                                              //   side (an overlap: at the distances' signed mean), at the stroke's
+                                              //   samples: what the stroke follows (an overlap's fit to the
+                                              //   drawing is judged against it), mm
 };
 
 // Target curves with their nearest-point indices, built once for many strokes (cell_mm: the indices' grid, a few
