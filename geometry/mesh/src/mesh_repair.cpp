@@ -323,15 +323,12 @@ struct Folds {
 Folds find_folds(const PanelMesh& mesh) {
   Folds out;
   const double fold_cos = std::cos(kFoldDeg * std::numbers::pi / 180.0);
-  std::vector<glm::dvec3> normal(mesh.n_faces(), glm::dvec3(0.0));  // zero: a degenerate face, which folds nothing
+  // The face normals update_normals left (unit, double); zero where one is not (a degenerate face folds nothing).
+  std::vector<glm::dvec3> normal(mesh.n_faces(), glm::dvec3(0.0));
   for (auto f : mesh.faces()) {
-    glm::dvec3 p[3];
-    int k = 0;
-    for (auto v : mesh.fv_range(f))
-      if (k < 3) p[k++] = glm::dvec3(mesh.point(v)[0], mesh.point(v)[1], mesh.point(v)[2]);
-    const glm::dvec3 n = glm::cross(p[1] - p[0], p[2] - p[0]);
-    const double l = glm::length(n);
-    if (l > 0 && std::isfinite(l)) normal[size_t(f.idx())] = n / l;
+    const auto& m = mesh.normal(f);
+    const glm::dvec3 n(m[0], m[1], m[2]);
+    if (const double l = glm::length(n); std::isfinite(l) && std::abs(l - 1.0) < 1e-6) normal[size_t(f.idx())] = n;
   }
   for (auto e : mesh.edges()) {
     const auto h = mesh.halfedge_handle(e, 0);
