@@ -272,8 +272,9 @@ TEST(OffsetCandidates, AStrokeAcrossAFeatureIsNoOffset) {
 // second reading is a distance from the farther curve. Beside an overlap the other curve is only named.
 // A stroke within T_o of a feature, on its right and then on its left, never beyond T_o (so no side is counted):
 // the overlap's fit to the drawing is judged against the feature's offset where the stroke runs, at the distances'
-// signed mean. (It was the unsigned mean on the left side, the wrong side for a stroke on the right: on the bundled
-// panel three of the 60 strokes at 0.3 mm then ranked a far parallel feature's 30 mm offset first.)
+// signed mean, and a distance typed on it goes to that side (it went to the left). (It was the unsigned mean on the
+// left side, the wrong side for a stroke on the right: on the bundled panel three of the 60 strokes at 0.3 mm then
+// ranked a far parallel feature's 30 mm offset first.)
 TEST(OffsetCandidates, AnOverlapIsJudgedWhereTheStrokeRuns) {
   const std::vector<PlanarCurve> targets{polyline_curve(std::vector<glm::dvec2>{{0, 0}, {200, 0}}, false)};
   for (const double side : {-1.0, 1.0}) {
@@ -292,6 +293,12 @@ TEST(OffsetCandidates, AnOverlapIsJudgedWhereTheStrokeRuns) {
     double beside_y = 0.0;
     for (const auto& q : c.beside) beside_y += q.y / double(c.beside.size());
     EXPECT_NEAR(beside_y, mean_y, 0.05) << "side " << side << ": the stroke runs at " << mean_y;
+    // A distance typed on the overlap goes to the side the stroke leans to.
+    EXPECT_EQ(c.lean, int(side));
+    const auto typed = set_offset(c, targets[0], 5.0);
+    ASSERT_TRUE(typed) << typed.error();
+    EXPECT_EQ(typed->side, int(side));
+    for (const auto& q : typed->curve.sample(1.0)) EXPECT_NEAR(q.y, 5.0 * side, 1e-9) << "side " << side;
   }
 }
 

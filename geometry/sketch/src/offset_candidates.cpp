@@ -198,7 +198,8 @@ tl::expected<std::vector<OffsetCandidate>, std::string> offset_candidates(std::s
                       .length_mm = s.length,
                       .stroke_lo = s.lo,
                       .stroke_hi = s.hi,
-                      .against = p.direction_cos < 0};
+                      .against = p.direction_cos < 0,
+                      .lean = p.signed_mean < 0 ? -1 : 1};
     c.score = p.spread / o.hand_spread_mm + o.direction_weight * (1.0 - std::abs(p.direction_cos)) +
               p.mean / o.parallel_tolerance_mm;
     Reading r{std::move(c), {}};
@@ -257,7 +258,9 @@ tl::expected<OffsetCandidate, std::string> set_offset(const OffsetCandidate& can
                                                       double distance_mm) {
   if (!std::isfinite(distance_mm)) return tl::unexpected(std::string("the offset distance is not finite"));
   OffsetCandidate c = candidate;
-  const int side = candidate.side != 0 ? candidate.side : 1;
+  // An overlap has no side: a distance typed on it goes to the side its stroke leans to (a stroke drawn on a feature,
+  // a little to its right, then given 5 mm: 5 mm to the right).
+  const int side = candidate.side != 0 ? candidate.side : candidate.lean;
   const double signed_mm = side * distance_mm;
   auto curve = trimmed_offset(target, signed_mm, c, reach_of(c, signed_mm));
   if (!curve) return tl::unexpected(curve.error());

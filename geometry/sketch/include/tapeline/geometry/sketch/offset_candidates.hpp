@@ -69,14 +69,16 @@ struct OffsetCandidate {
   double length_mm = 0.0;
   glm::dvec2 stroke_lo{0.0}, stroke_hi{0.0};  // the stroke's bounding box, mm
   bool against = false;                       // drawn against the target's direction
-  double score = 0.0;                         // lower is better (OffsetCandidateOptions says how it is made)
-  std::vector<std::size_t> same_as;           // targets whose offset (at their own distance) is this same curve
-  std::optional<std::size_t> same_curve_as;   // this reading's curve is that (better) candidate's, measured from
-                                              //   another target (index into the same result)
-  std::vector<glm::dvec2> beside;             // the target's offset at the measured mean distance on the stroke's
-                                              //   side (an overlap: at the distances' signed mean), at the stroke's
-                                              //   samples: what the stroke follows (an overlap's fit to the
-                                              //   drawing is judged against it), mm
+  int lean = 1;  // the side the stroke lies on, by the sign of its signed mean distance (+1 left; +1 at 0): where a
+                 //   distance typed on an overlap puts the offset
+  double score = 0.0;                        // lower is better (OffsetCandidateOptions says how it is made)
+  std::vector<std::size_t> same_as;          // targets whose offset (at their own distance) is this same curve
+  std::optional<std::size_t> same_curve_as;  // this reading's curve is that (better) candidate's, measured from
+                                             //   another target (index into the same result)
+  std::vector<glm::dvec2> beside;            // the target's offset at the measured mean distance on the stroke's
+                                             //   side (an overlap: at the distances' signed mean), at the stroke's
+                                             //   samples: what the stroke follows (an overlap's fit to the
+                                             //   drawing is judged against it), mm
 };
 
 // Target curves with their nearest-point indices, built once for many strokes (cell_mm: the indices' grid, a few
@@ -107,8 +109,9 @@ tl::expected<std::vector<OffsetCandidate>, std::string> offset_candidates(std::s
                                                                           std::span<const PlanarCurve> targets,
                                                                           const OffsetCandidateOptions& options = {});
 
-// The candidate re-made at an exact distance (the typed value), mm: a negative value switches the side, 0 is
-// the overlap. Errors: a non-finite distance, nothing left of the offset there (inside a tight curve).
+// The candidate re-made at an exact distance (the typed value), mm: on the candidate's side (an overlap: the side
+// its stroke leans to), a negative value switches the side, 0 is the overlap. Errors: a non-finite distance, nothing
+// left of the offset there (inside a tight curve).
 tl::expected<OffsetCandidate, std::string> set_offset(const OffsetCandidate& candidate, const PlanarCurve& target,
                                                       double distance_mm);
 
