@@ -41,7 +41,7 @@ int main(int argc, char** argv) {
   k.add("seed", &g.seed);
   k.add("threads", &o.threads);
   k.add("cross_plateaus", &o.cross_plateaus);
-  double mode = 0;  // FeatureMode: 0 automatic, 1 exact, 2 scan
+  int mode = 0;  // FeatureMode: 0 automatic, 1 exact, 2 scan
   k.add("mode", &mode);
   if (!k.apply(argc, argv)) return 2;
   o.mode = mode == 1 ? FeatureMode::exact : mode == 2 ? FeatureMode::scan : FeatureMode::automatic;

@@ -150,29 +150,35 @@ void CrossSection::bin_profile(Scratch& sc, const glm::dvec3& p, const glm::dvec
   auto& section = sc.section;
   auto& section_faces = sc.section_faces;
   const auto& nearby = sc.nearby;
-  // The window's faces first (without a branch: about a third of the gathered faces are in it), then their bins.
+  // The window's faces first, their (s, h, area) written at the section's end and kept only when inside (no
+  // branch: about a third of the gathered faces are), then their bins.
   auto& in_window = sc.in_window;
+  const std::size_t base = section.size();
   in_window.resize(nearby.size());
+  section.resize(base + nearby.size());
+  section_faces.resize(base + nearby.size());
   std::size_t kept = 0;
   for (const uint32_t i : nearby) {
-    const glm::dvec3 d = m_records[i].centroid - p;
-    const double s = glm::dot(d, u), along_t = std::abs(glm::dot(d, t)), off_n = std::abs(glm::dot(d, n));
+    const FaceRecord& r = m_records[i];
+    const glm::dvec3 d = r.centroid - p;
+    const double s = glm::dot(d, u), h = glm::dot(d, n), along_t = std::abs(glm::dot(d, t)), off_n = std::abs(h);
     in_window[kept] = i;
+    section[base + kept] = {s, h, r.area};
+    section_faces[base + kept] = r.face;
     kept += std::size_t((along_t <= along) & (std::abs(s) < W) & (s >= -flat_mm) & (off_n <= W));
   }
   in_window.resize(kept);
-  for (const uint32_t i : in_window) {
-    const FaceRecord& r = m_records[i];
-    const glm::dvec3 d = r.centroid - p;
-    const double s = glm::dot(d, u);
+  section.resize(base + kept);
+  section_faces.resize(base + kept);
+  for (std::size_t j = 0; j < kept; ++j) {
+    const FaceRecord& r = m_records[in_window[j]];
+    const double s = section[base + j].x;
     const double nu = glm::dot(r.normal, u), nn = glm::dot(r.normal, n);
     // sin θ, not θ: across a circular fillet from a flat side, sin θ grows linearly with the
     // distance s along the flat side's tangent (s = r sin θ), so flat–ramp–flat is exact there. (nu, nn are
     // parts of a unit vector: the plain root cannot overflow.)
     const double theta = nu / std::max(std::sqrt(nu * nu + nn * nn), 1e-12);
     const auto bi = std::size_t(std::clamp(int((s + W) / bin), 0, nbins - 1));
-    section.push_back({s, glm::dot(d, n), r.area});
-    section_faces.push_back(r.face);
     bw[bi] += r.area;
     bt[bi] += r.area * theta;
     btt[bi] += r.area * theta * theta;

@@ -323,19 +323,19 @@ struct Folds {
 Folds find_folds(const PanelMesh& mesh) {
   Folds out;
   const double fold_cos = std::cos(kFoldDeg * std::numbers::pi / 180.0);
-  // The face normals update_normals left (unit, double); zero where one is not (a degenerate face folds nothing).
-  std::vector<glm::dvec3> normal(mesh.n_faces(), glm::dvec3(0.0));
-  for (auto f : mesh.faces()) {
+  // The face normals update_normals left (unit, double); zero where one is not (a degenerate face folds nothing:
+  // its zero normal's dot is 0, never below fold_cos).
+  auto normal = [&](PanelMesh::FaceHandle f) {
     const auto& m = mesh.normal(f);
     const glm::dvec3 n(m[0], m[1], m[2]);
-    if (const double l = glm::length(n); std::isfinite(l) && std::abs(l - 1.0) < 1e-6) normal[size_t(f.idx())] = n;
-  }
+    const double l = glm::length(n);
+    return std::isfinite(l) && std::abs(l - 1.0) < 1e-6 ? n : glm::dvec3(0.0);
+  };
   for (auto e : mesh.edges()) {
     const auto h = mesh.halfedge_handle(e, 0);
     const auto f0 = mesh.face_handle(h), f1 = mesh.opposite_face_handle(h);
     if (!f0.is_valid() || !f1.is_valid()) continue;
-    // (A degenerate face's zero normal gives 0, never below fold_cos.)
-    if (glm::dot(normal[size_t(f0.idx())], normal[size_t(f1.idx())]) >= fold_cos) continue;
+    if (glm::dot(normal(f0), normal(f1)) >= fold_cos) continue;
     if (out.edges++ == 0) {
       const auto a = mesh.point(mesh.from_vertex_handle(h)), b = mesh.point(mesh.to_vertex_handle(h));
       out.first = 0.5 * glm::dvec3(a[0] + b[0], a[1] + b[1], a[2] + b[2]);
