@@ -40,7 +40,7 @@ int fail(const std::string& message) {
 }
 
 struct RenderArgs {
-  std::string units = "mm";
+  app::MeshFileArgs file;
   std::string mesh, curves, view = "driver", size = "1600x900", out, device;
   bool wireframe = false, validation = false;
 };
@@ -51,7 +51,7 @@ int run_render(const RenderArgs& a) {
   auto size = app::parse_size(a.size);
   if (!size) return fail(size.error());
   geometry::PanelMesh mesh;
-  if (auto loaded = app::load_command_mesh(a.mesh, a.units, mesh); !loaded) return fail(loaded.error());
+  if (auto loaded = app::load_command_mesh(a.mesh, a.file, mesh); !loaded) return fail(loaded.error());
   std::vector<engine::CurveDraw> curves;
   if (!a.curves.empty()) {
     auto c = app::load_curves(a.curves);
@@ -77,7 +77,8 @@ int run_render(const RenderArgs& a) {
 }
 
 struct CutArgs {
-  std::string mesh, loop, out, units = "mm";
+  std::string mesh, loop, out;
+  app::MeshFileArgs file;
   double move_out = 0.0;
   bool has_move_out = false;
   double snap = geometry::ScissorOptions{}.snap_fraction;
@@ -89,7 +90,7 @@ struct CutArgs {
 int run_cut(const CutArgs& a) {
   namespace fs = std::filesystem;
   geometry::PanelMesh mesh;
-  if (auto loaded = app::load_command_mesh(a.mesh, a.units, mesh); !loaded) return fail(loaded.error());
+  if (auto loaded = app::load_command_mesh(a.mesh, a.file, mesh); !loaded) return fail(loaded.error());
   auto loop = geometry::read_loop_json(a.loop);
   if (!loop) return fail(loop.error());
   std::error_code ec;
@@ -162,13 +163,14 @@ int run_cut(const CutArgs& a) {
 }
 
 struct FeaturesArgs {
-  std::string mesh, out, png, import_file, mode = "auto", units = "mm";
+  std::string mesh, out, png, import_file, mode = "auto";
+  app::MeshFileArgs file;
   double snap_tolerance = 1.0;
 };
 
 int run_features(const FeaturesArgs& a) {
   geometry::PanelMesh mesh;
-  if (auto loaded = app::load_command_mesh(a.mesh, a.units, mesh); !loaded) return fail(loaded.error());
+  if (auto loaded = app::load_command_mesh(a.mesh, a.file, mesh); !loaded) return fail(loaded.error());
   geometry::FeatureCurveSet set;
   if (!a.import_file.empty()) {
     auto r = geometry::import_feature_curves(a.import_file, mesh, {.snap_tolerance_mm = a.snap_tolerance});
@@ -245,11 +247,16 @@ int run_bench(const std::string& filter, bool list, const std::string& out) {
 }
 
 // `tapeline info`: the validation report of a mesh (repaired with --repair).
-int run_info(const std::string& path, const std::string& units, bool repair, bool json, double weld) {
+// With --out, the mesh as loaded (repaired with --repair) is written there, atomically.
+int run_info(const std::string& path, const app::MeshFileArgs& how, bool json, const std::string& out) {
   geometry::PanelMesh mesh;
-  auto report = app::load_command_mesh(path, units, mesh, {.repair = repair, .weld_tolerance_mm = weld});
+  auto report = app::load_command_mesh(path, how, mesh, /*quiet=*/true);  // the report has the warnings
   if (!report) return fail(report.error());
   std::cout << (json ? report->to_json() + "\n" : report->to_text());
+  if (!out.empty()) {
+    if (auto ok = geometry::save_mesh(mesh, out); !ok) return fail(ok.error());
+    std::cerr << "tapeline: wrote " << out << " (" << mesh.n_faces() << " faces, in mm)\n";
+  }
   return 0;
 }
 
@@ -284,10 +291,16 @@ struct ReviewCli {
   CLI::App* replay = nullptr;
 };
 
-// --units on every command that reads a mesh: the file's unit (the mesh and every output are in mm).
-void add_units_option(CLI::App* c, std::string& units) {
-  c->add_option("--units", units, "The mesh file's unit: mm, cm, m or in (converted to mm on load)")
+// --units, --repair and --weld-tolerance on every command that reads a mesh: the file's unit (the mesh and every
+// output are in mm) and the safe repairs.
+void add_mesh_file_options(CLI::App* c, app::MeshFileArgs& file) {
+  c->add_option("--units", file.units, "The mesh file's unit: mm, cm, m or in (converted to mm on load)")
       ->check(CLI::IsMember({"mm", "cm", "m", "in"}))
+      ->capture_default_str();
+  c->add_flag("--repair", file.repair,
+              "Weld duplicate vertices, drop degenerate/duplicate/NaN faces, orient the faces consistently");
+  c->add_option("--weld-tolerance", file.weld_mm, "Weld distance for --repair (mm)")
+      ->check(CLI::PositiveNumber)
       ->capture_default_str();
 }
 
@@ -440,14 +453,13 @@ int main(int argc, char** argv) {
   RenderArgs ra;
   auto* render = add_render_command(cli, ra);
 
-  std::string info_mesh, info_units = "mm";
-  bool info_repair = false, info_json = false;
-  double weld = 1e-6;
+  std::string info_mesh, info_out;
+  app::MeshFileArgs info_file;
+  bool info_json = false;
   auto* info = cli.add_subcommand("info", "Load a mesh and print its validation report");
   info->add_option("--mesh", info_mesh, "Mesh file")->required();
-  info->add_flag("--repair", info_repair, "Weld duplicates, drop degenerate/duplicate/NaN faces, orient consistently");
-  info->add_option("--weld-tolerance", weld, "Weld distance for --repair (mm)")->capture_default_str();
   info->add_flag("--json", info_json, "Print the report as JSON");
+  info->add_option("--out", info_out, "Write the mesh as loaded (in mm; repaired with --repair) to this file");
 
   geometry::GenerateOptions gen;
   std::string gen_out, gen_tri = "cad";
@@ -546,11 +558,11 @@ int main(int argc, char** argv) {
   BenchCli bench;
   add_bench_command(cli, bench);
 
-  // --units on every command that reads a mesh.
-  for (auto [c, units] : {std::pair{render, &ra.units}, std::pair{info, &info_units}, std::pair{view, &va.units},
-                          std::pair{cut, &ca.units}, std::pair{features, &fa.units}, std::pair{beautify, &ba.units},
-                          std::pair{sketch, &sa.units}})
-    add_units_option(c, *units);
+  // --units, --repair, --weld-tolerance on every command that reads a mesh.
+  for (auto [c, file] :
+       {std::pair{render, &ra.file}, std::pair{info, &info_file}, std::pair{view, &va.file}, std::pair{cut, &ca.file},
+        std::pair{features, &fa.file}, std::pair{beautify, &ba.file}, std::pair{sketch, &sa.file}})
+    add_mesh_file_options(c, *file);
   CLI11_PARSE(cli, argc, argv);
 
   if (bench.command->parsed()) return run_bench(bench.filter, bench.list, bench.out);
@@ -565,7 +577,7 @@ int main(int argc, char** argv) {
     ca.has_move_out = move_opt->count() > 0;
     return run_cut(ca);
   }
-  if (info->parsed()) return run_info(info_mesh, info_units, info_repair, info_json, weld);
+  if (info->parsed()) return run_info(info_mesh, info_file, info_json, info_out);
   if (generate->parsed()) return run_generate(gen, gen_tri, gen_out);
   if (pen_describe->parsed()) return app::pen_describe(pen_file);
   if (pen_replay->parsed()) return app::pen_replay(pen_file, pen_json, pen_realtime, pen_speed);

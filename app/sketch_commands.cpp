@@ -103,7 +103,7 @@ struct Inputs {
   std::vector<g::TargetCurve> targets;
 };
 
-tl::expected<void, std::string> load_inputs(const std::string& mesh_path, const std::string& units,
+tl::expected<void, std::string> load_inputs(const std::string& mesh_path, const MeshFileArgs& mesh_file,
                                             const std::string& curves, const std::string& strokes,
                                             const std::string& mode, Inputs& in) {
   auto file = g::read_stroke_file(strokes);
@@ -112,7 +112,7 @@ tl::expected<void, std::string> load_inputs(const std::string& mesh_path, const 
   in.plane = in.strokes.plane.value_or(g::ImagingPlane{});
   const bool with_mesh = !mesh_path.empty();
   if (with_mesh) {
-    if (auto loaded = load_command_mesh(mesh_path, units, in.mesh); !loaded) return tl::unexpected(loaded.error());
+    if (auto loaded = load_command_mesh(mesh_path, mesh_file, in.mesh); !loaded) return tl::unexpected(loaded.error());
     in.index.emplace(in.mesh, in.plane);
   }
   auto set = load_feature_set(curves, mesh_path, with_mesh ? &in.mesh : nullptr, mode);
@@ -127,7 +127,7 @@ int run_beautify(const BeautifyArgs& a) {
   Inputs in;
   if (!a.curves.empty() || !a.mesh.empty()) {
     if (a.curves.empty()) return fail("beautify: --mesh needs --curves (the target curves on that mesh)");
-    if (auto ok = load_inputs(a.mesh, a.units, a.curves, a.strokes, "auto", in); !ok) return fail(ok.error());
+    if (auto ok = load_inputs(a.mesh, a.file, a.curves, a.strokes, "auto", in); !ok) return fail(ok.error());
   } else {
     auto file = g::read_stroke_file(a.strokes);
     if (!file) return fail(file.error());
@@ -160,7 +160,7 @@ int run_beautify(const BeautifyArgs& a) {
 int run_sketch(const SketchArgs& a) {
   namespace fs = std::filesystem;
   Inputs in;
-  if (auto ok = load_inputs(a.mesh, a.units, a.curves, a.strokes, a.mode, in); !ok) return fail(ok.error());
+  if (auto ok = load_inputs(a.mesh, a.file, a.curves, a.strokes, a.mode, in); !ok) return fail(ok.error());
   const auto choose = parse_pairs<std::size_t>(a.choose, "--choose");
   if (!choose) return fail(choose.error());
   const auto offsets = parse_pairs<double>(a.offsets, "--offset");

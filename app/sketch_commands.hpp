@@ -2,6 +2,8 @@
 // curves closed into a loop and projected onto the panel.
 #pragma once
 
+#include "scene.hpp"
+
 #include <string>
 #include <vector>
 
@@ -9,15 +11,15 @@ namespace tapeline::app {
 
 struct BeautifyArgs {
   std::string strokes, out;
-  std::string curves;        // optional: target curves (curves JSON or OBJ)
-  std::string mesh;          // optional: visibility of the curves (and snapping them to it)
-  std::string units = "mm";  // the mesh file's unit
+  std::string curves;  // optional: target curves (curves JSON or OBJ)
+  std::string mesh;    // optional: visibility of the curves (and snapping them to it)
+  MeshFileArgs file;   // the mesh file's unit and repairs
 };
 int run_beautify(const BeautifyArgs& a);
 
 struct SketchArgs {
   std::string mesh, curves, strokes, out;
-  std::string units = "mm";          // the mesh file's unit
+  MeshFileArgs file;                 // the mesh file's unit and repairs
   std::vector<std::string> choose;   // "STROKE:CANDIDATE"
   std::vector<std::string> offsets;  // "STROKE:MM"
   std::string mode = "auto";         // feature extraction when no curves are given

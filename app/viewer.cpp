@@ -74,7 +74,7 @@ int fail(const std::string& m) {
 
 int run_viewer(const ViewerArgs& args) {
   geometry::PanelMesh mesh;
-  if (auto ok = load_command_mesh(args.mesh, args.units, mesh); !ok) return fail(ok.error());
+  if (auto ok = load_command_mesh(args.mesh, args.file, mesh); !ok) return fail(ok.error());
   std::vector<engine::CurveDraw> curves;
   if (!args.curves.empty()) {
     auto c = load_curves(args.curves);

@@ -1,13 +1,15 @@
 // The app window: the panel (and its curves) in a real Vulkan swapchain, orbit/driver views.
 #pragma once
 
+#include "scene.hpp"
+
 #include <string>
 
 namespace tapeline::app {
 
 struct ViewerArgs {
   std::string mesh;
-  std::string units = "mm";  // the mesh file's unit
+  MeshFileArgs file;  // the mesh file's unit and repairs
   std::string curves;
   int frames = 0;          // > 0: present this many frames, then exit (tests, demos)
   std::string screenshot;  // when set: write the last frame to this PNG on exit

@@ -104,6 +104,21 @@ set_tests_properties(cli.features_units_warning PROPERTIES
 add_test(NAME cli.features_units_m COMMAND ${cli} features --mesh ${TAPELINE_CGAL_MESHES}/fandisk.off --units m)
 set_tests_properties(cli.features_units_m PROPERTIES PASS_REGULAR_EXPRESSION "extracted [0-9]+ curves \\([1-9][0-9]* sharp"
   FAIL_REGULAR_EXPRESSION "warning")
+# A mesh whose faces disagree on orientation (CGAL's cube-shuffled: a cube's faces, some flipped, some not joined):
+# every command that reads a mesh says so and offers --repair; with it, the cube's 12 creases, as on cube.off.
+add_test(NAME cli.features_broken_mesh_warns COMMAND ${cli} features --mesh ${TAPELINE_CGAL_MESHES}/cube-shuffled.off --units m)
+set_tests_properties(cli.features_broken_mesh_warns PROPERTIES PASS_REGULAR_EXPRESSION
+  "cube-shuffled.off: warning: 5 faces could not join their neighbours.*cube-shuffled.off: warning: 9 edges with inconsistent orientation.*--repair welds")
+add_test(NAME cli.features_repair COMMAND ${cli} features --mesh ${TAPELINE_CGAL_MESHES}/cube-shuffled.off --units m --repair)
+set_tests_properties(cli.features_repair PROPERTIES PASS_REGULAR_EXPRESSION
+  "repaired: flipped [0-9]+ faces.*extracted 12 curves \\(12 sharp, 0 fillet boundaries, 0 outline\\)")
+add_test(NAME cli.info_repair_out COMMAND ${cli} info --mesh ${TAPELINE_CGAL_MESHES}/cube-shuffled.off --units m --repair
+  --out ${TAPELINE_TEST_OUTPUT_DIR}/cube_repaired.ply)
+set_tests_properties(cli.info_repair_out PROPERTIES PASS_REGULAR_EXPRESSION "wrote .*cube_repaired.ply \\(12 faces, in mm\\)")
+# The repaired copy reads without a warning and gives the same curves.
+add_test(NAME cli.features_repaired_copy COMMAND ${cli} features --mesh ${TAPELINE_TEST_OUTPUT_DIR}/cube_repaired.ply)
+set_tests_properties(cli.features_repaired_copy PROPERTIES DEPENDS cli.info_repair_out
+  PASS_REGULAR_EXPRESSION "extracted 12 curves \\(12 sharp, 0 fillet boundaries, 0 outline\\)" FAIL_REGULAR_EXPRESSION "warning")
 add_test(NAME cli.features_bad_units COMMAND ${cli} features --mesh ${CMAKE_SOURCE_DIR}/assets/panel/panel.ply --units furlong)
 set_tests_properties(cli.features_bad_units PROPERTIES PASS_REGULAR_EXPRESSION "furlong")
 add_test(NAME cli.features_missing COMMAND ${cli} features --mesh ${CMAKE_BINARY_DIR}/nope.ply)

@@ -76,8 +76,9 @@ tl::expected<std::unique_ptr<App>, std::string> App::open(const AppOptions& opti
   auto mesh = std::make_shared<g::PanelMesh>();
   auto loaded = g::load_mesh_into(doc.mesh_path, *mesh, {.unit = *unit});
   if (!loaded) return tl::unexpected(loaded.error());
-  if (!loaded->implausible_size.empty())
-    std::cerr << "tapeline: " << doc.mesh_path << ": warning: " << loaded->implausible_size << "\n";
+  // Every warning of the load (the app reads the file as it is: a repaired copy comes from tapeline info --repair
+  // --out FILE).
+  for (const auto& w : loaded->warnings) std::cerr << "tapeline: " << doc.mesh_path << ": warning: " << w << "\n";
   if (!step(doc.curves_path.empty() ? "extracting feature curves" : "reading feature curves", 0.4)) return cancelled();
   auto inputs = std::make_unique<SketchInputs>();
   auto features = load_feature_set(doc.curves_path, doc.mesh_path, mesh.get());
