@@ -290,7 +290,8 @@ const std::vector<glm::dvec3>& CrossSection::vertex_section(Scratch& sc, const g
   auto& ids = sc.section_vertices;
   vs.clear();
   ids.clear();
-  // Each vertex once (a stamp per vertex, not a sort of every corner), in index order.
+  // Each vertex once (a stamp per vertex, not a sort of every corner), in the order the section's faces first name
+  // them (deterministic: the faces come in the centroid grid's order).
   if (sc.vertex_stamp.size() != mesh.n_vertices() || sc.vertex_round == UINT32_MAX) {
     sc.vertex_stamp.assign(mesh.n_vertices(), 0);
     sc.vertex_round = 0;
@@ -302,7 +303,6 @@ const std::vector<glm::dvec3>& CrossSection::vertex_section(Scratch& sc, const g
         sc.vertex_stamp[v] = round;
         ids.push_back(v);
       }
-  std::sort(ids.begin(), ids.end());
   for (const uint32_t v : ids) {
     const glm::dvec3 d = g(mesh.point(PanelMesh::VertexHandle(int(v)))) - p;
     const double sv = glm::dot(d, u);

@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <array>
+#include <cassert>
 #include <cmath>
 
 namespace tapeline::geometry::feature_steps {
@@ -16,6 +17,24 @@ struct SideLine {
   glm::dvec2 c{0.0}, d{1.0, 0.0};
   bool ok = false;
 };
+
+// The unit eigenvector of the larger eigenvalue of the covariance [[cxx, cxy], [cxy, cyy]]: (cos a, sin a) with
+// a = atan2(2 cxy, cxx - cyy) / 2 in (-π/2, π/2], by the half-angle formulas (no trigonometric call; equal to
+// rounding), the smaller of cos a and sin a from the larger (2 sin a cos a = sin 2a) where the formula cancels.
+glm::dvec2 principal_direction(double cxx, double cxy, double cyy) {
+  const double a = cxx - cyy, b = 2.0 * cxy, r = std::hypot(a, b);
+  if (!(r > 0)) {
+    const double ang = 0.5 * std::atan2(b, a);  // isotropic: atan2's own choice for (±0, ±0)
+    return {std::cos(ang), std::sin(ang)};
+  }
+  const double c2 = a / r, s2 = b / r;  // cos 2a, sin 2a
+  if (c2 >= 0) {
+    const double c = std::sqrt(0.5 * (1.0 + c2));  // >= 1/√2
+    return {c, s2 / (2.0 * c)};
+  }
+  const double s = std::copysign(std::sqrt(0.5 * (1.0 - c2)), b);  // |s| >= 1/√2, the sign of 2a's sine
+  return {s2 / (2.0 * s), s};
+}
 
 // The points taken are copied to `side` (the caller's storage, reused) on the first pass; the centroid's, the
 // covariance's and the extent's passes read only them.
@@ -44,8 +63,7 @@ SideLine fit_side_line(const std::vector<glm::dvec3>& pts, double reach, std::ve
     cxy += q.z * dx * dy;
     cyy += q.z * dy * dy;
   }
-  const double ang = 0.5 * std::atan2(2.0 * cxy, cxx - cyy);
-  l.d = {std::cos(ang), std::sin(ang)};
+  l.d = principal_direction(cxx, cxy, cyy);
   double lo = kInf, hi = -kInf;
   for (const auto& q : side) {
     const double a = glm::dot(glm::dvec2(q.x, q.y) - l.c, l.d);
@@ -80,7 +98,9 @@ Corner corner_of(const SideLine& L1, const SideLine& L2) {
   if (turn < kMinTurnRad || turn > kPi - kMinTurnRad) return k;
   glm::dvec2 n1(-d1.y, d1.x);
   if (glm::dot(n1, d2) < 0) n1 = -n1;
-  return {.ok = true, .x = X, .d1 = d1, .d2 = d2, .n1 = n1, .turn = turn, .tan_half = std::tan(0.5 * turn)};
+  // tan(turn / 2) = sin turn / (1 + cos turn), the turn under π - kMinTurnRad.
+  const double tan_half = std::abs(d1.x * d2.y - d1.y * d2.x) / (1.0 + std::clamp(glm::dot(d1, d2), -1.0, 1.0));
+  return {.ok = true, .x = X, .d1 = d1, .d2 = d2, .n1 = n1, .turn = turn, .tan_half = tan_half};
 }
 
 // Summed squared distances of the points to the line – arc (radius r) – line through the corner, over the
@@ -108,6 +128,11 @@ double arc_cost(const std::vector<glm::dvec3>& pts, const Corner& k, double reac
   }
   return sum;
 }
+
+// The coarse scan's steps over [0, r_max].
+constexpr int kScan = 24;
+// CornerWindow::scan_costs agrees with cost() to this share of the window's summed squares (debug builds check).
+constexpr double kScanAgreement = 1e-9;
 
 // The radius search's cost, arc_cost(pts, k, reach, r, r) for any r in [0, r_cap]: the points that can lie in
 // the window of some such r, each in the corner's frame (u along d1 from the corner, h along n1; u2, h2 the same
@@ -143,7 +168,74 @@ class CornerWindow {
     return sum;
   }
 
+  // cost(r_max * k / kScan) for every k in [k_lo, k_hi] (0 <= k_lo <= k_hi <= kScan), into out[k]: the same sums
+  // as cost() taken k by k, in another order (equal to rounding), with each point's tests done once. The arc's
+  // tangent offset dt grows linearly with k, so each test holds for a range of k: the window's two bounds each
+  // admit the point from some k on (or, where the first line points back, up to some k); it lies on the first line
+  // up to one k, on the second up to another, on the arc beyond both. A line's share is the same over its range
+  // (added once, by a difference array); only the arc's is computed at each k.
+  void scan_costs(double r_max, int k_lo, int k_hi, std::array<double, kScan + 1>& out) const {
+    assert(0 <= k_lo && k_lo <= k_hi && k_hi <= kScan);
+    std::array<double, kScan + 2> diff{};  // the lines' shares: + at the range's first k, - after its last
+    std::array<double, kScan + 1> radius{}, dt{};
+    for (int k = k_lo; k <= k_hi; ++k) {
+      radius[std::size_t(k)] = r_max * double(k) / kScan;  // as best_radius's cost(r) calls had it
+      dt[std::size_t(k)] = radius[std::size_t(k)] * m_k.tan_half;
+      out[std::size_t(k)] = 0.0;
+    }
+    const double c = r_max / kScan * m_k.tan_half;  // dt per step of k (> 0: the turn is at least kMinTurnRad)
+    const double d1x = m_k.d1.x, x_lim0 = m_k.x.x - m_reach;
+    const double lo_k = k_lo, hi_k = k_hi;
+    // A bound's k, clamped to [k_lo - 1, k_hi + 1] (an infinite or huge quotient is off the scan either way).
+    auto clamp_k = [&](double k) { return std::clamp(k, lo_k - 1.0, hi_k + 1.0); };
+    for (const Point& p : m_points) {
+      // In the window (cost()'s two tests): p.u2 - dt <= reach and p.x >= x_lim0 - dt * d1x.
+      double lo = std::max(lo_k, clamp_k(std::ceil((p.u2 - m_reach) / c)));
+      double hi = hi_k;
+      if (d1x > 0)
+        lo = std::max(lo, clamp_k(std::ceil((x_lim0 - p.x) / (c * d1x))));
+      else if (d1x < 0)
+        hi = std::min(hi, clamp_k(std::floor((x_lim0 - p.x) / (c * d1x))));
+      else if (p.x < x_lim0)
+        continue;
+      if (lo > hi) continue;
+      const double k1 = clamp_k(std::floor(-p.u1 / c));  // on the first line (a1 <= 0) up to k1
+      const double k2 = clamp_k(std::floor(p.u2 / c));   // else on the second (a2 >= 0) up to k2
+      add_range(diff, lo, std::min(hi, k1), p.w * p.h1 * p.h1);
+      add_range(diff, std::max(lo, k1 + 1), std::min(hi, k2), p.w * p.h2 * p.h2);
+      for (int k = int(std::max({lo, k1 + 1, k2 + 1})); k <= int(hi); ++k) {
+        const double r = radius[std::size_t(k)], a1 = p.u1 + dt[std::size_t(k)];
+        const double dist = std::sqrt(a1 * a1 + (p.h1 - r) * (p.h1 - r)) - r;
+        out[std::size_t(k)] += p.w * dist * dist;
+      }
+    }
+    double run = 0.0;
+    for (int k = k_lo; k <= k_hi; ++k) {
+      run += diff[std::size_t(k)];
+      out[std::size_t(k)] += run;
+    }
+#ifndef NDEBUG
+    // The same costs as cost() k by k, to rounding: the two orders of summation differ by ~1e-14 of the window's
+    // summed squares (the difference array's partial sums are at most that); a point in a wrong range would move
+    // a cost by its whole share.
+    double squares = 1.0;  // mm²: a bound of every point's share at any radius scanned
+    for (const Point& p : m_points) {
+      const double reach = std::abs(p.u1) + std::abs(p.h1) + std::abs(p.u2) + std::abs(p.h2) + 2.0 * r_max;
+      squares += p.w * reach * reach;
+    }
+    for (int k = k_lo; k <= k_hi; ++k)
+      assert(std::abs(out[std::size_t(k)] - cost(radius[std::size_t(k)])) <= kScanAgreement * squares);
+#endif
+  }
+
  private:
+  // Adds v to the k in [from, to] (integral values; nothing when the range is empty).
+  static void add_range(std::array<double, kScan + 2>& diff, double from, double to, double v) {
+    if (from > to) return;
+    diff[std::size_t(from)] += v;
+    diff[std::size_t(to) + 1] -= v;
+  }
+
   struct Point {
     double x, u1, h1, u2, h2, w;  // mm (x: the section's s), weight
   };
@@ -215,8 +307,6 @@ double brent_minimum(double a, double b, Probe x, Probe w, Probe v, double tol, 
   }
   return x.x;
 }
-// The coarse scan's steps over [0, r_max].
-constexpr int kScan = 24;
 // best_radius tries radii up to r_max and a coarse step beyond (its golden section's bracket): the windows
 // are made for radii up to this many r_max (two steps, for margin).
 constexpr double kSearchCap = 1.0 + 2.0 / kScan;
@@ -229,8 +319,8 @@ constexpr int kLocalScanSteps = 3;
 // the last are not precise: they only place the side lines' windows for the next (a point more or less in a
 // window of 2 normal radii), so the coarse scan's best, r_max / 24 apart, does; where a later round fails, the
 // returned round's radius is searched precisely then.
-template <typename Cost>
-double best_radius(double r_max, double around, bool precise, Cost&& cost) {
+double best_radius(const CornerWindow& window, double r_max, double around, bool precise) {
+  auto cost = [&window](double r) { return window.cost(r); };
   int k_lo = 0, k_hi = kScan;
   if (around >= 0) {
     const int kc = int(std::lround(around / r_max * kScan));
@@ -240,9 +330,11 @@ double best_radius(double r_max, double around, bool precise, Cost&& cost) {
   std::array<double, kScan + 3> scan{};  // the coarse costs of steps -1 .. kScan + 1 (kInf: not tried)
   scan.fill(kInf);
   auto at = [&scan](int k) -> double& { return scan[std::size_t(std::clamp(k + 1, 0, kScan + 2))]; };
+  std::array<double, kScan + 1> coarse{};
+  window.scan_costs(r_max, k_lo, k_hi, coarse);
   int best_k = k_lo;
   for (int k = k_lo; k <= k_hi; ++k) {
-    const double c = cost(r_max * double(k) / kScan);
+    const double c = coarse[std::size_t(k)];
     at(k) = c;
     if (c < at(best_k)) best_k = k;
   }
@@ -279,7 +371,7 @@ SectionFit fit_section(const std::vector<glm::dvec3>& pts, double e1, double e2,
     if (!last_precise) {
       // A later round failed: this round's radius was only the coarse scan's.
       const CornerWindow window(pts, last, reach, kSearchCap * last_r_max);
-      last_r = best_radius(last_r_max, last_r, true, [&](double rr) { return window.cost(rr); });
+      last_r = best_radius(window, last_r_max, last_r, true);
       const double dt = last_r * last.tan_half;
       out.t1 = last.x - dt * last.d1;
       out.t2 = last.x + dt * last.d2;
@@ -313,8 +405,7 @@ SectionFit fit_section(const std::vector<glm::dvec3>& pts, double e1, double e2,
     if (!k.ok) return finish();
     const double r_max = std::max(2.0 * (e2 - e1) / std::max(k.turn, kMinTurnRad), 1.0);
     const CornerWindow window(pts, k, reach, kSearchCap * r_max);
-    const double r =
-        best_radius(r_max, iter == 0 ? -1.0 : last_r, iter == kRounds - 1, [&](double rr) { return window.cost(rr); });
+    const double r = best_radius(window, r_max, iter == 0 ? -1.0 : last_r, iter == kRounds - 1);
     const double dt = r * k.tan_half;
     T1 = k.x - dt * k.d1;
     T2 = k.x + dt * k.d2;
