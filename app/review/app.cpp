@@ -60,6 +60,7 @@ tl::expected<std::unique_ptr<App>, std::string> App::open(const AppOptions& opti
     if (options.mesh_path.empty()) return tl::unexpected(std::string("no mesh given (--mesh or --session)"));
     doc.mesh_path = options.mesh_path;
     doc.mesh_units = options.units;
+    if (options.repair) doc.mesh_repair_weld_mm = options.weld_mm;
     doc.curves_path = options.curves_path;
   }
   auto unit = g::parse_mesh_unit(doc.mesh_units);
@@ -74,11 +75,15 @@ tl::expected<std::unique_ptr<App>, std::string> App::open(const AppOptions& opti
   doc.mesh_sha256 = *hash;
   if (!step("loading the panel", 0.1)) return cancelled();
   auto mesh = std::make_shared<g::PanelMesh>();
-  auto loaded = g::load_mesh_into(doc.mesh_path, *mesh, {.unit = *unit});
+  auto loaded =
+      g::load_mesh_into(doc.mesh_path, *mesh,
+                        {.unit = *unit,
+                         .repair = doc.mesh_repair_weld_mm.has_value(),
+                         .weld_tolerance_mm = doc.mesh_repair_weld_mm.value_or(g::LoadOptions{}.weld_tolerance_mm)});
   if (!loaded) return tl::unexpected(loaded.error());
-  // Every warning of the load (the app reads the file as it is: a repaired copy comes from tapeline info --repair
-  // --out FILE).
+  // Every warning of the load, and what --repair changed.
   for (const auto& w : loaded->warnings) std::cerr << "tapeline: " << doc.mesh_path << ": warning: " << w << "\n";
+  for (const auto& w : loaded->repairs) std::cerr << "tapeline: " << doc.mesh_path << ": repaired: " << w << "\n";
   if (!step(doc.curves_path.empty() ? "extracting feature curves" : "reading feature curves", 0.4)) return cancelled();
   auto inputs = std::make_unique<SketchInputs>();
   auto features = load_feature_set(doc.curves_path, doc.mesh_path, mesh.get());

@@ -102,9 +102,10 @@ tl::expected<void, std::string> App::answer_recovery(const std::string& answer) 
                           ", SHA-256 " + doc->mesh_sha256.substr(0, 12) + "...); start with --session " +
                           m_offer->path);
   if (doc->curves_path != m_doc.curves_path || doc->mesh_units != m_doc.mesh_units ||
-      !same_plane(doc->plane, m_doc.plane))
+      doc->mesh_repair_weld_mm != m_doc.mesh_repair_weld_mm || !same_plane(doc->plane, m_doc.plane))
     return tl::unexpected("recover_autosave: " + m_offer->path +
-                          " was made with other feature curves, unit or view; start with --session " + m_offer->path);
+                          " was made with other feature curves, unit, repair or view; start with --session " +
+                          m_offer->path);
   doc->mesh_path = m_doc.mesh_path;  // the file as found at this start (same bytes)
   const std::string message = "recovered " + std::to_string(doc->strokes.size()) + " strokes and " +
                               std::to_string(doc->cuts.size()) + " cuts from " + m_offer->path;

@@ -200,6 +200,45 @@ TEST(ReviewApp, SaveThenLoadGivesTheSameCutBitForBit) {
   EXPECT_EQ(session_to_json(*again), session_to_json(r->app().document()));
 }
 
+// Counts of a feature set by type: {sharp, outline}.
+std::pair<int, int> sharp_and_outlines(const g::FeatureCurveSet& set) {
+  std::pair<int, int> n{0, 0};
+  for (const auto& c : set.curves) {
+    n.first += c.type == g::FeatureCurveType::sharp;
+    n.second += c.type == g::FeatureCurveType::outline;
+  }
+  return n;
+}
+
+// A panel whose faces disagree on orientation (CGAL's cube-shuffled, in m): opened with --repair, the app works on
+// the repaired cube (its 12 creases, no outline along split seams), and the session keeps the repair, so that it
+// reopens on the same mesh.
+TEST(ReviewApp, OpensABrokenPanelRepairedAndTheSessionKeepsIt) {
+  fs::create_directories(out(""));
+  AppOptions o;
+  o.mesh_path = std::string(test::kCgalMeshes) + "/cube-shuffled.off";
+  o.units = "m";
+  auto raw = App::open(o);
+  ASSERT_TRUE(raw) << raw.error();
+  EXPECT_GT(sharp_and_outlines((*raw)->inputs().features).second, 0);  // the unjoined faces' edges
+  EXPECT_FALSE((*raw)->document().mesh_repair_weld_mm);
+  o.repair = true;
+  auto fixed = App::open(o);
+  ASSERT_TRUE(fixed) << fixed.error();
+  EXPECT_EQ(sharp_and_outlines((*fixed)->inputs().features), std::make_pair(12, 0));
+  ASSERT_TRUE((*fixed)->document().mesh_repair_weld_mm);
+  EXPECT_EQ(*(*fixed)->document().mesh_repair_weld_mm, g::LoadOptions{}.weld_tolerance_mm);
+  const std::string path = out("repaired_session.json");
+  ASSERT_TRUE(write_session((*fixed)->document(), path));
+  AppOptions again;
+  again.session_path = path;
+  auto reopened = App::open(again);
+  ASSERT_TRUE(reopened) << reopened.error();
+  EXPECT_TRUE((*reopened)->document() == (*fixed)->document());
+  EXPECT_EQ((*reopened)->inputs().mesh->n_faces(), (*fixed)->inputs().mesh->n_faces());
+  EXPECT_EQ(sharp_and_outlines((*reopened)->inputs().features), std::make_pair(12, 0));
+}
+
 TEST(ReviewApp, ExportsPanelSubPanelsLoopsAndTheView) {
   auto r = open_replay(args_for("fig9_hood.jsonl"));
   ASSERT_TRUE(r);

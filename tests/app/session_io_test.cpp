@@ -45,6 +45,23 @@ TEST(SessionFile, RoundTripsBitForBit) {
   EXPECT_EQ(session_to_json(*back), text);
 }
 
+// A panel loaded with --repair: the session says so (with the weld distance) and round-trips; one without it has no
+// "repair" (sessions written before it existed read as they were).
+TEST(SessionFile, KeepsTheRepairOfThePanel) {
+  Document d = sample_document();
+  EXPECT_EQ(session_to_json(d).find("\"repair\""), std::string::npos);
+  d.mesh_repair_weld_mm = 0.001;
+  const std::string text = session_to_json(d);
+  EXPECT_NE(text.find("\"repair\""), std::string::npos);
+  auto back = parse_session(text, "s.json");
+  ASSERT_TRUE(back) << back.error();
+  EXPECT_TRUE(*back == d);
+  EXPECT_EQ(session_to_json(*back), text);
+  Document other = d;
+  other.mesh_repair_weld_mm.reset();
+  EXPECT_FALSE(other == d);
+}
+
 TEST(SessionFile, WritesAtomicallyAndReadsBack) {
   const std::string path = std::string(test::kOutputDir) + "/session_roundtrip.json";
   ASSERT_TRUE(write_session(sample_document(), path));
@@ -61,7 +78,9 @@ struct BadSession {
 };
 
 TEST(SessionFile, RefusesBadSessionsWithOneClearError) {
-  const std::string good = session_to_json(sample_document());
+  Document repaired = sample_document();
+  repaired.mesh_repair_weld_mm = 1e-6;
+  const std::string good = session_to_json(repaired);
   const std::vector<BadSession> cases = {
       {"\"format\": \"tapeline-session\"", "\"format\": \"other\"", "not a Tapeline session"},
       {"\"version\": 1", "\"version\": 7", "session version 7 is not supported"},
@@ -70,6 +89,8 @@ TEST(SessionFile, RefusesBadSessionsWithOneClearError) {
       {"\"accepted\": true", "\"accepted\": false", "strokes[0] is not accepted but a later stroke exists"},
       {"\"hidden\": true", "\"hidden\": 3", "cuts[0].hidden is not true or false"},
       {"\"right\": [\n   1.0,", "\"right\": [\n   2.0,", "plane: plane.right is not unit length"},
+      {"\"weld_tolerance_mm\": 1e-06", "\"weld_tolerance_mm\": -1", "mesh.repair.weld_tolerance_mm is not positive"},
+      {"\"weld_tolerance_mm\": 1e-06", "\"weld\": 1", "mesh.repair has no \"weld_tolerance_mm\""},
   };
   for (const auto& c : cases) {
     std::string bad = good;

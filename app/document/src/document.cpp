@@ -27,7 +27,8 @@ bool operator==(const DocCut& a, const DocCut& b) {
 }
 bool operator==(const Document& a, const Document& b) {
   return a.mesh_path == b.mesh_path && a.mesh_sha256 == b.mesh_sha256 && a.mesh_units == b.mesh_units &&
-         a.curves_path == b.curves_path && same_plane(a.plane, b.plane) && a.strokes == b.strokes && a.cuts == b.cuts;
+         a.mesh_repair_weld_mm == b.mesh_repair_weld_mm && a.curves_path == b.curves_path &&
+         same_plane(a.plane, b.plane) && a.strokes == b.strokes && a.cuts == b.cuts;
 }
 
 }  // namespace tapeline::app

@@ -1,6 +1,7 @@
 // The session file, version 1:
 //   { "format": "tapeline-session", "version": 1,
-//     "mesh": { "path": "...", "sha256": "<64 hex>", "units": "mm" },
+//     "mesh": { "path": "...", "sha256": "<64 hex>", "units": "mm", "repair": { "weld_tolerance_mm": 1e-06 } },
+//       ("repair" only where the panel is loaded with --repair: a session without it reads as before)
 //     "curves": "<path>" | null,
 //     "plane": { "origin": [x,y,z], "right": [...], "up": [...], "forward": [...] },
 //     "strokes": [ { "samples": [[t_ms, u_mm, v_mm, pressure], ...], "choice": 0, "offset_mm": 15.0 | null,
@@ -141,9 +142,11 @@ std::string session_to_json(const Document& d) {
   json cuts = json::array();
   for (const auto& c : d.cuts)
     cuts.push_back({{"strokes", {c.first_stroke, c.end_stroke}}, {"move_out_mm", c.move_out_mm}, {"hidden", c.hidden}});
+  json mesh = {{"path", d.mesh_path}, {"sha256", d.mesh_sha256}, {"units", d.mesh_units}};
+  if (d.mesh_repair_weld_mm) mesh["repair"] = {{"weld_tolerance_mm", *d.mesh_repair_weld_mm}};
   json j = {{"format", "tapeline-session"},
             {"version", kSessionVersion},
-            {"mesh", {{"path", d.mesh_path}, {"sha256", d.mesh_sha256}, {"units", d.mesh_units}}},
+            {"mesh", std::move(mesh)},
             {"curves", d.curves_path.empty() ? json(nullptr) : json(d.curves_path)},
             {"plane",
              {{"origin", vec3(d.plane.origin)},
@@ -173,6 +176,11 @@ tl::expected<Document, std::string> parse_session(const std::string& text, const
   d.mesh_units = string_of(field(mesh, "units", "mesh"), "mesh.units");
   if (d.mesh_units != "mm" && d.mesh_units != "cm" && d.mesh_units != "m" && d.mesh_units != "in")
     throw Bad{"mesh.units \"" + d.mesh_units + "\" is not mm, cm, m or in"};
+  if (auto it = mesh.find("repair"); it != mesh.end()) {
+    const double weld = number(field(*it, "weld_tolerance_mm", "mesh.repair"), "mesh.repair.weld_tolerance_mm");
+    if (!(weld > 0)) throw Bad{"mesh.repair.weld_tolerance_mm is not positive"};
+    d.mesh_repair_weld_mm = weld;
+  }
   const json& curves = field(j, "curves", "the session");
   if (!curves.is_null()) d.curves_path = string_of(curves, "curves");
   d.plane = plane_of(field(j, "plane", "the session"));

@@ -132,7 +132,7 @@ double arc_cost(const std::vector<glm::dvec3>& pts, const Corner& k, double reac
 // The coarse scan's steps over [0, r_max].
 constexpr int kScan = 24;
 // CornerWindow::scan_costs agrees with cost() to this share of the window's summed squares (debug builds check).
-constexpr double kScanAgreement = 1e-9;
+[[maybe_unused]] constexpr double kScanAgreement = 1e-9;
 
 // The radius search's cost, arc_cost(pts, k, reach, r, r) for any r in [0, r_cap]: the points that can lie in
 // the window of some such r, each in the corner's frame (u along d1 from the corner, h along n1; u2, h2 the same

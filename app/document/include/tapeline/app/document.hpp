@@ -36,7 +36,8 @@ struct Document {
   std::string mesh_path;    // as given (relative paths are relative to the working folder)
   std::string mesh_sha256;  // of the mesh file's bytes, lower-case hex
   std::string mesh_units = "mm";
-  std::string curves_path;  // feature curves file; empty: extracted from the mesh
+  std::optional<double> mesh_repair_weld_mm;  // set: the panel is loaded with --repair, welding at this distance, mm
+  std::string curves_path;                    // feature curves file; empty: extracted from the mesh
   geometry::ImagingPlane plane;
   std::vector<DocStroke> strokes;
   std::vector<DocCut> cuts;  // in order; their stroke ranges follow each other
