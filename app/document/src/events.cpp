@@ -6,6 +6,7 @@
 #include <array>
 #include <cmath>
 #include <fstream>
+#include <limits>
 #include <sstream>
 
 namespace tapeline::app {
@@ -195,7 +196,7 @@ tl::expected<std::vector<TimedEvent>, std::string> parse_events(const std::strin
   std::istringstream in(text);
   std::string line;
   std::size_t number = 0;
-  double last_t = -INFINITY;
+  double last_t = -std::numeric_limits<double>::infinity();
   while (std::getline(in, line)) {
     ++number;
     const auto first = line.find_first_not_of(" \t\r");
