@@ -50,6 +50,11 @@ tl::expected<std::unique_ptr<App>, std::string> App::open(const AppOptions& opti
     if (!s) return tl::unexpected(s.error());
     doc = std::move(*s);
     if (!o.mesh_path.empty() && o.mesh_path != doc.mesh_path) doc.mesh_path = o.mesh_path;
+    // A session opens its panel as it was saved (unit and repair are its own): say so where --repair asks otherwise.
+    if (o.repair && !doc.mesh_repair_weld_mm)
+      std::cerr << "tapeline: " << o.session_path
+                << ": warning: the session's panel was opened without --repair; it opens so again (--repair is "
+                   "ignored)\n";
     // Relative paths in a session are tried from the working folder, then from the session's own folder.
     for (std::string* p : {&doc.mesh_path, &doc.curves_path}) {
       if (p->empty() || std::filesystem::path(*p).is_absolute() || std::filesystem::exists(*p)) continue;
