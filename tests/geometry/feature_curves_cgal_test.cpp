@@ -97,9 +97,10 @@ constexpr CgalCase kCases[] = {
     // Under the acceptance (floors at this version). Remeshed CAD parts without a single flat edge: taken for noisy
     // scans (no dihedral creases), the section fit alone finds little. Their crease length is short (53 and 115 mm)
     // and mostly defects: smooth free-form surfaces whose edges over 40 degrees are, in ALSTOM_TEST4, 46 of 48 mm at
-    // its 12 folded edges (sliver faces flipped back over their neighbours, bent by 160-180 degrees: the load report
-    // warns of them), in mech-holes-shark 38 of 107 mm at its 4 folded edges and the rest in pinches of one to three
-    // edges about single vertices (measured by a separate script on the same scaled meshes).
+    // sliver faces flipped back over their neighbours (28 mm at its 12 edges bent by over 150 degrees, which the load
+    // report counts as folded, 18 mm at 3 boundary slivers bent by 136-144), in mech-holes-shark 38 of 107 mm at its
+    // 4 folded edges and the rest in pinches of one to three edges about single vertices and slivers at its holes'
+    // rims (measured by a separate script on the same scaled meshes).
     {"ALSTOM_TEST4", 0.60, 0.0},
     {"mech-holes-shark", 0.28, 0.09},
 };
