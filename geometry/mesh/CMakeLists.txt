@@ -5,6 +5,7 @@ add_library(tapeline_geometry_mesh
   src/mesh_file_checks.cpp
   src/off_reader.cpp
   src/mesh_repair.cpp
+  src/text_mesh_writer.cpp
   src/text_vertices.cpp
   src/panel_generator.cpp
   src/level_set_cut.cpp

@@ -290,6 +290,33 @@ TEST(MeshIo, FailedSaveLeavesTheOldFile) {
   EXPECT_EQ(s, "previous contents");
 }
 
+// OFF and OBJ are written to the bit (OpenMesh's writers pass positions through single precision: a point at
+// 500 mm moved by up to 3e-5 mm); a repaired copy saved that way reads back as the mesh that was repaired.
+TEST(MeshIo, OffAndObjSaveEveryPositionToTheBit) {
+  PanelMesh m = small_panel();
+  int k = 0;
+  for (auto v : m.vertices()) {  // coordinates no float holds: thirds, a tenth of a micrometre, 500 mm out
+    const auto p = m.point(v);
+    m.set_point(v, {p[0] / 3.0 + 500.0, p[1] + 1e-7 * ++k, p[2] - 1.0 / 7.0});
+  }
+  for (const char* ext : {".off", ".obj"}) {
+    SCOPED_TRACE(ext);
+    const fs::path path = scratch(std::string("exact") + ext);
+    ASSERT_TRUE(save_mesh(m, path.string()));
+    auto back = load_mesh(path.string());
+    ASSERT_TRUE(back) << back.error();
+    ASSERT_EQ(back->mesh.n_vertices(), m.n_vertices());
+    ASSERT_EQ(back->mesh.n_faces(), m.n_faces());
+    for (auto v : m.vertices()) EXPECT_EQ(back->mesh.point(v), m.point(v)) << v.idx();
+    for (auto f : m.faces()) {
+      std::vector<int> a, b;
+      for (auto v : m.fv_range(f)) a.push_back(v.idx());
+      for (auto v : back->mesh.fv_range(PanelMesh::FaceHandle(f.idx()))) b.push_back(v.idx());
+      EXPECT_EQ(a, b) << f.idx();
+    }
+  }
+}
+
 // Units: a file in metres (or cm, inches) read with its unit is the same mesh in mm; a size implausible for a panel
 // part in the declared unit gets one warning line naming the size and the likely unit.
 TEST(MeshIo, UnitsScaleToMillimetresAndImplausibleSizesWarn) {

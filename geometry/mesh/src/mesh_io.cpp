@@ -9,6 +9,7 @@
 #include "mesh_file_checks.hpp"
 #include "mesh_repair.hpp"
 #include "off_reader.hpp"
+#include "text_mesh_writer.hpp"
 #include "text_vertices.hpp"
 
 #include <OpenMesh/Core/IO/importer/BaseImporter.hh>
@@ -408,6 +409,12 @@ tl::expected<void, std::string> save_mesh(const PanelMesh& mesh_in, const std::s
       any_deleted = true;
       break;
     }
+  if (!any_deleted)
+    for (auto v : mesh_in.vertices())
+      if (mesh_in.status(v).deleted()) {
+        any_deleted = true;
+        break;
+      }
   if (any_deleted) {
     compact = mesh_in;
     compact.garbage_collection();
@@ -416,7 +423,9 @@ tl::expected<void, std::string> save_mesh(const PanelMesh& mesh_in, const std::s
   OpenMesh::IO::Options opt;
   if (options.binary && (ext == ".ply" || ext == ".stl")) opt += OpenMesh::IO::Options::Binary;
   bool ok = false;
-  {
+  if (ext == ".off" || ext == ".obj") {
+    ok = mesh_steps::write_text_mesh(*mesh, tmp.string(), ext == ".obj");  // double precision (OpenMesh: single)
+  } else {
     QuietOpenMesh quiet;
     ok = OpenMesh::IO::write_mesh(*mesh, tmp.string(), opt, 17);
   }

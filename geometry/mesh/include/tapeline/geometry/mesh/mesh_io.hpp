@@ -101,7 +101,9 @@ struct SaveOptions {
   bool binary = true;  // PLY and STL: binary (default) or ASCII; ignored for OBJ and OFF
 };
 
-// Saves atomically (a temporary file beside `path`, then rename): a failed save leaves `path` untouched.
+// Saves atomically (a temporary file beside `path`, then rename): a failed save leaves `path` untouched. OFF and
+// OBJ keep every position to the bit (17 significant digits: load_mesh reads them back exactly); PLY and STL store
+// single precision (binary by default), as those formats usually do.
 tl::expected<void, std::string> save_mesh(const PanelMesh& mesh, const std::string& path,
                                           const SaveOptions& options = {});
 
