@@ -306,16 +306,7 @@ void add_mesh_file_options(CLI::App* c, app::MeshFileArgs& file) {
 
 void add_app_options(CLI::App* c, app::AppOptions& o) {
   c->add_option("--mesh", o.mesh_path, "The panel (PLY, OBJ, STL, OFF)");
-  c->add_option("--units", o.units, "The mesh file's unit (converted to mm on load)")
-      ->check(CLI::IsMember({"mm", "cm", "m", "in"}))
-      ->capture_default_str();
-  c->add_flag(
-      "--repair", o.repair,
-      "Weld duplicate vertices, drop degenerate/duplicate/NaN faces, orient the faces consistently (kept in the "
-      "session)");
-  c->add_option("--weld-tolerance", o.weld_mm, "Weld distance for --repair (mm)")
-      ->check(CLI::PositiveNumber)
-      ->capture_default_str();
+  add_mesh_file_options(c, o.mesh_file);  // kept in the session
   c->add_option("--curves", o.curves_path, "Feature curves JSON (default: extracted from the mesh)");
   c->add_option("--session", o.session_path, "Start from this saved session (its panel must match by SHA-256)");
   c->add_option("--autosave", o.autosave_path, "Write the session here after every change (atomic)");

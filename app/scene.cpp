@@ -52,21 +52,6 @@ glm::vec4 curve_color(const std::string& type) {
   return {0.95f, 0.55f, 0.05f, 1.0f};
 }
 
-std::vector<std::string> load_warning_lines(const std::string& path, const geometry::MeshReport& r, bool repaired) {
-  std::vector<std::string> out;
-  for (const auto& w : r.warnings) out.push_back("tapeline: " + path + ": warning: " + w);
-  for (const auto& w : r.repairs) out.push_back("tapeline: " + path + ": repaired: " + w);
-  // What the repair changes (mesh_repair.hpp): it welds, drops bad faces and orients; it does not unfold faces.
-  const bool repairable = r.degenerate_faces + r.duplicate_faces + r.duplicate_vertices + r.nonfinite_vertices +
-                              r.inconsistent_edges + r.faces_on_duplicated_vertices >
-                          0;
-  if (repairable && !repaired)
-    out.push_back("tapeline: " + path +
-                  ": --repair welds duplicate vertices, drops degenerate, duplicate and non-finite faces and orients "
-                  "the faces consistently (tapeline info --repair --out FILE writes a repaired copy)");
-  return out;
-}
-
 tl::expected<geometry::MeshReport, std::string> load_command_mesh(const std::string& path, const MeshFileArgs& how,
                                                                   geometry::PanelMesh& mesh, bool quiet) {
   auto unit = geometry::parse_mesh_unit(how.units);
@@ -74,7 +59,7 @@ tl::expected<geometry::MeshReport, std::string> load_command_mesh(const std::str
   auto report =
       geometry::load_mesh_into(path, mesh, {.unit = *unit, .repair = how.repair, .weld_tolerance_mm = how.weld_mm});
   if (!report || quiet) return report;
-  for (const auto& line : load_warning_lines(path, *report, how.repair)) std::cerr << line << "\n";
+  for (const auto& line : load_warning_lines(path, *report, /*offer_repair=*/!how.repair)) std::cerr << line << "\n";
   return report;
 }
 

@@ -2,6 +2,7 @@
 // becomes engine spans.
 #pragma once
 
+#include "review/mesh_file.hpp"
 #include "tapeline/engine/renderer.hpp"
 #include "tapeline/geometry/mesh/mesh.hpp"
 #include "tapeline/geometry/mesh/mesh_io.hpp"
@@ -27,13 +28,6 @@ tl::expected<std::pair<uint32_t, uint32_t>, std::string> parse_size(const std::s
 // Curves from a JSON file with { "curves": [ { "type": ..., "closed": bool, "points": [[x,y,z],...] } ] }.
 tl::expected<std::vector<engine::CurveDraw>, std::string> load_curves(const std::string& path);
 
-// How a command reads its mesh file (--units, --repair, --weld-tolerance on every command that reads one).
-struct MeshFileArgs {
-  std::string units = "mm";  // the file's unit: mm | cm | m | in (the mesh is in mm after loading)
-  bool repair = false;       // weld, drop degenerate / duplicate / non-finite faces, orient consistently
-  double weld_mm = geometry::LoadOptions{}.weld_tolerance_mm;  // --repair's weld distance, mm
-};
-
 // Loads a command's mesh file as `how` says. Unless `quiet`, prints each warning of the load report on stderr,
 // one line each naming the file (an implausible size, faces that could not join their neighbours, inconsistent
 // orientation, folded faces, ...), and, where --repair would change the mesh and was not given, one line saying
@@ -41,9 +35,6 @@ struct MeshFileArgs {
 tl::expected<geometry::MeshReport, std::string> load_command_mesh(const std::string& path, const MeshFileArgs& how,
                                                                   geometry::PanelMesh& mesh, bool quiet = false);
 
-// The load report's warning lines as load_command_mesh prints them ("tapeline: PATH: warning: ..."), with the
-// --repair hint where it applies (`repaired`: the mesh was loaded with --repair).
-std::vector<std::string> load_warning_lines(const std::string& path, const geometry::MeshReport& report, bool repaired);
 glm::vec4 curve_color(const std::string& type);
 
 engine::Bounds to_bounds(const geometry::BoundingBox& b);

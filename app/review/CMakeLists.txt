@@ -5,6 +5,7 @@ add_library(tapeline_review
   feature_set.cpp
   derived_state.cpp
   app.cpp
+  mesh_file.cpp
   app_view.cpp
   app_panel.cpp
   replay_front_end.cpp

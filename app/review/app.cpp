@@ -51,7 +51,7 @@ tl::expected<std::unique_ptr<App>, std::string> App::open(const AppOptions& opti
     doc = std::move(*s);
     if (!o.mesh_path.empty() && o.mesh_path != doc.mesh_path) doc.mesh_path = o.mesh_path;
     // A session opens its panel as it was saved (unit and repair are its own): say so where --repair asks otherwise.
-    if (o.repair && !doc.mesh_repair_weld_mm)
+    if (o.mesh_file.repair && !doc.mesh_repair_weld_mm)
       std::cerr << "tapeline: " << o.session_path
                 << ": warning: the session's panel was opened without --repair; it opens so again (--repair is "
                    "ignored)\n";
@@ -64,8 +64,8 @@ tl::expected<std::unique_ptr<App>, std::string> App::open(const AppOptions& opti
   } else {
     if (options.mesh_path.empty()) return tl::unexpected(std::string("no mesh given (--mesh or --session)"));
     doc.mesh_path = options.mesh_path;
-    doc.mesh_units = options.units;
-    if (options.repair) doc.mesh_repair_weld_mm = options.weld_mm;
+    doc.mesh_units = options.mesh_file.units;
+    if (options.mesh_file.repair) doc.mesh_repair_weld_mm = options.mesh_file.weld_mm;
     doc.curves_path = options.curves_path;
   }
   auto unit = g::parse_mesh_unit(doc.mesh_units);
@@ -87,8 +87,7 @@ tl::expected<std::unique_ptr<App>, std::string> App::open(const AppOptions& opti
                          .weld_tolerance_mm = doc.mesh_repair_weld_mm.value_or(g::LoadOptions{}.weld_tolerance_mm)});
   if (!loaded) return tl::unexpected(loaded.error());
   // Every warning of the load, and what --repair changed.
-  for (const auto& w : loaded->warnings) std::cerr << "tapeline: " << doc.mesh_path << ": warning: " << w << "\n";
-  for (const auto& w : loaded->repairs) std::cerr << "tapeline: " << doc.mesh_path << ": repaired: " << w << "\n";
+  for (const auto& line : load_warning_lines(doc.mesh_path, *loaded, /*offer_repair=*/false)) std::cerr << line << "\n";
   if (!step(doc.curves_path.empty() ? "extracting feature curves" : "reading feature curves", 0.4)) return cancelled();
   auto inputs = std::make_unique<SketchInputs>();
   auto features = load_feature_set(doc.curves_path, doc.mesh_path, mesh.get());

@@ -15,10 +15,10 @@
 #include "tapeline/app/document.hpp"
 #include "tapeline/app/events.hpp"
 #include "tapeline/engine/renderer.hpp"
-#include "tapeline/geometry/mesh/mesh_io.hpp"
 #include "tapeline/input/display_mapping.hpp"
 
 #include "derived_state.hpp"
+#include "mesh_file.hpp"
 
 #include <tl/expected.hpp>
 
@@ -32,12 +32,9 @@
 namespace tapeline::app {
 
 struct AppOptions {
-  std::string mesh_path;     // the panel (PLY, OBJ, STL, OFF)
-  std::string units = "mm";  // the mesh file's unit: mm, cm, m, in
-  bool repair = false;       // load the mesh with the safe repairs (weld, drop bad faces, orient); a session
-                             //   keeps its own (as its unit)
-  double weld_mm = geometry::LoadOptions{}.weld_tolerance_mm;  // --repair's weld distance, mm
-  std::string curves_path;                                     // feature curves JSON; empty: extracted from the mesh
+  std::string mesh_path;             // the panel (PLY, OBJ, STL, OFF)
+  MeshFileArgs mesh_file;            // its unit and repairs (a session keeps its own)
+  std::string curves_path;           // feature curves JSON; empty: extracted from the mesh
   std::string session_path;          // start from this saved session instead (its mesh must match by SHA-256)
   std::string autosave_path;         // written (atomically) after every change; empty: no autosave
   double autosave_interval_s = 2.0;  // at most this often while changes keep coming, seconds

@@ -217,12 +217,12 @@ TEST(ReviewApp, OpensABrokenPanelRepairedAndTheSessionKeepsIt) {
   fs::create_directories(out(""));
   AppOptions o;
   o.mesh_path = std::string(test::kCgalMeshes) + "/cube-shuffled.off";
-  o.units = "m";
+  o.mesh_file.units = "m";
   auto raw = App::open(o);
   ASSERT_TRUE(raw) << raw.error();
   EXPECT_GT(sharp_and_outlines((*raw)->inputs().features).second, 0);  // the unjoined faces' edges
   EXPECT_FALSE((*raw)->document().mesh_repair_weld_mm);
-  o.repair = true;
+  o.mesh_file.repair = true;
   auto fixed = App::open(o);
   ASSERT_TRUE(fixed) << fixed.error();
   EXPECT_EQ(sharp_and_outlines((*fixed)->inputs().features), std::make_pair(12, 0));
