@@ -28,7 +28,10 @@ int main(int argc, char** argv) {
       {"curvature_jump", &FeatureOptions::curvature_jump},
       {"max_fillet_radius_mm", &FeatureOptions::max_fillet_radius_mm},
       {"far_agreement_mm", &FeatureOptions::far_agreement_mm}, {"min_region_mm2", &FeatureOptions::min_region_mm2},
-      {"tangent_span_factor", &FeatureOptions::tangent_span_factor}};
+      {"tangent_span_factor", &FeatureOptions::tangent_span_factor},
+      {"sharp_support_deg", &FeatureOptions::sharp_support_deg},
+      {"sharp_support_edges", &FeatureOptions::sharp_support_edges},
+      {"sharp_support_share", &FeatureOptions::sharp_support_share}};
   // clang-format on
   for (int i = 1; i < argc; ++i) {
     if (std::strcmp(argv[i], "cad") == 0) g.triangulation = Triangulation::cad;

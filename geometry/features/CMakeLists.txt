@@ -9,6 +9,7 @@ add_library(tapeline_geometry_features
   src/refined_curves.cpp
   src/chains.cpp
   src/crease_chains.cpp
+  src/sharp_support.cpp
   src/finish_curves.cpp
   src/closest_point.cpp
   src/import_feature_curves.cpp

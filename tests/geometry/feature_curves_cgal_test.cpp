@@ -12,6 +12,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
+#include <limits>
 #include <string>
 
 namespace tapeline::geometry {
@@ -62,6 +63,7 @@ std::optional<Run> run_on(const fs::path& path) {
 struct CgalCase {
   const char* name;
   double min_recall, min_precision;
+  double max_off_crease_mm = std::numeric_limits<double>::infinity();  // sharp-curve length off the creases, mm
 };
 constexpr double kRecall = 0.95, kPrecision = 0.9;  // the acceptance
 constexpr CgalCase kCases[] = {
@@ -100,9 +102,11 @@ constexpr CgalCase kCases[] = {
     // sliver faces flipped back over their neighbours (28 mm at its 12 edges bent by over 150 degrees, which the load
     // report counts as folded, 18 mm at 3 boundary slivers bent by 136-144), in mech-holes-shark 38 of 107 mm at its
     // 4 folded edges and the rest in pinches of one to three edges about single vertices and slivers at its holes'
-    // rims (measured by a separate script on the same scaled meshes).
-    {"ALSTOM_TEST4", 0.60, 0.0},
-    {"mech-holes-shark", 0.28, 0.09},
+    // rims (measured by a separate script on the same scaled meshes). Their sharp lines are the section fit's
+    // readings of coarse fillets and saddles; those no bent edge bears out are dropped (sharp_support.hpp: ALSTOM_TEST4
+    // 100 -> 26 mm of sharp lines, none on a crease before or after; the shark's 58 -> 11 mm, precision 0.13 -> 0.67).
+    {"ALSTOM_TEST4", 0.60, 0.0, 30.0},
+    {"mech-holes-shark", 0.28, 0.6, 6.0},
 };
 
 TEST(FeatureCurvesCgal, CreasesOfCadMeshes) {
@@ -115,6 +119,7 @@ TEST(FeatureCurvesCgal, CreasesOfCadMeshes) {
     ASSERT_TRUE(r);
     EXPECT_GE(r->f.recall, c.min_recall);
     EXPECT_GE(r->f.sharp_precision, c.min_precision);
+    EXPECT_LE(r->f.sharp_mm * (1.0 - r->f.sharp_precision), c.max_off_crease_mm);
   }
 }
 

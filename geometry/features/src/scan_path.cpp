@@ -11,6 +11,7 @@
 #include "finish_curves.hpp"
 #include "parallel_blocks.hpp"
 #include "scan_tables.hpp"
+#include "sharp_support.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -331,8 +332,8 @@ BorderChains border_chains(const PanelMesh& mesh, const FaceTables& faces, const
 
 }  // namespace
 
-void extract_scan(const PanelMesh& mesh, const FaceTables& faces, const CreaseEdges& creases, const FeatureOptions& o,
-                  FeatureCurveSet& set) {
+void extract_scan(const PanelMesh& mesh, const FaceTables& faces, const EdgeDihedrals& dihedrals,
+                  const CreaseEdges& creases, const FeatureOptions& o, FeatureCurveSet& set) {
   ScanTables s;
   scan_face_geometry(mesh, faces, o, s);
   set.normal_radius_mm = s.rho;
@@ -362,7 +363,12 @@ void extract_scan(const PanelMesh& mesh, const FaceTables& faces, const CreaseEd
   std::vector<RawCurve> curves = refined_curves(refined, o);
   // Where the mesh is not noise (creases.on), its sharp lines are the crease step's: the section fit's narrow
   // ramps there are averaged facets of a coarse curved surface, or a crease's duplicate a facet's width off it.
-  if (creases.on) std::erase_if(curves, [](const RawCurve& c) { return c.type == FeatureCurveType::sharp; });
+  // Elsewhere (a noisy mesh) a sharp line must have bent edges beside it: on a coarse remeshed surface a fillet a
+  // few facets across reads as one.
+  if (creases.on)
+    std::erase_if(curves, [](const RawCurve& c) { return c.type == FeatureCurveType::sharp; });
+  else
+    drop_unsupported_sharps(mesh, dihedrals, s.median_edge, o, curves);
   for (const auto& c : chains.outlines) curves.push_back({c.points, c.closed, FeatureCurveType::outline, 0.0});
   for (auto& c : crease_curves(mesh, creases, o)) curves.push_back(std::move(c));
 

@@ -7,7 +7,9 @@
 // junctions (the least-turning edge, within crease_turn_deg; the others start their own chains), and are the
 // mesh's own edges (never smoothed). They are typed sharp and merged before the path's own curves; pieces of a
 // crease network are kept however short (a zig-zag crease's side edges). On the scan path, where the crease step
-// ran, the section fit's sharp lines are dropped (on a coarse CAD export they are averaged facets).
+// ran, the section fit's sharp lines are dropped (on a coarse CAD export they are averaged facets); where it did not
+// (a noisy mesh), those with too few edges bending by sharp_support_deg beside them (a coarse remeshed surface's
+// fillets and saddles a few facets across read as sharp lines; a crease bends the faces it cuts through).
 // Extraction of the scan path (scale-aware, so a noisy flat scan does not produce features):
 //   1. face normals averaged over `normal_radius_mm` (geodesic, through neighbouring faces);
 //   2. curvature across every edge from those normals; faces bending tighter than `max_radius_mm` are
@@ -128,6 +130,12 @@ struct FeatureOptions {
                                        //   it bends at least this much (the bundled design's knee: 25°); gentler
                                        //   kinks are the facets of a coarsely tessellated curved surface, degrees
   double sharp_width_mm = 0.6;         // a cross-section ramp narrower than this is a sharp line, mm
+  double sharp_support_deg = 10.0;     // scan path, noisy meshes: an edge bending at least this bears out a sharp
+                                       //   line near it (a crease bends the faces it cuts through), degrees
+  double sharp_support_edges = 0.5;    // ... within this many median edge lengths of the line (relative to the
+                                       //   mesh: the line cuts through faces, their edges lie about that far off)
+  double sharp_support_share = 0.25;   // a sharp line with less of its length borne out is dropped (a coarse
+                                       //   fillet or saddle a few facets across, read as sharp); 0: keep all
   double profile_half_width_mm = 0.0;  // cross-section window each side, mm; 0 = 4 × normal_radius_mm
   double profile_bin_mm = 0.25;        // cross-section profile bin, mm
   double min_length_mm = 8.0;          // shorter curves are dropped, mm
