@@ -50,7 +50,7 @@ tl::expected<FeatureCurveSet, std::string> extract_feature_curves(const PanelMes
   if (set.exact_mesh)
     feature_steps::extract_exact(mesh, faces, dihedrals, creases, o, set);
   else
-    feature_steps::extract_scan(mesh, faces, dihedrals, creases, o, set);
+    feature_steps::extract_scan(mesh, faces, creases, o, set);
   set.extract_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
   return set;
 }

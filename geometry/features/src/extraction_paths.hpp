@@ -16,7 +16,7 @@ void extract_exact(const PanelMesh& mesh, const FaceTables& faces, const EdgeDih
 // The crease step's curves join the clean-up (merged first: a crease is typed sharp).
 // Where the crease step ran (creases.on), the sharp lines are its own: the section fit's are dropped; where it did
 // not, the section fit's sharp lines no bent edge bears out are (sharp_support.hpp).
-void extract_scan(const PanelMesh& mesh, const FaceTables& faces, const EdgeDihedrals& dihedrals,
-                  const CreaseEdges& creases, const FeatureOptions& o, FeatureCurveSet& set);
+void extract_scan(const PanelMesh& mesh, const FaceTables& faces, const CreaseEdges& creases, const FeatureOptions& o,
+                  FeatureCurveSet& set);
 
 }  // namespace tapeline::geometry::feature_steps

@@ -332,8 +332,8 @@ BorderChains border_chains(const PanelMesh& mesh, const FaceTables& faces, const
 
 }  // namespace
 
-void extract_scan(const PanelMesh& mesh, const FaceTables& faces, const EdgeDihedrals& dihedrals,
-                  const CreaseEdges& creases, const FeatureOptions& o, FeatureCurveSet& set) {
+void extract_scan(const PanelMesh& mesh, const FaceTables& faces, const CreaseEdges& creases, const FeatureOptions& o,
+                  FeatureCurveSet& set) {
   ScanTables s;
   scan_face_geometry(mesh, faces, o, s);
   set.normal_radius_mm = s.rho;
@@ -368,7 +368,7 @@ void extract_scan(const PanelMesh& mesh, const FaceTables& faces, const EdgeDihe
   if (creases.on)
     std::erase_if(curves, [](const RawCurve& c) { return c.type == FeatureCurveType::sharp; });
   else
-    drop_unsupported_sharps(mesh, dihedrals, s.median_edge, o, curves);
+    drop_unsupported_sharps(mesh, faces, s, *closest, o, curves);
   for (const auto& c : chains.outlines) curves.push_back({c.points, c.closed, FeatureCurveType::outline, 0.0});
   for (auto& c : crease_curves(mesh, creases, o)) curves.push_back(std::move(c));
 

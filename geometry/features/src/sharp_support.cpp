@@ -2,7 +2,6 @@
 #include "sharp_support.hpp"
 
 #include "feature_common.hpp"
-#include "grid3.hpp"
 
 #include <algorithm>
 #include <cassert>
@@ -12,74 +11,80 @@ namespace tapeline::geometry::feature_steps {
 
 namespace {
 
-struct Segment {
-  glm::dvec3 a, b;
-};
+// Faces visited from one point at most (a reach of half a median edge meets a few dozen).
+constexpr std::size_t kMaxVisited = 512;
 
-// The interior edges bending by at least `min_deg`, as segments, mm.
-std::vector<Segment> bent_edges(const PanelMesh& mesh, const EdgeDihedrals& d, double min_deg) {
-  const double max_cos = std::cos(min_deg * kPi / 180.0);
-  std::vector<Segment> out;
-  for (auto e : mesh.edges()) {
-    const std::size_t i = std::size_t(e.idx());
-    if (i >= d.cos.size() || d.cos[i] > max_cos) continue;  // cos 1: flat, boundary or not interior
-    const auto h = mesh.halfedge_handle(e, 0);
-    out.push_back({g(mesh.point(mesh.from_vertex_handle(h))), g(mesh.point(mesh.to_vertex_handle(h)))});
-  }
-  return out;
-}
-
-double distance_to_segment(const glm::dvec3& p, const Segment& s) {
-  const glm::dvec3 ab = s.b - s.a;
+double distance_to_segment(const glm::dvec3& p, const glm::dvec3& a, const glm::dvec3& b) {
+  const glm::dvec3 ab = b - a;
   const double len2 = glm::dot(ab, ab);
-  const double t = len2 > 0 ? std::clamp(glm::dot(p - s.a, ab) / len2, 0.0, 1.0) : 0.0;
-  return glm::length(s.a + t * ab - p);
+  const double t = len2 > 0 ? std::clamp(glm::dot(p - a, ab) / len2, 0.0, 1.0) : 0.0;
+  return glm::length(a + t * ab - p);
 }
 
-// The bent edges in a grid, for "is one within reach of p".
-class BentEdgeIndex {
+// Whether an edge bending by at least the support angle lies within reach of a point: a walk through face
+// neighbours from the face nearest the point, over the faces whose centroid is within reach plus their longest edge.
+class BentEdgeSearch {
  public:
-  BentEdgeIndex(std::vector<Segment> segments, double reach) : m_segments(std::move(segments)), m_reach(reach) {
-    glm::dvec3 lo(kInf), hi(-kInf);
-    for (const auto& s : m_segments) {
-      lo = glm::min(lo, glm::min(s.a, s.b));
-      hi = glm::max(hi, glm::max(s.a, s.b));
-    }
-    if (m_segments.empty()) return;
-    m_grid.build(m_segments.size(), lo, hi, std::max(reach, 1e-6), [&](std::size_t i, glm::dvec3& a, glm::dvec3& b) {
-      a = glm::min(m_segments[i].a, m_segments[i].b);
-      b = glm::max(m_segments[i].a, m_segments[i].b);
-    });
-  }
+  BentEdgeSearch(const PanelMesh& mesh, const FaceTables& faces, const ScanTables& s, const ClosestPointIndex& closest,
+                 double reach_mm, double min_deg)
+      : m_mesh(mesh),
+        m_faces(faces),
+        m_scan(s),
+        m_closest(closest),
+        m_reach(reach_mm),
+        m_max_cos(std::cos(min_deg * kPi / 180.0)) {}
 
-  [[nodiscard]] bool near(const glm::dvec3& p) const {
-    if (m_segments.empty()) return false;
-    const glm::ivec3 a = m_grid.at(p - glm::dvec3(m_reach)), b = m_grid.at(p + glm::dvec3(m_reach));
-    for (int z = a.z; z <= b.z; ++z)
-      for (int y = a.y; y <= b.y; ++y)
-        for (int x = a.x; x <= b.x; ++x) {
-          const std::size_t c = m_grid.id(x, y, z);
-          for (uint32_t k = m_grid.start[c]; k < m_grid.start[c + 1]; ++k)
-            if (distance_to_segment(p, m_segments[m_grid.items[k]]) <= m_reach) return true;
-        }
+  [[nodiscard]] bool near(const glm::dvec3& p) {
+    const int start = m_closest.closest(p).face;
+    if (start < 0 || std::size_t(start) >= m_faces.alive.size() || !m_faces.alive[std::size_t(start)]) return false;
+    m_visited.assign(1, uint32_t(start));
+    for (std::size_t at = 0; at < m_visited.size(); ++at) {
+      const uint32_t f = m_visited[at];
+      for (const int32_t nb : m_scan.neighbours[f]) {
+        if (nb < 0 || !m_faces.alive[std::size_t(nb)]) continue;
+        if (bent(f, uint32_t(nb)) && shared_edge_distance(f, uint32_t(nb), p) <= m_reach) return true;
+        if (std::find(m_visited.begin(), m_visited.end(), uint32_t(nb)) != m_visited.end()) continue;
+        const double span = m_reach + m_scan.longest_edge[std::size_t(nb)];
+        if (m_visited.size() < kMaxVisited && glm::length(m_scan.centroid[std::size_t(nb)] - p) <= span)
+          m_visited.push_back(uint32_t(nb));
+      }
+    }
     return false;
   }
 
  private:
-  std::vector<Segment> m_segments;
-  double m_reach;
-  detail::Grid3 m_grid;
+  [[nodiscard]] bool bent(uint32_t f, uint32_t g) const {
+    return glm::dot(m_faces.normal[f], m_faces.normal[g]) <= m_max_cos;
+  }
+  // The distance from p to the edge faces f and g share (their two common vertices).
+  [[nodiscard]] double shared_edge_distance(uint32_t f, uint32_t g, const glm::dvec3& p) const {
+    const auto &fv = m_faces.vertices[f], &gv = m_faces.vertices[g];
+    glm::dvec3 ends[2];
+    int n = 0;
+    for (const uint32_t v : fv)
+      if (n < 2 && std::find(gv.begin(), gv.end(), v) != gv.end())
+        ends[n++] = g3(m_mesh.point(PanelMesh::VertexHandle(int(v))));
+    return n == 2 ? distance_to_segment(p, ends[0], ends[1]) : kInf;
+  }
+  static glm::dvec3 g3(const OpenMesh::Vec3d& q) { return g(q); }
+
+  const PanelMesh& m_mesh;
+  const FaceTables& m_faces;
+  const ScanTables& m_scan;
+  const ClosestPointIndex& m_closest;
+  double m_reach, m_max_cos;
+  std::vector<uint32_t> m_visited;
 };
 
 // The share of the curve's length (by segments, each judged at its midpoint) near a bent edge.
-double supported_share(const RawCurve& c, const BentEdgeIndex& index) {
+double supported_share(const RawCurve& c, BentEdgeSearch& search) {
   const std::size_t n = c.points.size(), segments = c.closed ? n : n - 1;
   double total = 0.0, near = 0.0;
   for (std::size_t i = 0; i < segments; ++i) {
     const glm::dvec3 &p = c.points[i], &q = c.points[(i + 1) % n];
     const double len = glm::length(q - p);
     total += len;
-    if (index.near(0.5 * (p + q))) near += len;
+    if (search.near(0.5 * (p + q))) near += len;
   }
   assert(near <= total * (1.0 + 1e-12));
   return total > 0 ? near / total : 0.0;
@@ -87,15 +92,15 @@ double supported_share(const RawCurve& c, const BentEdgeIndex& index) {
 
 }  // namespace
 
-double drop_unsupported_sharps(const PanelMesh& mesh, const EdgeDihedrals& dihedrals, double median_edge_mm,
-                               const FeatureOptions& o, std::vector<RawCurve>& curves) {
+double drop_unsupported_sharps(const PanelMesh& mesh, const FaceTables& faces, const ScanTables& s,
+                               const ClosestPointIndex& closest, const FeatureOptions& o,
+                               std::vector<RawCurve>& curves) {
   if (o.sharp_support_share <= 0.0) return 0.0;
-  const auto is_sharp = [](const RawCurve& c) { return c.type == FeatureCurveType::sharp && c.points.size() >= 2; };
-  if (std::none_of(curves.begin(), curves.end(), is_sharp)) return 0.0;
-  const BentEdgeIndex index(bent_edges(mesh, dihedrals, o.sharp_support_deg), o.sharp_support_edges * median_edge_mm);
+  BentEdgeSearch search(mesh, faces, s, closest, o.sharp_support_edges * s.median_edge, o.sharp_support_deg);
   double dropped = 0.0;
   std::erase_if(curves, [&](const RawCurve& c) {
-    if (!is_sharp(c) || supported_share(c, index) >= o.sharp_support_share) return false;
+    if (c.type != FeatureCurveType::sharp || c.points.size() < 2 || supported_share(c, search) >= o.sharp_support_share)
+      return false;
     dropped += polyline_length(c.points, c.closed);
     return true;
   });

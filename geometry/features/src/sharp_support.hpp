@@ -3,22 +3,25 @@
 // reads so too, with no edge near the line bent like a crease (CGAL's ALSTOM_TEST4: 96 mm of such lines, none
 // within 0.9 mm of an edge bending 10 degrees). A sharp line is kept where, along enough of its length, an edge
 // within reach of it bends by sharp_support_deg: a crease on a scan, however noisy, bends the faces it cuts through.
-// Supports: any tessellation, boundary and non-manifold edges (no dihedral: never support), closed curves.
+// The search is local: from the face nearest each segment's midpoint, through face neighbours, the faces that can
+// have an edge within reach.
+// Supports: any tessellation, boundary and non-manifold edges (no neighbour across: never support), closed curves.
 // Does not support: a crease the section fit found where the mesh is smoothed flat (a scan denoised across its
 // creases): its line goes.
 #pragma once
 
-#include "face_tables.hpp"
 #include "finish_curves.hpp"
+#include "scan_tables.hpp"
 
 #include <vector>
 
 namespace tapeline::geometry::feature_steps {
 
 // Drops the sharp curves of `curves` that less than o.sharp_support_share of whose length lies within
-// o.sharp_support_edges × median_edge_mm of an interior edge bending by o.sharp_support_deg or more; other types
-// are left as they are. median_edge_mm: the mesh's median edge length, mm. Returns the length dropped, mm.
-double drop_unsupported_sharps(const PanelMesh& mesh, const EdgeDihedrals& dihedrals, double median_edge_mm,
-                               const FeatureOptions& o, std::vector<RawCurve>& curves);
+// o.sharp_support_edges × s.median_edge of an edge between two live faces bending by o.sharp_support_deg or more;
+// other types are left as they are. Returns the length dropped, mm.
+double drop_unsupported_sharps(const PanelMesh& mesh, const FaceTables& faces, const ScanTables& s,
+                               const ClosestPointIndex& closest, const FeatureOptions& o,
+                               std::vector<RawCurve>& curves);
 
 }  // namespace tapeline::geometry::feature_steps
