@@ -123,6 +123,20 @@ TEST(FeatureCurvesCgal, CreasesOfCadMeshes) {
   }
 }
 
+// Smooth shapes of the same folder with no edge over 40 degrees: coarse spheres (320 faces, facets bending by
+// about 12 degrees), an ellipsoid, a blob, the Stanford bunny. The section fit read sharp lines on all of them (453,
+// 453, 90, 32 and 742 mm) before sharp_support.hpp asked for bent edges beside a sharp line; none is a crease.
+TEST(FeatureCurvesCgal, SmoothShapesHaveNoSharpLines) {
+  for (const char* name : {"sphere", "geosphere", "ellipsoid", "blobby", "bunny00"}) {
+    SCOPED_TRACE(name);
+    const auto r = run_on(fs::path(test::kCgalMeshes) / (std::string(name) + ".off"));
+    ASSERT_TRUE(r);
+    EXPECT_EQ(r->f.crease_mm, 0.0);  // the premise: nothing to recall
+    EXPECT_FALSE(r->set.exact_mesh);
+    EXPECT_EQ(r->f.sharp_mm, 0.0);
+  }
+}
+
 // Any folder of meshes, for tuning: TAPELINE_SURVEY_DIR=/path ./geometry_tests --gtest_filter='*Survey'.
 TEST(FeatureCurvesCgal, Survey) {
   const char* dir = std::getenv("TAPELINE_SURVEY_DIR");

@@ -130,11 +130,12 @@ struct FeatureOptions {
                                        //   it bends at least this much (the bundled design's knee: 25°); gentler
                                        //   kinks are the facets of a coarsely tessellated curved surface, degrees
   double sharp_width_mm = 0.6;         // a cross-section ramp narrower than this is a sharp line, mm
-  double sharp_support_deg = 10.0;     // scan path, noisy meshes: an edge bending at least this bears out a sharp
-                                       //   line near it (a crease bends the faces it cuts through), degrees
+  double sharp_support_deg = 15.0;     // scan path, noisy meshes: an edge bending at least this bears out a sharp
+                                       //   line near it (a crease bends the faces it cuts through; a coarse
+                                       //   sphere's facets bend by 12), degrees
   double sharp_support_edges = 0.5;    // ... within this many median edge lengths of the line (relative to the
                                        //   mesh: the line cuts through faces, their edges lie about that far off)
-  double sharp_support_share = 0.25;   // a sharp line with less of its length borne out is dropped (a coarse
+  double sharp_support_share = 0.5;    // a sharp line with less of its length borne out is dropped (a coarse
                                        //   fillet or saddle a few facets across, read as sharp); 0: keep all
   double profile_half_width_mm = 0.0;  // cross-section window each side, mm; 0 = 4 × normal_radius_mm
   double profile_bin_mm = 0.25;        // cross-section profile bin, mm
