@@ -11,6 +11,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <limits>
@@ -328,7 +329,8 @@ TEST(PlanarCurve, OffsetsOfRealStrokes) {
 // $1 strokes with integer pixel coordinates: exactly collinear pieces and repeated vertices make boundary pieces of
 // the neighbourhood lie on one line or circle with a raw piece. Before the crossings knew that (their end points
 // cut the raw piece), these offsets kept parts inside the neighbourhood (up to 12.8 mm off); on the whole $1 set
-// at 12 distances that was 55 of 31,896 offsets, now 5. Each of these strokes and distances failed.
+// at 12 distances that was 55 of 31,896 offsets, then 4 (OffsetsCutWhereTheNeighbourhoodsPiecesMeet), now none.
+// Each of these strokes and distances failed.
 TEST(PlanarCurve, OffsetsWhereBoundaryPiecesShareALineOrCircle) {
   const std::filesystem::path root = std::filesystem::path(tapeline::test::kSharedDataDir) / "strokes";
   const std::map<std::string, std::vector<double>> failed{
@@ -389,4 +391,83 @@ TEST(PlanarCurve, OffsetRefusesBadInput) {
   const auto zero = offset_curve(l, 0.0);
   ASSERT_TRUE(zero && zero->size() == 1u);
   EXPECT_EQ(zero->front().pieces.size(), 1u);
+}
+
+// The whole real corpus ($1 and every Quick, Draw! stroke) at twelve distances, for hunting failures:
+// TAPELINE_FULL_STROKE_CORPUS=1 ./geometry_tests --gtest_filter='*WholeCorpus*' (half a minute; the tests above run
+// every tenth $1 stroke and 20 Quick, Draw! strokes per class at six distances).
+TEST(PlanarCurve, OffsetsOfTheWholeCorpus) {
+  if (!std::getenv("TAPELINE_FULL_STROKE_CORPUS")) GTEST_SKIP() << "set TAPELINE_FULL_STROKE_CORPUS=1";
+  const std::filesystem::path root = std::filesystem::path(tapeline::test::kSharedDataDir) / "strokes";
+  auto corpus = tapeline::test::load_dollar1(root, [](const std::string&) { return true; });
+  for (auto& c :
+       tapeline::test::load_quickdraw(root, {"circle", "diamond", "donut", "hexagon", "hurricane", "lightning", "line",
+                                             "moon", "octagon", "rainbow", "square", "squiggle", "triangle", "zigzag"}))
+    corpus.push_back(std::move(c));
+  int offsets = 0, failures = 0;
+  for (const auto& cs : corpus) {
+    std::vector<glm::dvec2> pts;
+    for (const auto& smp : cs.stroke.samples) pts.push_back(smp.position);
+    const PlanarCurve c = polyline_curve(pts, false);
+    if (c.pieces.empty()) continue;
+    const bool simple = self_crossings(c.sample(1e3), false) == 0;
+    for (const double d : {0.5, -0.5, 1.0, -1.0, 2.5, -2.5, 5.0, -5.0, 15.0, -15.0, 40.0, -40.0}) {
+      const auto o = offset_curve(c, d);
+      ++offsets;
+      if (!o) {
+        ++failures;
+        std::printf("FAIL %s d %g: %s\n", cs.path.c_str(), d, o.error().c_str());
+        continue;
+      }
+      const double err = distance_error(*o, c, d);
+      int crossings = 0;
+      if (simple)
+        for (const auto& oc : *o) crossings += self_crossings(oc.sample(kSampleMm), oc.closed);
+      if (err > kExactMm || crossings > 0) {
+        ++failures;
+        std::printf("FAIL %s d %g: distance error %.3g mm, %d self-crossings\n", cs.path.c_str(), d, err, crossings);
+      }
+    }
+  }
+  std::printf("whole corpus: %d offsets, %d failures\n", offsets, failures);
+  EXPECT_EQ(failures, 0);
+}
+
+// Where the raw offset runs on the circle about a piece's end (a stroke through its own start or a vertex it passed
+// before: the round join there) it meets that piece's parallel where the parallel meets the circle, a tangency whose
+// double root rounding lost: the join went on inside the neighbourhood (0.55 and 4.7 mm off on the $1 triangle,
+// 0.01-0.02 mm on the brace) or crossed the offset's other parts (Quick, Draw!). Found by OffsetsOfTheWholeCorpus; each
+// of these strokes and distances failed before a boundary piece's end on the raw offset cut it.
+TEST(PlanarCurve, OffsetsCutWhereTheNeighbourhoodsPiecesMeet) {
+  const std::filesystem::path root = std::filesystem::path(tapeline::test::kSharedDataDir) / "strokes";
+  const std::map<std::string, std::vector<double>> failed{{"s02/fast/triangle09.xml", {-1.0, -40.0}},
+                                                          {"s10/fast/left_curly_brace10.xml", {-0.5, -1.0}},
+                                                          {"diamond.ndjson:6", {2.5, 5.0, 15.0}},
+                                                          {"triangle.ndjson:48", {-15.0}}};
+  auto corpus = tapeline::test::load_dollar1(root, [](const std::string&) { return true; });
+  for (auto& c : tapeline::test::load_quickdraw(root, {"diamond", "triangle"})) corpus.push_back(std::move(c));
+  int checked = 0;
+  for (const auto& cs : corpus) {
+    const auto it = std::find_if(failed.begin(), failed.end(), [&](const auto& f) {
+      return cs.path.size() >= f.first.size() &&
+             cs.path.compare(cs.path.size() - f.first.size(), f.first.size(), f.first) == 0;
+    });
+    if (it == failed.end()) continue;
+    std::vector<glm::dvec2> pts;
+    for (const auto& smp : cs.stroke.samples) pts.push_back(smp.position);
+    const PlanarCurve c = polyline_curve(pts, false);
+    const bool simple = self_crossings(c.sample(1e3), false) == 0;  // (the brace crosses itself)
+    for (const double d : it->second) {
+      const auto o = offset_curve(c, d);
+      ASSERT_TRUE(o) << cs.path << ": " << o.error();
+      EXPECT_LE(distance_error(*o, c, d), kExactMm) << cs.path << " d " << d;
+      if (simple) {
+        for (const auto& oc : *o) {
+          EXPECT_EQ(self_crossings(oc.sample(kSampleMm), oc.closed), 0) << cs.path << " d " << d;
+        }
+      }
+      ++checked;
+    }
+  }
+  EXPECT_EQ(checked, 8);
 }

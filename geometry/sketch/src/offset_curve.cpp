@@ -171,16 +171,6 @@ std::vector<CurvePiece> neighbourhood_boundary(const PlanarCurve& c, double d, c
   return out;
 }
 
-// Whether two pieces lie on one line or one circle (within eps, mm).
-bool same_carrier(const CurvePiece& p, const CurvePiece& q, double eps) {
-  if (p.arc != q.arc) return false;
-  if (p.arc) return glm::length(p.center - q.center) <= eps && std::abs(p.radius - q.radius) <= eps;
-  const glm::dvec2 r = p.b - p.a;
-  const double l = glm::length(r);
-  if (!(l > 0)) return false;
-  return std::abs(cross2(r, q.a - p.a)) <= eps * l && std::abs(cross2(r, q.b - p.a)) <= eps * l;
-}
-
 // 2. Every raw piece's crossings with the neighbourhood's boundary, as arc-length parameters strictly inside
 // it.
 std::vector<std::vector<double>> crossings(const std::vector<CurvePiece>& raw, const std::vector<CurvePiece>& boundary,
@@ -202,14 +192,16 @@ std::vector<std::vector<double>> crossings(const std::vector<CurvePiece>& raw, c
         if (!parameter_on(raw[i], x, si) || !parameter_on(boundary[j], x, sj)) continue;
         if (si > eps && si < length - eps) cuts[i].push_back(si);
       }
-      // A boundary piece on the same line or circle (integer pen coordinates give exactly collinear pieces and
-      // repeated vertices) has no crossing with it, but the neighbourhood may begin or end where that piece ends:
-      // its end points inside the raw piece cut it too.
-      if (same_carrier(raw[i], boundary[j], eps))
-        for (const glm::dvec2 q : {boundary[j].a, boundary[j].b}) {
-          double si = 0;
-          if (parameter_on(raw[i], q, si) && si > eps && si < length - eps) cuts[i].push_back(si);
-        }
+      // A boundary piece's end on the raw piece cuts it too. Where a parallel meets the circle about a piece's end,
+      // the two are tangent, and a raw piece on that circle (the round join about a vertex the curve passes twice,
+      // its own start) meets the parallel there in a double root that rounding loses; a boundary piece on the
+      // same line or circle (integer pen coordinates give exactly collinear pieces and repeated vertices) has no
+      // crossing with it at all, but the neighbourhood may begin or end where that piece ends.
+      for (const glm::dvec2 q : {boundary[j].a, boundary[j].b}) {
+        if (q.x < lo.x - eps || q.x > hi.x + eps || q.y < lo.y - eps || q.y > hi.y + eps) continue;  // (cheap first)
+        const auto on = raw[i].closest(q);
+        if (on.distance <= eps && on.s > eps && on.s < length - eps) cuts[i].push_back(on.s);
+      }
     });
   }
   for (auto& c : cuts) std::sort(c.begin(), c.end());
