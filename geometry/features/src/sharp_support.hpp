@@ -3,8 +3,9 @@
 // reads so too, with no edge near the line bent like a crease (CGAL's ALSTOM_TEST4: 96 mm of such lines, none
 // within 0.9 mm of an edge bending 10 degrees; a 320-face sphere: 453 mm). A sharp line is kept where, along enough
 // of its length, an edge within reach of it bends by sharp_support_deg: a crease on a scan, however noisy, bends the
-// faces it cuts through. Chosen on CGAL's whole folder (off-crease sharp length against crease recall; the 28 CAD
-// meshes other than ALSTOM_TEST4 and mech-holes-shark take other paths) and checked on the generator's scans.
+// faces it cuts through. Chosen on CGAL's whole folder (off-crease sharp length against crease recall; of its 28 CAD
+// meshes only ALSTOM_TEST4 and mech-holes-shark are taken for noisy, the rest run the crease step instead) and
+// checked on the generator's scans.
 // The search is local: from the face nearest each segment's midpoint, through face neighbours, the faces that can
 // have an edge within reach.
 // Supports: any tessellation, boundary and non-manifold edges (no neighbour across: never support), closed curves.
