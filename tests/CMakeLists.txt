@@ -175,6 +175,11 @@ foreach(scene centre_stack_offset_loop hood_loop)
   set_tests_properties(cli.cut_sketched_${scene} PROPERTIES FIXTURES_REQUIRED sketch_${scene}
     PASS_REGULAR_EXPRESSION "cut [0-9]+ faces")
 endforeach()
+# A CAD part this project did not make, in metres: CGAL's fandisk, its curves extracted by the command itself.
+add_test(NAME cli.sketch_fandisk_in_metres COMMAND ${cli} sketch --mesh ${TAPELINE_CGAL_MESHES}/fandisk.off --units m
+  --strokes ${sketch_data}/fandisk_step_loop.json --out ${TAPELINE_TEST_OUTPUT_DIR}/sketch_fandisk)
+set_tests_properties(cli.sketch_fandisk_in_metres PROPERTIES PASS_REGULAR_EXPRESSION
+  "stroke 0: offset 40.0 mm[^\n]*\nstroke 1: offset 40.0 mm[^\n]*\nstroke 2: offset 40.0 mm[^\n]*\nloop of 3 curves.*0 misses")
 add_test(NAME cli.sketch_typed_offset COMMAND ${cli} sketch ${panel_args} --strokes ${sketch_data}/hood_loop.json
   --offset 0:12 --offset 1:-10 --choose 2:0 --out ${TAPELINE_TEST_OUTPUT_DIR}/sketch_typed)
 set_tests_properties(cli.sketch_typed_offset PROPERTIES

@@ -3,6 +3,7 @@
 // visible runs of the features in an oblique view; typed offsets; accept errors leave the state as it was.
 #include "tapeline/geometry/sketch/sketch.hpp"
 
+#include "tapeline/geometry/features/feature_curves.hpp"
 #include "tapeline/geometry/mesh/mesh_io.hpp"
 #include "tapeline/geometry/scissor/scissor.hpp"
 #include "tapeline/geometry/sketch/project_loop.hpp"
@@ -51,9 +52,24 @@ const Panel& bundled() {
   return p;
 }
 
+// CGAL's fandisk read in metres (a CAD part this project did not make, 1,450 mm across), with the curves its
+// extraction finds.
+const Panel& fandisk() {
+  static const Panel p = [] {
+    Panel out;
+    const auto path = fs::path(tapeline::test::kCgalMeshes) / "fandisk.off";
+    auto loaded = load_mesh_into(path.string(), out.mesh, LoadOptions{.unit = MeshUnit::m});
+    EXPECT_TRUE(loaded) << loaded.error();
+    auto curves = extract_feature_curves(out.mesh);
+    EXPECT_TRUE(curves) << curves.error();
+    if (curves) out.curves = std::move(*curves);
+    return out;
+  }();
+  return p;
+}
+
 // Reads every stroke of the file against the state, accepts the first reading, closes, projects and cuts.
-void run_scenario(const std::string& file, const std::vector<CandidateKind>& expected) {
-  const Panel& panel = bundled();
+void run_scenario(const std::string& file, const std::vector<CandidateKind>& expected, const Panel& panel = bundled()) {
   auto strokes = read_stroke_file(source("tests/data/sketch/" + file).string());
   ASSERT_TRUE(strokes) << strokes.error();
   ASSERT_TRUE(strokes->plane);
@@ -108,6 +124,13 @@ TEST(Sketch, OffsetRectangleRoundTheCentreStack) {
 TEST(Sketch, HoodSubPanelOfOffsetsAndConnections) {
   run_scenario("hood_loop.json",
                {CandidateKind::offset, CandidateKind::offset, CandidateKind::connection, CandidateKind::connection});
+}
+
+// A real CAD part: three strokes 40 mm inside the creases of fandisk's upper right face (make_fandisk_strokes.py),
+// one of them beside the foot of a wall seen edge-on (no target before silhouettes were probed: it read as a line).
+TEST(Sketch, StepLoopOnFandiskInMetres) {
+  run_scenario("fandisk_step_loop.json", {CandidateKind::offset, CandidateKind::offset, CandidateKind::offset},
+               fandisk());
 }
 
 // A circle drawn on a flat face (real $1 circles, 80 mm across, in the middle of the main face right of the
@@ -169,6 +192,43 @@ TEST(Sketch, VisibleRunsInAnObliqueView) {
   const ImagingPlane driver;
   const VisibilityIndex front(panel.mesh, driver);
   EXPECT_EQ(visible_targets(panel.curves, driver, &panel.mesh, &front).size(), panel.curves.curves.size());
+}
+
+// A step seen from above, as a CAD part's (fandisk, read in metres: the foot of its 115 mm wall at x = 3 mm was no
+// target, so a stroke beside it read as a free line): a floor, a wall seen edge-on, a top and its outer wall. The
+// crease at the wall's foot is met by its own view ray at the top's edge, but shows from the floor's side; the
+// outer wall's bottom edge lies behind the top's outer edge (nothing beside it on the outside) and stays hidden.
+TEST(Sketch, CurvesOnASilhouetteShowFromTheirOpenSide) {
+  const double floor_z = -130.0, top_z = -100.0;  // mm: in front of the default plane (forward -z)
+  TriangleSoup soup;
+  auto quad = [&](glm::dvec3 a, glm::dvec3 b, glm::dvec3 c, glm::dvec3 d) {
+    const auto i = uint32_t(soup.points.size());
+    soup.points.insert(soup.points.end(), {a, b, c, d});
+    soup.triangles.push_back({i, i + 1, i + 2});
+    soup.triangles.push_back({i, i + 2, i + 3});
+  };
+  quad({0, 0, floor_z}, {100, 0, floor_z}, {100, 100, floor_z}, {0, 100, floor_z});      // floor, x 0..100
+  quad({0, 0, top_z}, {0, 0, floor_z}, {0, 100, floor_z}, {0, 100, top_z});              // wall x = 0, edge-on
+  quad({-100, 0, top_z}, {0, 0, top_z}, {0, 100, top_z}, {-100, 100, top_z});            // top, x -100..0
+  quad({-100, 0, floor_z}, {-100, 0, top_z}, {-100, 100, top_z}, {-100, 100, floor_z});  // outer wall
+  auto mesh = build_mesh(soup, LoadOptions{.repair = true});
+  ASSERT_TRUE(mesh) << mesh.error();
+  auto line_at = [](int id, double x, double z) {
+    FeatureCurve c{.id = id, .type = FeatureCurveType::sharp, .closed = false, .points = {}};
+    for (double y = 10.0; y <= 90.0; y += 1.0) c.points.push_back({x, y, z});
+    return c;
+  };
+  FeatureCurveSet set;
+  set.curves = {line_at(0, 0.0, floor_z), line_at(1, 0.0, top_z), line_at(2, -100.0, floor_z)};
+  const ImagingPlane plane;
+  const VisibilityIndex index(mesh->mesh, plane);
+  const auto seen = visible_targets(set, plane, &mesh->mesh, &index);
+  std::vector<int> ids;
+  for (const auto& t : seen) {
+    ids.push_back(t.feature_id);
+    EXPECT_NEAR(t.curve.length(), 80.0, 1e-6) << "feature " << t.feature_id;  // whole: one run
+  }
+  EXPECT_EQ(ids, (std::vector<int>{0, 1}));
 }
 
 // A typed distance makes the offset exact at that distance; a connection to a curve that is not accepted is

@@ -5,19 +5,48 @@
 #include "tapeline/geometry/sketch/sketch.hpp"
 
 #include <algorithm>
+#include <cmath>
 
 namespace tapeline::geometry {
 
 namespace {
 
-// visible[i]: no surface in front of point i.
+// A curve on a silhouette (the foot of a wall seen edge-on, as a step of a CAD part seen from above) is met by its
+// own view ray at the wall's top edge; from its open side it shows. Rays this far either side of it across the
+// curve's direction on the plane look there too: where one of them first meets a surface at the point's own depth
+// (within the tolerance: a surface beside the curve sloping at up to atan(tolerance / this), 84 degrees), that
+// surface is the curve's own and the point shows. A probe that meets nothing says nothing: beyond the part's outline
+// the bottom edge of a wall seen edge-on stays hidden behind its top edge, which its own ray meets, mm.
+constexpr double kSilhouetteProbeMm = 0.05;
+
+// visible[i]: no surface in front of point i along its own view ray, or its own surface met by a probe beside it.
 std::vector<bool> point_visibility(const FeatureCurve& c, const ImagingPlane& plane, const PanelMesh* mesh,
                                    const VisibilityIndex* index, double tolerance) {
-  std::vector<bool> visible(c.points.size(), true);
+  const std::size_t n = c.points.size();
+  std::vector<bool> visible(n, true);
   if (!mesh || !index) return visible;
-  for (std::size_t i = 0; i < c.points.size(); ++i) {
-    const auto hit = index->first_hit(*mesh, plane.to_plane(c.points[i]));
-    visible[i] = !hit || hit->depth >= plane.depth(c.points[i]) - tolerance;
+  std::vector<glm::dvec2> uv(n);
+  for (std::size_t i = 0; i < n; ++i) uv[i] = plane.to_plane(c.points[i]);
+  auto seen_at = [&](glm::dvec2 at, double depth) {
+    const auto hit = index->first_hit(*mesh, at);
+    return !hit || hit->depth >= depth - tolerance;
+  };
+  auto own_surface_beside = [&](glm::dvec2 at, double depth) {
+    const auto hit = index->first_hit(*mesh, at);
+    return hit && std::abs(hit->depth - depth) <= tolerance;
+  };
+  for (std::size_t i = 0; i < n; ++i) {
+    const double depth = plane.depth(c.points[i]);
+    if (seen_at(uv[i], depth)) continue;
+    const std::size_t before = i > 0 ? i - 1 : (c.closed ? n - 1 : i), after = i + 1 < n ? i + 1 : (c.closed ? 0 : i);
+    const glm::dvec2 t = uv[after] - uv[before];
+    const double tl = glm::length(t);
+    if (!(tl > 0)) {
+      visible[i] = false;
+      continue;
+    }
+    const glm::dvec2 across = kSilhouetteProbeMm * glm::dvec2(-t.y, t.x) / tl;
+    visible[i] = own_surface_beside(uv[i] + across, depth) || own_surface_beside(uv[i] - across, depth);
   }
   return visible;
 }

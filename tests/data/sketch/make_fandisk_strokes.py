@@ -1,0 +1,97 @@
+#!/usr/bin/env python3
+"""Writes fandisk_step_loop.json: three strokes on CGAL's fandisk read in metres (1,450 mm across), seen from above
+(the default plane), each drawn 40 mm inside one crease of its upper right face -- the step's top edge (y = 256 mm),
+the foot of the 115 mm wall at x = 3 mm, and the arc -- with the hand's drift and wobble of make_strokes.py, each
+running 12 mm past where it crosses the next. Made from the creases `tapeline features` extracts; run from the
+repository root (the folder build/cgal-data is the test tree's copy of CGAL's meshes):
+    ./build/app/tapeline features --mesh build/cgal-data/data/meshes/fandisk.off --units m --out /tmp/fandisk.json
+    python3 tests/data/sketch/make_fandisk_strokes.py /tmp/fandisk.json
+The file is committed; this script says how it was made."""
+import json, math, random, sys
+
+DRIFT_MM, DRIFT_WAVE_MM, WOBBLE_MM, WOBBLE_WAVE_MM = 0.6, 90.0, 0.15, 9.0
+OFFSET_MM, OVERSHOOT_MM = 40.0, 12.0
+INSIDE = (150.0, 150.0)  # a point of the face, mm on the plane
+
+
+def crease(curves, pick):
+    """The sharp curve whose projected points satisfy pick(points), as (x, y) every 1 mm."""
+    for c in curves:
+        pts = [(p[0], p[1]) for p in c["points"]]
+        if c["type"] == "sharp" and pick(c["points"]):
+            return resample(pts)
+    raise SystemExit("crease not found")
+
+
+def resample(pts, step=1.0):
+    out, s = [pts[0]], 0.0
+    for a, b in zip(pts, pts[1:]):
+        seg = math.dist(a, b)
+        while s + step <= seg:
+            s += step
+            out.append((a[0] + (b[0] - a[0]) * s / seg, a[1] + (b[1] - a[1]) * s / seg))
+        s -= seg
+    return out
+
+
+def offset(pts, d):
+    """The polyline moved d across itself, towards INSIDE."""
+    m = len(pts) // 2
+    tx, ty = pts[m + 1][0] - pts[m - 1][0], pts[m + 1][1] - pts[m - 1][1]
+    sign = 1.0 if (-ty) * (INSIDE[0] - pts[m][0]) + tx * (INSIDE[1] - pts[m][1]) > 0 else -1.0
+    out = []
+    for i, (x, y) in enumerate(pts):
+        a, b = pts[max(i - 1, 0)], pts[min(i + 1, len(pts) - 1)]
+        tx, ty = b[0] - a[0], b[1] - a[1]
+        n = math.hypot(tx, ty)
+        out.append((x - sign * d * ty / n, y + sign * d * tx / n))
+    return out
+
+
+def nearest(a, b):
+    """Indices (i, j) of the closest pair of points of a and b."""
+    best = min(((math.dist(p, q), i, j) for i, p in enumerate(a) for j, q in enumerate(b[::4])))
+    return best[1], 4 * best[2]
+
+
+def between(pts, i0, i1, over):
+    lo, hi = min(i0, i1), max(i0, i1)
+    part = pts[max(0, lo - over):hi + over + 1]
+    return part if i0 <= i1 else part[::-1]
+
+
+def hand(path, rng):
+    p1, p2 = rng.uniform(0, 2 * math.pi), rng.uniform(0, 2 * math.pi)
+    out, s = [], 0.0
+    for i, (x, y) in enumerate(path):
+        a, b = path[max(i - 1, 0)], path[min(i + 1, len(path) - 1)]
+        tx, ty = b[0] - a[0], b[1] - a[1]
+        n = math.hypot(tx, ty) or 1.0
+        if i:
+            s += math.dist(path[i - 1], (x, y))
+        w = DRIFT_MM * math.sin(2 * math.pi * s / DRIFT_WAVE_MM + p1) + WOBBLE_MM * math.sin(
+            2 * math.pi * s / WOBBLE_WAVE_MM + p2)
+        out.append([round(x - w * ty / n, 4), round(y + w * tx / n, 4), round(s / 0.15, 2)])
+    return out
+
+
+def main():
+    curves = json.load(open(sys.argv[1]))["curves"]
+    top = offset(crease(curves, lambda p: all(abs(q[1] - 256) < 1 and q[2] > 300 for q in p) and
+                        min(q[0] for q in p) > 0), OFFSET_MM)
+    wall = offset(crease(curves, lambda p: all(abs(q[0] - 3) < 1 for q in p) and p[0][1] < 0 < p[-1][1]), OFFSET_MM)
+    arc = offset(crease(curves, lambda p: p[0][0] > 450 and p[-1][0] < 60 and min(q[2] for q in p) > 300),
+                 OFFSET_MM)
+    t_w, w_t = nearest(top, wall)
+    w_a, a_w = nearest(wall, arc)
+    a_t, t_a = nearest(arc, top)
+    over = int(OVERSHOOT_MM)
+    rng = random.Random(5)
+    strokes = [between(top, t_a, t_w, over), between(wall, w_t, w_a, over), between(arc, a_w, a_t, over)]
+    doc = {"units": "mm", "plane": {"origin": [0, 0, 0], "right": [1, 0, 0], "up": [0, 1, 0], "forward": [0, 0, -1]},
+           "strokes": [{"points": hand(s, rng)} for s in strokes]}
+    with open("tests/data/sketch/fandisk_step_loop.json", "w") as f:
+        json.dump(doc, f, separators=(",", ":"))
+
+
+main()
