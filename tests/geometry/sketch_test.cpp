@@ -194,7 +194,7 @@ TEST(Sketch, VisibleRunsInAnObliqueView) {
   EXPECT_EQ(visible_targets(panel.curves, driver, &panel.mesh, &front).size(), panel.curves.curves.size());
 }
 
-// A step seen from above, as a CAD part's (fandisk, read in metres: the foot of its 115 mm wall at x = 3 mm was no
+// A step seen from above, as a CAD part's (fandisk, read in metres: the foot of its 66-69 mm wall at x = 3 mm was no
 // target, so a stroke beside it read as a free line): a floor, a wall seen edge-on, a top and its outer wall. The
 // crease at the wall's foot is met by its own view ray at the top's edge, but shows from the floor's side; the
 // outer wall's bottom edge lies behind the top's outer edge (nothing beside it on the outside) and stays hidden.

@@ -1,7 +1,7 @@
 #!/usr/bin/env python3
 """Writes fandisk_step_loop.json: three strokes on CGAL's fandisk read in metres (1,450 mm across), seen from above
 (the default plane), each drawn 40 mm inside one crease of its upper right face -- the step's top edge (y = 256 mm),
-the foot of the 115 mm wall at x = 3 mm, and the arc -- with the hand's drift and wobble of make_strokes.py, each
+the foot of the 66-69 mm wall at x = 3 mm, and the arc -- with the hand's drift and wobble of make_strokes.py, each
 running 12 mm past where it crosses the next. Made from the creases `tapeline features` extracts; run from the
 repository root (the folder build/cgal-data is the test tree's copy of CGAL's meshes):
     ./build/app/tapeline features --mesh build/cgal-data/data/meshes/fandisk.off --units m --out /tmp/fandisk.json
