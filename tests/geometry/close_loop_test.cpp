@@ -92,6 +92,41 @@ TEST(CloseLoop, ParallelEndsAreBridged) {
   EXPECT_NEAR(s2->area_mm2, 6000.0 + kPi * 900.0 / 2.0, kAreaMm2);
 }
 
+// A T: one curve runs 12 mm past the corner, the next stops 0.5 mm short of it (a stroke ended just before the
+// curve it meets, as on fandisk's step face: the arc's offset ran past the top's). The short end is extended along
+// itself onto the other, which is trimmed there: the exact triangle. Before, the ends were 12 mm apart (over the
+// gap tolerance) and the loop did not close. Also an arc stopping short, and with the ends swapped.
+TEST(CloseLoop, AnEndShortOfACurveRunningPastItIsExtendedOntoIt) {
+  for (const bool reversed : {false, true}) {
+    std::vector<LoopCurve> parts{exact(line({100, 80}, {100, -12}), "x"), exact(line({99.5, 0}, {0, 0}), "y"),
+                                 exact(line({0, 0}, {100, 80}), "z")};
+    if (reversed)  // y runs past, x stops short
+      parts = {exact(line({100, 80}, {100, 0.5}), "x"), exact(line({112, 0}, {0, 0}), "y"),
+               exact(line({0, 0}, {100, 80}), "z")};
+    const auto loop = close_loop(parts);
+    ASSERT_TRUE(loop) << loop.error();
+    int extended = 0;
+    for (const auto& j : loop->junctions)
+      if (j.kind == JunctionKind::extended) {
+        ++extended;
+        EXPECT_NEAR(j.added_mm, 0.5, 1e-9);
+        EXPECT_NEAR(j.trimmed_mm, 12.0, 1e-9);
+        EXPECT_LE(glm::length(j.point - glm::dvec2(100, 0)), 1e-9);
+      }
+    EXPECT_EQ(extended, 1) << (reversed ? "reversed" : "");
+    EXPECT_NEAR(loop->area_mm2, 4000.0, kAreaMm2);
+    expect_closed_chain(loop->curve);
+  }
+  // An arc stopping 0.5 mm (along its circle) short of a line that runs past it: extended along its circle.
+  const double r = 50.0, short_by = 0.5 / r;
+  std::vector<LoopCurve> slot{exact(line({-60, 0}, {60, 0}), "base"),
+                              exact(arc({0, 0}, r, 0.0, kPi - short_by), "dome")};
+  const auto s = close_loop(slot);
+  ASSERT_TRUE(s) << s.error();
+  EXPECT_NEAR(s->area_mm2, kPi * r * r / 2.0, kAreaMm2);
+  expect_closed_chain(s->curve);
+}
+
 // Free-form curves are rotated and scaled onto their neighbours' ends (Eqn. 3.4); exact neighbours stay put.
 TEST(CloseLoop, FreeFormEndsMoveOntoExactOnes) {
   std::vector<glm::dvec2> wave;

@@ -133,6 +133,14 @@ TEST(Sketch, StepLoopOnFandiskInMetres) {
                fandisk());
 }
 
+// Fig. 9 on the same face: the top's and the arc's offsets at 30 mm, the top's stopping 2 mm short of the arc's
+// (which runs on past it: the loop extends the top's offset onto it; before, the 17 mm between the ends did not
+// close), joined at their other ends by a tangent connection.
+TEST(Sketch, ConnectionLoopOnFandiskInMetres) {
+  run_scenario("fandisk_connection_loop.json",
+               {CandidateKind::offset, CandidateKind::offset, CandidateKind::connection}, fandisk());
+}
+
 // A circle drawn on a flat face (real $1 circles, 80 mm across, in the middle of the main face right of the
 // centre stack) stays what beautify alone reads: no constrained reading comes first.
 TEST(Sketch, CirclesOnAFlatFaceStayCircles) {
