@@ -94,6 +94,21 @@ PlanarCurve circle_polyline(glm::dvec2 c, double r, int n) {
   return polyline_curve(p, true);
 }
 
+// A real stroke's samples as a polyline curve, mm.
+PlanarCurve stroke_curve(const tapeline::test::CorpusStroke& cs) {
+  std::vector<glm::dvec2> pts;
+  for (const auto& smp : cs.stroke.samples) pts.push_back(smp.position);
+  return polyline_curve(pts, false);
+}
+
+// The distances listed for the stroke whose path ends with a key of `cases` (null: not listed).
+const std::vector<double>* listed(const std::map<std::string, std::vector<double>>& cases, const std::string& path) {
+  for (const auto& [suffix, distances] : cases)
+    if (path.size() >= suffix.size() && path.compare(path.size() - suffix.size(), suffix.size(), suffix) == 0)
+      return &distances;
+  return nullptr;
+}
+
 }  // namespace
 
 TEST(PlanarCurve, PiecesMeasureAndProject) {
@@ -299,9 +314,7 @@ TEST(PlanarCurve, OffsetsOfRealStrokes) {
   int offsets = 0, simple_strokes = 0;
   double worst = 0.0;
   for (const auto& cs : picked) {
-    std::vector<glm::dvec2> pts;
-    for (const auto& smp : cs.stroke.samples) pts.push_back(smp.position);
-    const PlanarCurve c = polyline_curve(pts, false);
+    const PlanarCurve c = stroke_curve(cs);
     if (c.pieces.empty()) continue;
     const bool simple = self_crossings(c.sample(1e3), false) == 0;  // (samples: the polyline's own vertices)
     simple_strokes += simple;
@@ -340,15 +353,10 @@ TEST(PlanarCurve, OffsetsWhereBoundaryPiecesShareALineOrCircle) {
       {"s10/fast/circle04.xml", {-1.0, -2.5, -40.0}}};
   int checked = 0;
   for (const auto& cs : tapeline::test::load_dollar1(root, [](const std::string&) { return true; })) {
-    const auto it = std::find_if(failed.begin(), failed.end(), [&](const auto& f) {
-      return cs.path.size() >= f.first.size() &&
-             cs.path.compare(cs.path.size() - f.first.size(), f.first.size(), f.first) == 0;
-    });
-    if (it == failed.end()) continue;
-    std::vector<glm::dvec2> pts;
-    for (const auto& smp : cs.stroke.samples) pts.push_back(smp.position);
-    const PlanarCurve c = polyline_curve(pts, false);
-    for (const double d : it->second) {
+    const auto* distances = listed(failed, cs.path);
+    if (!distances) continue;
+    const PlanarCurve c = stroke_curve(cs);
+    for (const double d : *distances) {
       const auto o = offset_curve(c, d);
       ASSERT_TRUE(o) << cs.path << ": " << o.error();
       EXPECT_LE(distance_error(*o, c, d), kExactMm) << cs.path << " d " << d;
@@ -406,9 +414,7 @@ TEST(PlanarCurve, OffsetsOfTheWholeCorpus) {
     corpus.push_back(std::move(c));
   int offsets = 0, failures = 0;
   for (const auto& cs : corpus) {
-    std::vector<glm::dvec2> pts;
-    for (const auto& smp : cs.stroke.samples) pts.push_back(smp.position);
-    const PlanarCurve c = polyline_curve(pts, false);
+    const PlanarCurve c = stroke_curve(cs);
     if (c.pieces.empty()) continue;
     const bool simple = self_crossings(c.sample(1e3), false) == 0;
     for (const double d : {0.5, -0.5, 1.0, -1.0, 2.5, -2.5, 5.0, -5.0, 15.0, -15.0, 40.0, -40.0}) {
@@ -448,16 +454,11 @@ TEST(PlanarCurve, OffsetsCutWhereTheNeighbourhoodsPiecesMeet) {
   for (auto& c : tapeline::test::load_quickdraw(root, {"diamond", "triangle"})) corpus.push_back(std::move(c));
   int checked = 0;
   for (const auto& cs : corpus) {
-    const auto it = std::find_if(failed.begin(), failed.end(), [&](const auto& f) {
-      return cs.path.size() >= f.first.size() &&
-             cs.path.compare(cs.path.size() - f.first.size(), f.first.size(), f.first) == 0;
-    });
-    if (it == failed.end()) continue;
-    std::vector<glm::dvec2> pts;
-    for (const auto& smp : cs.stroke.samples) pts.push_back(smp.position);
-    const PlanarCurve c = polyline_curve(pts, false);
+    const auto* distances = listed(failed, cs.path);
+    if (!distances) continue;
+    const PlanarCurve c = stroke_curve(cs);
     const bool simple = self_crossings(c.sample(1e3), false) == 0;  // (the brace crosses itself)
-    for (const double d : it->second) {
+    for (const double d : *distances) {
       const auto o = offset_curve(c, d);
       ASSERT_TRUE(o) << cs.path << ": " << o.error();
       EXPECT_LE(distance_error(*o, c, d), kExactMm) << cs.path << " d " << d;

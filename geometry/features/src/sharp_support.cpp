@@ -53,20 +53,19 @@ class BentEdgeSearch {
   }
 
  private:
-  [[nodiscard]] bool bent(uint32_t f, uint32_t g) const {
-    return glm::dot(m_faces.normal[f], m_faces.normal[g]) <= m_max_cos;
+  [[nodiscard]] bool bent(uint32_t f, uint32_t h) const {
+    return glm::dot(m_faces.normal[f], m_faces.normal[h]) <= m_max_cos;
   }
-  // The distance from p to the edge faces f and g share (their two common vertices).
-  [[nodiscard]] double shared_edge_distance(uint32_t f, uint32_t g, const glm::dvec3& p) const {
-    const auto &fv = m_faces.vertices[f], &gv = m_faces.vertices[g];
+  // The distance from p to the edge faces f and h share (their two common vertices).
+  [[nodiscard]] double shared_edge_distance(uint32_t f, uint32_t h, const glm::dvec3& p) const {
+    const auto &fv = m_faces.vertices[f], &gv = m_faces.vertices[h];
     glm::dvec3 ends[2];
     int n = 0;
     for (const uint32_t v : fv)
       if (n < 2 && std::find(gv.begin(), gv.end(), v) != gv.end())
-        ends[n++] = g3(m_mesh.point(PanelMesh::VertexHandle(int(v))));
+        ends[n++] = g(m_mesh.point(PanelMesh::VertexHandle(int(v))));
     return n == 2 ? distance_to_segment(p, ends[0], ends[1]) : kInf;
   }
-  static glm::dvec3 g3(const OpenMesh::Vec3d& q) { return g(q); }
 
   const PanelMesh& m_mesh;
   const FaceTables& m_faces;
@@ -92,19 +91,14 @@ double supported_share(const RawCurve& c, BentEdgeSearch& search) {
 
 }  // namespace
 
-double drop_unsupported_sharps(const PanelMesh& mesh, const FaceTables& faces, const ScanTables& s,
-                               const ClosestPointIndex& closest, const FeatureOptions& o,
-                               std::vector<RawCurve>& curves) {
-  if (o.sharp_support_share <= 0.0) return 0.0;
+void drop_unsupported_sharps(const PanelMesh& mesh, const FaceTables& faces, const ScanTables& s,
+                             const ClosestPointIndex& closest, const FeatureOptions& o, std::vector<RawCurve>& curves) {
+  if (o.sharp_support_share <= 0.0) return;
   BentEdgeSearch search(mesh, faces, s, closest, o.sharp_support_edges * s.median_edge, o.sharp_support_deg);
-  double dropped = 0.0;
   std::erase_if(curves, [&](const RawCurve& c) {
-    if (c.type != FeatureCurveType::sharp || c.points.size() < 2 || supported_share(c, search) >= o.sharp_support_share)
-      return false;
-    dropped += polyline_length(c.points, c.closed);
-    return true;
+    return c.type == FeatureCurveType::sharp && c.points.size() >= 2 &&
+           supported_share(c, search) < o.sharp_support_share;
   });
-  return dropped;
 }
 
 }  // namespace tapeline::geometry::feature_steps

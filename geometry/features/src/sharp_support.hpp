@@ -22,9 +22,8 @@ namespace tapeline::geometry::feature_steps {
 
 // Drops the sharp curves of `curves` that less than o.sharp_support_share of whose length lies within
 // o.sharp_support_edges × s.median_edge of an edge between two live faces bending by o.sharp_support_deg or more;
-// other types are left as they are. Returns the length dropped, mm.
-double drop_unsupported_sharps(const PanelMesh& mesh, const FaceTables& faces, const ScanTables& s,
-                               const ClosestPointIndex& closest, const FeatureOptions& o,
-                               std::vector<RawCurve>& curves);
+// other types are left as they are.
+void drop_unsupported_sharps(const PanelMesh& mesh, const FaceTables& faces, const ScanTables& s,
+                             const ClosestPointIndex& closest, const FeatureOptions& o, std::vector<RawCurve>& curves);
 
 }  // namespace tapeline::geometry::feature_steps

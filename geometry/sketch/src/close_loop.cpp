@@ -37,7 +37,7 @@ struct JunctionPlan {
   double s_tail = 0.0, s_head = 0.0;  // X is kept up to s_tail, Y from s_head (trims), mm
   double gap = kInf;                  // distance left between the (trimmed) ends; the cycle search's cost, mm
   double left = 0.0;                  // a run-on's gap to bridge after the trim (0 for a crossing), mm
-  double extend_tail = 0.0, extend_head = 0.0;  // X's last / Y's first piece extended along itself to point, mm
+  double extension = 0.0;             // a short end's extension along itself onto the other (joined then), mm
   glm::dvec2 point{0.0};
   [[nodiscard]] double cost() const { return gap; }  // what the cycle search minimises, mm
 };
@@ -93,19 +93,6 @@ CurvePiece carrier_beyond(const CurvePiece& p, double length, bool forward) {
                  : CurvePiece::arc_of(p.center, p.radius, p.start - turn, turn);
 }
 
-// Pieces p and q of one carrier, q following p, as one piece; `at` is where the result is to end (q extends p)
-// or begin (p extends q), set bit for bit.
-CurvePiece join_pieces(const CurvePiece& p, const CurvePiece& q, glm::dvec2 at) {
-  CurvePiece out =
-      p.arc ? CurvePiece::arc_of(p.center, p.radius, p.start, p.sweep + q.sweep) : CurvePiece::line(p.a, q.b);
-  // The end that moved takes `at` exactly (the crossing the other curve is trimmed at).
-  if (glm::length(out.b - at) < glm::length(out.a - at))
-    out.b = at;
-  else
-    out.a = at;
-  return out;
-}
-
 // One end stopped just short of the other curve, which runs on past it at an angle (a T: the stroke ended before
 // the curve it meets): the short end's piece extended along itself, within the gap tolerance, to where it crosses
 // the other's end region (pieces [i0, end) of X, [0, j1) of Y), the other trimmed there. The cheapest, if any.
@@ -114,22 +101,22 @@ std::optional<JunctionPlan> plan_extension(const Oriented& ox, const Oriented& o
   const PlanarCurve &x = ox.curve, &y = oy.curve;
   const double lx = ox.starts.back(), reach = o.gap_tolerance_mm;
   std::optional<JunctionPlan> best;
-  auto consider = [&](double extension, double s_tail, double s_head, glm::dvec2 point, bool head) {
+  auto consider = [&](double extension, double s_tail, double s_head, glm::dvec2 point) {
     const double cost = extension + kTrimCostPerMm * ((lx - s_tail) + s_head);
     if (best && cost >= best->gap) return;
-    best = JunctionPlan{.crossing = true, .s_tail = s_tail, .s_head = s_head, .gap = cost, .point = point};
-    (head ? best->extend_head : best->extend_tail) = extension;
+    best = JunctionPlan{
+        .crossing = true, .s_tail = s_tail, .s_head = s_head, .gap = cost, .extension = extension, .point = point};
   };
   // Y's head extended backward onto X's tail region.
   const CurvePiece back = carrier_beyond(y.pieces.front(), reach, false);
   for (std::size_t i = i0; i < x.pieces.size(); ++i)
     for (const auto& c : piece_crossings(back, x.pieces[i]))
-      if (ox.starts[i] + c.s_q >= from_x) consider(reach - c.s_p, ox.starts[i] + c.s_q, 0.0, c.point, true);
+      if (ox.starts[i] + c.s_q >= from_x) consider(reach - c.s_p, ox.starts[i] + c.s_q, 0.0, c.point);
   // X's tail extended forward onto Y's head region.
   const CurvePiece ahead = carrier_beyond(x.pieces.back(), reach, true);
   for (std::size_t j = 0; j < j1; ++j)
     for (const auto& c : piece_crossings(ahead, y.pieces[j]))
-      if (oy.starts[j] + c.s_q <= to_y) consider(c.s_p, lx, oy.starts[j] + c.s_q, c.point, false);
+      if (oy.starts[j] + c.s_q <= to_y) consider(c.s_p, lx, oy.starts[j] + c.s_q, c.point);
   return best;
 }
 
@@ -407,10 +394,8 @@ std::vector<Member> trimmed_members(std::span<const LoopCurve> curves, const Pla
       tail[k] = plan.s_tail;
       head[m] = plan.s_head;
     }
-    if (plan.extend_tail > 0 || plan.extend_head > 0) {
-      j.kind = JunctionKind::extended;
-      j.added_mm = plan.extend_tail + plan.extend_head;
-    }
+    // A short end: the other is trimmed where the short one's carrier crosses it; join_gaps extends it there.
+    if (plan.extension > 0) j.kind = JunctionKind::extended;
     junctions.push_back(j);
   }
   std::vector<Member> out;
@@ -418,19 +403,6 @@ std::vector<Member> trimmed_members(std::span<const LoopCurve> curves, const Pla
     const PlanarCurve& c = p.oriented[2 * cycle.order[k] + std::size_t(cycle.orient[k])].curve;
     const bool whole = head[k] == 0.0 && tail[k] == c.length();
     out.push_back({.curve = whole ? c : c.trimmed(head[k], tail[k]), .exact = curves[cycle.order[k]].exact});
-  }
-  // Ends stopped short of the curve they meet: their pieces extended along themselves to the crossing.
-  for (std::size_t k = 0; k < n; ++k) {
-    const std::size_t m = (k + 1) % n;
-    const auto& plan = p.at(cycle.order[k], cycle.orient[k], cycle.order[m], cycle.orient[m]);
-    if (plan.extend_tail > 0) {
-      CurvePiece& last = out[k].curve.pieces.back();
-      last = join_pieces(last, carrier_beyond(last, plan.extend_tail, true), plan.point);
-    }
-    if (plan.extend_head > 0) {
-      CurvePiece& first = out[m].curve.pieces.front();
-      first = join_pieces(carrier_beyond(first, plan.extend_head, false), first, plan.point);
-    }
   }
   return out;
 }

@@ -20,13 +20,12 @@ namespace {
 constexpr double kSilhouetteProbeMm = 0.05;
 
 // visible[i]: no surface in front of point i along its own view ray, or its own surface met by a probe beside it.
-std::vector<bool> point_visibility(const FeatureCurve& c, const ImagingPlane& plane, const PanelMesh* mesh,
-                                   const VisibilityIndex* index, double tolerance) {
+// uv: the curve's points on the plane.
+std::vector<bool> point_visibility(const FeatureCurve& c, const std::vector<glm::dvec2>& uv, const ImagingPlane& plane,
+                                   const PanelMesh* mesh, const VisibilityIndex* index, double tolerance) {
   const std::size_t n = c.points.size();
   std::vector<bool> visible(n, true);
   if (!mesh || !index) return visible;
-  std::vector<glm::dvec2> uv(n);
-  for (std::size_t i = 0; i < n; ++i) uv[i] = plane.to_plane(c.points[i]);
   auto seen_at = [&](glm::dvec2 at, double depth) {
     const auto hit = index->first_hit(*mesh, at);
     return !hit || hit->depth >= depth - tolerance;
@@ -67,12 +66,12 @@ std::vector<TargetCurve> visible_targets(const FeatureCurveSet& set, const Imagi
   for (const auto& c : set.curves) {
     const std::size_t n = c.points.size();
     if (n < 2) continue;
-    const auto visible = point_visibility(c, plane, mesh, index, o.occlusion_tolerance_mm);
+    std::vector<glm::dvec2> uv(n);
+    for (std::size_t i = 0; i < n; ++i) uv[i] = plane.to_plane(c.points[i]);
+    const auto visible = point_visibility(c, uv, plane, mesh, index, o.occlusion_tolerance_mm);
     std::size_t runs = 0;
     const auto hidden = std::find(visible.begin(), visible.end(), false);
     if (hidden == visible.end()) {  // all of it shows
-      std::vector<glm::dvec2> uv;
-      for (const auto& p : c.points) uv.push_back(plane.to_plane(p));
       add_run(c, uv, c.closed, runs, o, out);
       continue;
     }
@@ -83,7 +82,7 @@ std::vector<TargetCurve> visible_targets(const FeatureCurveSet& set, const Imagi
     for (std::size_t k = 0; k < steps; ++k) {
       const std::size_t i = (first + k) % n;
       if (visible[i]) {
-        run.push_back(plane.to_plane(c.points[i]));
+        run.push_back(uv[i]);
         continue;
       }
       add_run(c, run, false, runs, o, out);

@@ -1,7 +1,7 @@
 #!/usr/bin/env python3
 """Writes fandisk_step_loop.json: three strokes on CGAL's fandisk read in metres (1,450 mm across), seen from above
 (the default plane), each drawn 40 mm inside one crease of its upper right face -- the step's top edge (y = 256 mm),
-the foot of the 66-69 mm wall at x = 3 mm, and the arc -- with the hand's drift and wobble of make_strokes.py, each
+the foot of the 66-69 mm wall at x = 3 mm, and the arc -- with the hand's drift and wobble of make_strokes.py (its hand()), each
 running 12 mm past where it crosses the next. Made from the creases `tapeline features` extracts; run from the
 repository root (the folder build/cgal-data is the test tree's copy of CGAL's meshes):
     ./build/app/tapeline features --mesh build/cgal-data/data/meshes/fandisk.off --units m --out /tmp/fandisk.json
@@ -11,9 +11,11 @@ of their crossing to x = 90 mm, the arc's from y = 0 on past the top's offset by
 top's offset onto it), then a stroke
 from the one end to the other, leaving and meeting them along their directions: a tangent connection.
 The files are committed; this script says how they were made."""
-import json, math, random, sys
+import json, math, os, random, sys
 
-DRIFT_MM, DRIFT_WAVE_MM, WOBBLE_MM, WOBBLE_WAVE_MM = 0.6, 90.0, 0.15, 9.0
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+from make_strokes import hand, write  # the same hand, the same file layout
+
 OFFSET_MM, OVERSHOOT_MM = 40.0, 12.0
 INSIDE = (150.0, 150.0)  # a point of the face, mm on the plane
 
@@ -64,21 +66,6 @@ def between(pts, i0, i1, over):
     return part if i0 <= i1 else part[::-1]
 
 
-def hand(path, rng):
-    p1, p2 = rng.uniform(0, 2 * math.pi), rng.uniform(0, 2 * math.pi)
-    out, s = [], 0.0
-    for i, (x, y) in enumerate(path):
-        a, b = path[max(i - 1, 0)], path[min(i + 1, len(path) - 1)]
-        tx, ty = b[0] - a[0], b[1] - a[1]
-        n = math.hypot(tx, ty) or 1.0
-        if i:
-            s += math.dist(path[i - 1], (x, y))
-        w = DRIFT_MM * math.sin(2 * math.pi * s / DRIFT_WAVE_MM + p1) + WOBBLE_MM * math.sin(
-            2 * math.pi * s / WOBBLE_WAVE_MM + p2)
-        out.append([round(x - w * ty / n, 4), round(y + w * tx / n, 4), round(s / 0.15, 2)])
-    return out
-
-
 def bezier(p0, t0, p3, t3, step=1.0):
     """A cubic from p0 leaving along t0 to p3 arriving along t3 (unit vectors), every ~step mm."""
     L = math.dist(p0, p3)
@@ -96,13 +83,6 @@ def bezier(p0, t0, p3, t3, step=1.0):
 def unit(a, b):
     d = math.dist(a, b)
     return ((b[0] - a[0]) / d, (b[1] - a[1]) / d)
-
-
-def write(name, strokes, rng):
-    doc = {"units": "mm", "plane": {"origin": [0, 0, 0], "right": [1, 0, 0], "up": [0, 1, 0], "forward": [0, 0, -1]},
-           "strokes": [{"points": hand(s, rng)} for s in strokes]}
-    with open("tests/data/sketch/" + name, "w") as f:
-        json.dump(doc, f, separators=(",", ":"))
 
 
 def connection_loop(curves):
@@ -123,7 +103,8 @@ def connection_loop(curves):
     p0, p3 = first[-1], second[0]
     t0, t3 = unit(first[-5], first[-1]), unit(second[0], second[5])
     link = bezier((p0[0] + 1.5 * t0[0], p0[1] + 1.5 * t0[1]), t0, (p3[0] - 1.5 * t3[0], p3[1] - 1.5 * t3[1]), t3)
-    write("fandisk_connection_loop.json", [first, second, link], random.Random(9))
+    rng = random.Random(9)
+    write("fandisk_connection_loop.json", [hand(s, rng) for s in (first, second, link)])
 
 
 def main():
@@ -139,7 +120,8 @@ def main():
     a_t, t_a = nearest(arc, top)
     over = int(OVERSHOOT_MM)
     strokes = [between(top, t_a, t_w, over), between(wall, w_t, w_a, over), between(arc, a_w, a_t, over)]
-    write("fandisk_step_loop.json", strokes, random.Random(5))
+    rng = random.Random(5)
+    write("fandisk_step_loop.json", [hand(s, rng) for s in strokes])
 
 
 main()

@@ -67,17 +67,22 @@ def write(name, strokes):
         f.write("\n")
 
 
-rng = random.Random(2009)
-# Fig. 10: an offset rounded rectangle 15 mm round the centre stack (its outer fillet boundary: centre (20, 215),
-# half size 110 x 95, corner radius 45), drawn as four sides overlapping at the corners, in a designer's order.
-stack = [rounded_side((20, 215), (125, 110), 60, side, 50) for side in range(4)]
-write("centre_stack_offset_loop.json",
-      [hand(stack[0], rng), hand(stack[2][::-1], rng), hand(stack[1], rng), hand(stack[3], rng)])
-# Fig. 9: a sub-panel below the cluster hood: the hood's lower boundary (y = 135 between x = -510 and -230)
-# offset 12 mm down, the crease (y = 90) offset 10 mm up, drawn back, and two connections that turn round.
-top = line((-480, 123), (-260, 123))
-bottom = line((-260, 100), (-480, 100))
-right = arc((-262, 111.5), 11.5, math.pi / 2 + 0.35, -math.pi / 2 - 0.35)[::-1]
-right = [(x + 0.0, y) for (x, y) in arc((-262, 111.5), 11.5, math.pi / 2 - 0.1, -math.pi / 2 + 0.1, 0.5)]
-left = [(x, y) for (x, y) in arc((-478, 111.5), 11.5, -math.pi / 2 - 0.1, -3 * math.pi / 2 + 0.1, 0.5)]
-write("hood_loop.json", [hand(top, rng), hand(bottom, rng), hand(right, rng), hand(left, rng)])
+def main():
+    rng = random.Random(2009)
+    # Fig. 10: an offset rounded rectangle 15 mm round the centre stack (its outer fillet boundary: centre (20, 215),
+    # half size 110 x 95, corner radius 45), drawn as four sides overlapping at the corners, in a designer's order.
+    stack = [rounded_side((20, 215), (125, 110), 60, side, 50) for side in range(4)]
+    write("centre_stack_offset_loop.json",
+          [hand(stack[0], rng), hand(stack[2][::-1], rng), hand(stack[1], rng), hand(stack[3], rng)])
+    # Fig. 9: a sub-panel below the cluster hood: the hood's lower boundary (y = 135 between x = -510 and -230)
+    # offset 12 mm down, the crease (y = 90) offset 10 mm up, drawn back, and two connections that turn round.
+    top = line((-480, 123), (-260, 123))
+    bottom = line((-260, 100), (-480, 100))
+    right = arc((-262, 111.5), 11.5, math.pi / 2 + 0.35, -math.pi / 2 - 0.35)[::-1]
+    right = [(x + 0.0, y) for (x, y) in arc((-262, 111.5), 11.5, math.pi / 2 - 0.1, -math.pi / 2 + 0.1, 0.5)]
+    left = [(x, y) for (x, y) in arc((-478, 111.5), 11.5, -math.pi / 2 - 0.1, -3 * math.pi / 2 + 0.1, 0.5)]
+    write("hood_loop.json", [hand(top, rng), hand(bottom, rng), hand(right, rng), hand(left, rng)])
+
+
+if __name__ == "__main__":
+    main()
