@@ -44,6 +44,7 @@ int main(int argc, char** argv) {
   k.add("seed", &g.seed);
   k.add("threads", &o.threads);
   k.add("cross_plateaus", &o.cross_plateaus);
+  k.add("fit_stride", &o.fit_stride);
   int mode = 0;  // FeatureMode: 0 automatic, 1 exact, 2 scan
   k.add("mode", &mode);
   if (!k.apply(argc, argv)) return 2;

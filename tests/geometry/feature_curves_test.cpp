@@ -145,8 +145,8 @@ TEST(FeatureCurves, NoisyScanPanel) {
 
 // The same design at a laser scan's resolution (1M faces, median edge ~1.4 mm): where a scan of a clay
 // model is, and where the mesh resolves its features (within the tolerance of all of the truth). The
-// acceptance: >= 0.95 / 0.95 and mean <= 0.2 mm (this version: 0.966 / 0.976, 0.096 mm; before the scan-speed work of
-// issue 17 0.967 / 0.976).
+// acceptance: >= 0.95 / 0.95 and mean <= 0.2 mm (this version: 0.969 / 0.979, 0.096 mm; every point fitted,
+// fit_stride 1: 0.966 / 0.977; before the scan-speed work of issue 17 0.967 / 0.976).
 TEST(FeatureCurves, NoisyScanPanelAtScanResolution) {
 #ifdef TAPELINE_SANITIZED
   GTEST_SKIP() << "4 min under ASan at -O0; NoisyScanPanel runs the same code at 60k faces there";
@@ -213,6 +213,42 @@ TEST(FeatureCurves, ScanPathIsTheSameOnAnyNumberOfThreads) {
   ASSERT_FALSE(one->exact_mesh);
   ASSERT_GT(one->curves.size(), 10u);
   expect_same_curves(*one, *many);
+}
+
+// FeatureOptions::fit_stride: fitting every fourth border point first and taking the points between midway where
+// their neighbours run straight gives the curves of fitting every point, to the match tolerance. On the 200k scan
+// (median edge ~3 mm), each set against the other as truth, this version: 0.998 / 0.993 of the length within 0.5 mm;
+// against the panel's truth 0.765 / 0.732 strided, 0.761 / 0.733 every point.
+TEST(FeatureCurves, ScanPathFittingEveryFourthPointKeepsTheCurves) {
+#ifdef TAPELINE_SANITIZED
+  GTEST_SKIP() << "a minute under ASan at -O0; ScanPathIsTheSameOnAnyNumberOfThreads runs the strided passes there";
+#endif
+  constexpr double kAgreement = 0.98;    // of either set's length within the match tolerance of the other's
+  constexpr double kFigureSlack = 0.01;  // the strided set's figures against the truth, below every point's
+  const GenerateOptions g{
+      .target_faces = 200000, .seed = 3, .triangulation = Triangulation::scan, .scan_noise_mm = 0.05};
+  auto panel = generate_panel(default_panel_design(), g);
+  ASSERT_TRUE(panel) << panel.error();
+  ASSERT_EQ(FeatureOptions{}.fit_stride, 4);
+  auto every = extract_feature_curves(panel->mesh, {.fit_stride = 1});
+  auto strided = extract_feature_curves(panel->mesh);
+  ASSERT_TRUE(every && strided);
+  ASSERT_FALSE(strided->exact_mesh);
+  auto as_truth = [](const FeatureCurveSet& set) {
+    std::vector<TruthCurve> truth;
+    for (const auto& c : set.curves) truth.push_back({.id = c.id, .closed = c.closed, .points = c.points});
+    return truth;
+  };
+  const auto m = test::match_curve_sets(strided->curves, as_truth(*every), kMatchToleranceMm, kStepMm);
+  std::printf("strided against every point: %.3f of its length on them, %.3f of theirs covered\n", m.precision,
+              m.recall);
+  EXPECT_GE(m.precision, kAgreement);
+  EXPECT_GE(m.recall, kAgreement);
+  const auto fe = figures(*every, panel->curves), fs = figures(*strided, panel->curves);
+  std::printf("against the truth: every point %.3f / %.3f, strided %.3f / %.3f\n", fe.precision, fe.recall,
+              fs.precision, fs.recall);
+  EXPECT_GE(fs.precision, fe.precision - kFigureSlack);
+  EXPECT_GE(fs.recall, fe.recall - kFigureSlack);
 }
 
 TEST(FeatureCurves, ExactPathIsTheSameOnAnyNumberOfThreads) {

@@ -9,6 +9,7 @@
 #include <array>
 #include <cmath>
 #include <cstdint>
+#include <optional>
 
 namespace tapeline::geometry::feature_steps {
 
@@ -20,6 +21,11 @@ namespace {
 // The cross-section is redone across the feature's axis when the border's direction is off it by more than
 // this (a degree or two changes little; zig-zag borders are off by 10-30°).
 constexpr double kSectionTiltDeg = 2.0;
+// A point between two fitted ones (FeatureOptions::fit_stride) is taken midway between them only where each of them
+// lies within this of the line through its neighbours, mm: half the spike filter's 0.5 mm (a fitted point that far
+// off is a spike's start; the midpoint is then off by at most this, the chord's own sagitta aside: 0.05 mm over
+// 2 mm on a 10 mm bend). On the 1M-face scan 0.05 mm interpolates a tenth of the points between, 0.25 mm 28 %.
+constexpr double kStraightMm = 0.25;
 // Ramps narrower than this many sharp widths (or median edges, whichever is more) are checked for a crease
 // by the position fit (a crease smears over about one face).
 constexpr double kCreaseCheckFactor = 3.0;
@@ -47,8 +53,7 @@ struct alignas(64) CrossSectionScratch {
   std::array<std::vector<double>, 6> prefix;  // their prefix sums (and of area · s, area · s², area · s · sin θ)
   std::vector<glm::dvec3> section;            // (s, h, area) of the faces in the cross-section window
   std::vector<uint32_t> section_faces, section_vertices;  // faces (their indices) and vertices of the section
-  std::vector<uint32_t> nearby;                           // the gathered faces: indices into the face records
-  std::vector<uint32_t> in_window;                        // of those, the section window's
+  std::vector<uint32_t> in_window;                        // the section window's faces: indices into the records
   std::vector<glm::dvec3> vsection;                       // (s, h, 1) of the section faces' vertices (on the surface)
   std::vector<uint32_t> vertex_stamp;                     // per mesh vertex: the vertex_round it was last listed in
   uint32_t vertex_round = 0;
@@ -96,83 +101,93 @@ CrossSection::CrossSection(const PanelMesh& mesh, const FaceTables& faces, const
     }
   }
   m_cell_start.back() = uint32_t(m_records.size());
+  for (const FaceRecord& r : m_records) m_longest_edge = std::max(m_longest_edge, r.longest_edge);
 }
 
-// Faces within a ball of radius W·√2 of p that can lie in a section window about p across any direction
-// perpendicular to n (both passes of refine_across take theirs so): within W of the tangent plane and
-// √(W² + along²) of p in it. And the longest edge of the faces around p.
-void CrossSection::gather_nearby(Scratch& sc, const glm::dvec3& p, const glm::dvec3& n) const {
-  const double W = m_w;
-  const auto& centroid_grid = m_centroid_grid;
-  auto& nearby = sc.nearby;
-  auto& local_face_mm = sc.local_face_mm;
-  // Faces within a ball of radius W·√2, and the cylinder about n that holds every window perpendicular to n
-  // (a hair wider: the windows' frames are orthonormal to rounding).
-  const double in_plane2 = W * W + m_along * m_along + kWindowSlackMm2;
-  local_face_mm = 0.0;
-  const glm::ivec3 a = centroid_grid.at(p - glm::dvec3(W)), b = centroid_grid.at(p + glm::dvec3(W));
-  // Room for every face of the box's cells: each is written at the list's end and kept only when it is in
-  // the cylinder (no branch: about half of a box's faces are).
+// The faces of the section window across u at p (its faces' data read from the centroid grid's cells that the
+// window's bounding box meets), with their (s, h, area) and indices; and the longest edge of the faces around p.
+// A window keeps the faces it kept when it was cut from a cylinder gathered for every direction (a ball of radius
+// W·√2, within W of the tangent plane and √(W² + along²) of p in it): the same faces in the same order.
+void CrossSection::gather_window(Scratch& sc, const glm::dvec3& p, const glm::dvec3& u, const glm::dvec3& n,
+                                 const glm::dvec3& t, double flat_mm) const {
+  const double W = m_w, along = m_along;
+  const auto& grid = m_centroid_grid;
+  const double in_plane2 = W * W + along * along + kWindowSlackMm2;
+  // The window's box: s in [max(-flat_mm, -W), W], along t within `along`, along n within W (a hair wider: the
+  // frame is orthonormal to rounding), inside the box p ± W that bounded the cylinder.
+  const double s_lo = std::max(-flat_mm, -W), s_mid = 0.5 * (W + s_lo), s_half = 0.5 * (W - s_lo);
+  const glm::dvec3 centre = p + s_mid * u;
+  const glm::dvec3 half = s_half * glm::abs(u) + along * glm::abs(t) + W * glm::abs(n) + glm::dvec3(kWindowSlackMm);
+  const glm::ivec3 a = grid.at(glm::max(centre - half, p - glm::dvec3(W))),
+                   b = grid.at(glm::min(centre + half, p + glm::dvec3(W)));
   std::size_t in_box = 0;
   for (int z = a.z; z <= b.z; ++z)
     for (int y = a.y; y <= b.y; ++y)
       for (int x = a.x; x <= b.x; ++x) {
-        const std::size_t k = centroid_grid.id(x, y, z);
+        const std::size_t k = grid.id(x, y, z);
         in_box += m_cell_start[k + 1] - m_cell_start[k];
       }
-  nearby.resize(in_box);
+  // Each face is written at the lists' end and kept only when inside (no branch).
+  auto& in_window = sc.in_window;
+  auto& section = sc.section;
+  auto& section_faces = sc.section_faces;
+  in_window.resize(in_box);
+  section.resize(in_box);
+  section_faces.resize(in_box);
   std::size_t kept = 0;
   for (int z = a.z; z <= b.z; ++z)
     for (int y = a.y; y <= b.y; ++y)
       for (int x = a.x; x <= b.x; ++x) {
-        const std::size_t k = centroid_grid.id(x, y, z);
+        const std::size_t k = grid.id(x, y, z);
         for (auto i = m_cell_start[k]; i < m_cell_start[k + 1]; ++i) {
           const FaceRecord& r = m_records[i];
           const glm::dvec3 d = r.centroid - p;
-          const double d2 = glm::dot(d, d), h = glm::dot(d, n);
-          nearby[kept] = i;
-          kept += std::size_t((d2 <= 2.0 * W * W) & (std::abs(h) <= W + kWindowSlackMm) & (d2 - h * h <= in_plane2));
-          local_face_mm = std::max(local_face_mm, d2 <= r.longest_edge * r.longest_edge ? r.longest_edge : 0.0);
+          const double d2 = glm::dot(d, d), s = glm::dot(d, u), h = glm::dot(d, n), along_t = std::abs(glm::dot(d, t));
+          in_window[kept] = i;
+          section[kept] = {s, h, r.area};
+          section_faces[kept] = r.face;
+          const bool in_cylinder =
+              (d2 <= 2.0 * W * W) & (std::abs(h) <= W + kWindowSlackMm) & (d2 - h * h <= in_plane2);
+          kept +=
+              std::size_t(in_cylinder & (along_t <= along) & (std::abs(s) < W) & (s >= -flat_mm) & (std::abs(h) <= W));
         }
       }
-  nearby.resize(kept);
+  in_window.resize(kept);
+  section.resize(kept);
+  section_faces.resize(kept);
+  // The longest edge of the faces whose centroid lies within their own longest edge of p: such a face lies in the
+  // box p ± (the mesh's longest edge), capped at the box p ± W that bounded the cylinder.
+  const double reach = std::min(W, m_longest_edge);
+  const glm::ivec3 la = grid.at(p - glm::dvec3(reach)), lb = grid.at(p + glm::dvec3(reach));
+  double local_face_mm = 0.0;
+  for (int z = la.z; z <= lb.z; ++z)
+    for (int y = la.y; y <= lb.y; ++y)
+      for (int x = la.x; x <= lb.x; ++x) {
+        const std::size_t k = grid.id(x, y, z);
+        for (auto i = m_cell_start[k]; i < m_cell_start[k + 1]; ++i) {
+          const FaceRecord& r = m_records[i];
+          const glm::dvec3 d = r.centroid - p;
+          local_face_mm =
+              std::max(local_face_mm, glm::dot(d, d) <= r.longest_edge * r.longest_edge ? r.longest_edge : 0.0);
+        }
+      }
+  sc.local_face_mm = local_face_mm;
 }
 
-// The section's faces (centroid (s, h), area) in the window across the border at p, and the binned profile
-// of sin θ with its prefix sums (bin centre s_j), for the flat–ramp–flat least squares.
-void CrossSection::bin_profile(Scratch& sc, const glm::dvec3& p, const glm::dvec3& u, const glm::dvec3& n,
-                               const glm::dvec3& t, double flat_mm) const {
-  const double W = m_w, along = m_along, bin = m_bin;
+// The binned profile of sin θ over the window's faces with its prefix sums (bin centre s_j), for the
+// flat–ramp–flat least squares.
+void CrossSection::bin_profile(Scratch& sc, const glm::dvec3& u, const glm::dvec3& n) const {
+  const double W = m_w, bin = m_bin;
   const int nbins = m_nbins;
   auto& bw = sc.bw;
   auto& bt = sc.bt;
   auto& btt = sc.btt;
-  auto& section = sc.section;
-  auto& section_faces = sc.section_faces;
-  const auto& nearby = sc.nearby;
-  // The window's faces first, their (s, h, area) written at the section's end and kept only when inside (no
-  // branch: about a third of the gathered faces are), then their bins.
-  auto& in_window = sc.in_window;
-  const std::size_t base = section.size();
-  in_window.resize(nearby.size());
-  section.resize(base + nearby.size());
-  section_faces.resize(base + nearby.size());
-  std::size_t kept = 0;
-  for (const uint32_t i : nearby) {
-    const FaceRecord& r = m_records[i];
-    const glm::dvec3 d = r.centroid - p;
-    const double s = glm::dot(d, u), h = glm::dot(d, n), along_t = std::abs(glm::dot(d, t)), off_n = std::abs(h);
-    in_window[kept] = i;
-    section[base + kept] = {s, h, r.area};
-    section_faces[base + kept] = r.face;
-    kept += std::size_t((along_t <= along) & (std::abs(s) < W) & (s >= -flat_mm) & (off_n <= W));
-  }
-  in_window.resize(kept);
-  section.resize(base + kept);
-  section_faces.resize(base + kept);
+  const auto& section = sc.section;
+  const auto& in_window = sc.in_window;
+  const std::size_t kept = in_window.size();
   for (std::size_t j = 0; j < kept; ++j) {
     const FaceRecord& r = m_records[in_window[j]];
-    const double s = section[base + j].x;
+    const double s = section[j].x;
     const double nu = glm::dot(r.normal, u), nn = glm::dot(r.normal, n);
     // sin θ, not θ: across a circular fillet from a flat side, sin θ grows linearly with the
     // distance s along the flat side's tangent (s = r sin θ), so flat–ramp–flat is exact there. (nu, nn are
@@ -314,7 +329,7 @@ const std::vector<glm::dvec3>& CrossSection::vertex_section(Scratch& sc, const g
 }
 
 Refined CrossSection::refine_once(Scratch& sc, const glm::dvec3& p, const glm::dvec3& u, const glm::dvec3& n,
-                                  glm::dvec3* far_normal, bool gather, double flat_mm) const {
+                                  glm::dvec3* far_normal, double flat_mm) const {
   const double W = m_w, bin = m_bin, rho = m_scan.rho, median_edge = m_scan.median_edge;
   const auto nb = static_cast<std::size_t>(m_nbins);
   const auto& o = m_o;
@@ -331,10 +346,8 @@ Refined CrossSection::refine_once(Scratch& sc, const glm::dvec3& p, const glm::d
   std::fill(sc.bw.begin(), sc.bw.end(), 0.0);
   std::fill(sc.bt.begin(), sc.bt.end(), 0.0);
   std::fill(sc.btt.begin(), sc.btt.end(), 0.0);
-  sc.section.clear();
-  sc.section_faces.clear();
-  if (gather) gather_nearby(sc, p, n);
-  bin_profile(sc, p, u, n, t, flat_mm);
+  gather_window(sc, p, u, n, t, flat_mm);
+  bin_profile(sc, u, n);
   if (sc.prefix[0].back() <= 0) return r;
   const RampFit fit = fit_ramp(sc, flat_mm);
   const int b1 = fit.b1, b2 = fit.b2;
@@ -406,7 +419,7 @@ Refined CrossSection::refine_once(Scratch& sc, const glm::dvec3& p, const glm::d
 // approximates; the fit is redone across that axis when they differ by more than kSectionTiltDeg.
 Refined CrossSection::refine_across(Scratch& sc, const glm::dvec3& p, const glm::dvec3& u, const glm::dvec3& n,
                                     glm::dvec3& far, double flat_mm) const {
-  const Refined first = refine_once(sc, p, u, n, &far, true, flat_mm);
+  const Refined first = refine_once(sc, p, u, n, &far, flat_mm);
   if (!first.ok) return first;
   const glm::dvec3 axis = glm::cross(n, far);
   if (glm::length(axis) < std::sin(kMinTurnRad)) return first;
@@ -414,7 +427,7 @@ Refined CrossSection::refine_across(Scratch& sc, const glm::dvec3& p, const glm:
   if (glm::dot(u2, u) < 0) u2 = -u2;
   if (glm::dot(u2, u) > std::cos(kSectionTiltDeg * kPi / 180.0)) return first;
   glm::dvec3 far2(0.0);
-  const Refined second = refine_once(sc, p, u2, n, &far2, false, flat_mm);
+  const Refined second = refine_once(sc, p, u2, n, &far2, flat_mm);
   if (second.ok) far = far2;
   return second.ok ? second : first;
 }
@@ -453,14 +466,54 @@ Refined CrossSection::refine(Scratch& sc, const glm::dvec3& p, const glm::dvec3&
   return r;
 }
 
+namespace {
+
+// Whether p lies within tol of the line through a and b (mm).
+bool near_line(const glm::dvec3& a, const glm::dvec3& p, const glm::dvec3& b, double tol) {
+  const glm::dvec3 ab = b - a;
+  const double l2 = glm::dot(ab, ab);
+  const double t = l2 > 0 ? glm::dot(p - a, ab) / l2 : 0.0;
+  return glm::length(p - (a + t * ab)) <= tol;
+}
+
+// A skipped point's result from its fitted neighbours a and b (each with its own fitted neighbour beyond, a2 and
+// b2): where they agree in kind (a curve's point, sharp or not, its far boundary and plateau crossing) and the
+// four run straight through them (each of a, b within kStraightMm of the line through its neighbours), the point
+// between them on the mesh; else nothing (the point is fitted).
+std::optional<Refined> interpolated(const Refined& a2, const Refined& a, const Refined& b, const Refined& b2,
+                                    const ClosestPointIndex& closest) {
+  auto straight = [&](auto member) {
+    return near_line(a2.*member, a.*member, b.*member, kStraightMm) &&
+           near_line(a.*member, b.*member, b2.*member, kStraightMm);
+  };
+  auto same_kind = [](const Refined& x, const Refined& y) {
+    return x.ok && y.ok && x.sharp == y.sharp && x.far_ok == y.far_ok && x.cross_ok == y.cross_ok;
+  };
+  if (!same_kind(a, b) || !same_kind(a2, a) || !same_kind(b, b2)) return std::nullopt;
+  if (!straight(&Refined::point) || (a.far_ok && !straight(&Refined::far_point)) ||
+      (a.cross_ok && !straight(&Refined::cross_point)))
+    return std::nullopt;
+  Refined r = a;
+  r.point = closest.closest(0.5 * (a.point + b.point)).point;
+  r.radius = 0.5 * (a.radius + b.radius);
+  if (a.far_ok) r.far_point = closest.closest(0.5 * (a.far_point + b.far_point)).point;
+  if (a.cross_ok) r.cross_point = closest.closest(0.5 * (a.cross_point + b.cross_point)).point;
+  r.far_flat_mm = std::min(a.far_flat_mm, b.far_flat_mm);
+  return r;
+}
+
+}  // namespace
+
+// Every fit_stride-th point of a chain is fitted first (and an open chain's last); then the points midway between
+// those, each taken between its two neighbours where they and the next ones out run straight and agree in kind
+// (interpolated() above), else fitted too; and so on, halving the step, down to single points. Each pass runs in
+// parallel and reads only earlier passes' results (the result does not depend on the number of threads).
 RefinedChains CrossSection::refine_chains(const std::vector<Chain>& chains, const ClosestPointIndex& closest) const {
   const auto& o = m_o;
   RefinedChains out;
   auto& resampled = out.resampled;
   auto& first_point = out.first_point;
   auto& refined = out.refined;
-  // Every border point's fits, independent of each other: in parallel (the result does not depend on the
-  // number of threads).
   resampled.reserve(chains.size());
   first_point.assign(1, 0);
   for (const auto& raw : chains) {
@@ -470,17 +523,52 @@ RefinedChains CrossSection::refine_chains(const std::vector<Chain>& chains, cons
   refined.resize(first_point.back());
   std::vector<Scratch> scratch(worker_count(refined.size(), o.threads, kRefineBlock));
   for (auto& sc : scratch) sc.closest = &closest;
-  parallel_blocks(refined.size(), o.threads, kRefineBlock, [&](std::size_t worker, std::size_t begin, std::size_t end) {
-    Scratch& sc = scratch[worker];
-    std::size_t k =
-        std::size_t(std::upper_bound(first_point.begin(), first_point.end(), begin) - first_point.begin()) - 1;
-    for (std::size_t i = begin; i < end; ++i) {
-      while (i >= first_point[k + 1]) ++k;
-      const Chain& c = resampled[k];
-      const std::size_t j = i - first_point[k];
-      refined[i] = refine(sc, c.points[j], c.into_curved[j], c.normal[j]);
-    }
-  });
+  int levels = 0;  // fit_stride = 2^levels
+  while (levels < 16 && (2 << levels) <= o.fit_stride) ++levels;
+  // The pass a point is taken in: 0 for every (2^levels)-th point and an open chain's last, then the midpoints
+  // between those, and so on down to the odd points in pass `levels`.
+  auto pass_of = [&](const Chain& c, std::size_t j) {
+    if (!c.closed && j + 1 == c.points.size()) return 0;
+    for (int p = levels; p > 0; --p)
+      if (j % (std::size_t(1) << (levels - p + 1)) == (std::size_t(1) << (levels - p))) return p;
+    return 0;
+  };
+  for (int pass = 0; pass <= levels; ++pass) {
+    parallel_blocks(
+        refined.size(), o.threads, kRefineBlock, [&](std::size_t worker, std::size_t begin, std::size_t end) {
+          Scratch& sc = scratch[worker];
+          std::size_t k =
+              std::size_t(std::upper_bound(first_point.begin(), first_point.end(), begin) - first_point.begin()) - 1;
+          for (std::size_t i = begin; i < end; ++i) {
+            while (i >= first_point[k + 1]) ++k;
+            const Chain& c = resampled[k];
+            const std::size_t j = i - first_point[k], n = c.points.size();
+            if (pass_of(c, j) != pass) continue;
+            if (pass > 0) {
+              const auto step = std::ptrdiff_t(1) << (levels - pass);
+              // Its neighbours a step either side and the next ones out, where an earlier pass took them.
+              auto at = [&](std::ptrdiff_t d) -> const Refined* {
+                const auto q = std::ptrdiff_t(j) + d;
+                std::size_t m;
+                if (c.closed)
+                  m = std::size_t((q % std::ptrdiff_t(n) + std::ptrdiff_t(n)) % std::ptrdiff_t(n));
+                else if (q < 0 || q >= std::ptrdiff_t(n))
+                  return nullptr;
+                else
+                  m = std::size_t(q);
+                return pass_of(c, m) < pass ? &refined[first_point[k] + m] : nullptr;
+              };
+              const Refined *a2 = at(-3 * step), *a = at(-step), *b = at(step), *b2 = at(3 * step);
+              if (std::ptrdiff_t(n) > 6 * step && a2 && a && b && b2)
+                if (auto r = interpolated(*a2, *a, *b, *b2, closest)) {
+                  refined[i] = *r;
+                  continue;
+                }
+            }
+            refined[i] = refine(sc, c.points[j], c.into_curved[j], c.normal[j]);
+          }
+        });
+  }
   return out;
 }
 

@@ -1,8 +1,9 @@
 // The scan path's step 3: every border point re-located on the surface's cross-section (feature_curves.hpp,
 // step 3): the sin θ profile across the border fitted by flat–ramp–flat, creases checked by a position fit,
 // fillet tangent points from a line–arc–line fit of the section's vertices, the fillet's far boundary
-// re-fitted from its own side, and across a plateau beyond it the next fillet's start. Then the refined
-// points become curves (refined_curves.cpp).
+// re-fitted from its own side, and across a plateau beyond it the next fillet's start; every fit_stride-th point
+// fitted first and the points between taken midway where their fitted neighbours run straight (else fitted too).
+// Then the refined points become curves (refined_curves.cpp).
 // Supports: any border direction (the section is re-taken across the feature's axis), threads (the result
 // does not depend on their number). Does not support: two fillets in one cross-section window, far flats
 // under 1 mm wide.
@@ -61,10 +62,10 @@ class CrossSection {
   Refined refine_across(CrossSectionScratch& sc, const glm::dvec3& p, const glm::dvec3& u, const glm::dvec3& n,
                         glm::dvec3& far, double flat_mm) const;
   Refined refine_once(CrossSectionScratch& sc, const glm::dvec3& p, const glm::dvec3& u, const glm::dvec3& n,
-                      glm::dvec3* far_normal, bool gather, double flat_mm) const;
-  void gather_nearby(CrossSectionScratch& sc, const glm::dvec3& p, const glm::dvec3& n) const;
-  void bin_profile(CrossSectionScratch& sc, const glm::dvec3& p, const glm::dvec3& u, const glm::dvec3& n,
-                   const glm::dvec3& t, double flat_mm) const;
+                      glm::dvec3* far_normal, double flat_mm) const;
+  void gather_window(CrossSectionScratch& sc, const glm::dvec3& p, const glm::dvec3& u, const glm::dvec3& n,
+                     const glm::dvec3& t, double flat_mm) const;
+  void bin_profile(CrossSectionScratch& sc, const glm::dvec3& u, const glm::dvec3& n) const;
   [[nodiscard]] RampFit fit_ramp(const CrossSectionScratch& sc, double flat_mm) const;
   const std::vector<glm::dvec3>& vertex_section(CrossSectionScratch& sc, const glm::dvec3& p, const glm::dvec3& u,
                                                 const glm::dvec3& n, const glm::dvec3& t, double flat_mm) const;
@@ -87,6 +88,7 @@ class CrossSection {
   };
   std::vector<FaceRecord> m_records;
   std::vector<uint32_t> m_cell_start;
+  double m_longest_edge = 0.0;  // the live faces' longest edge, mm
 };
 
 // The refined points as curves: runs of good points per chain (typed sharp by majority), the far boundaries

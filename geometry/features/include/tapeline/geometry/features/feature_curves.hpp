@@ -145,6 +145,11 @@ struct FeatureOptions {
   double corner_angle_deg = 50.0;      // chains split where they turn more than this within `corner_span_mm`
   double corner_span_mm = 3.0;         // mm
   double point_spacing_mm = 1.0;       // output point spacing, mm
+  int fit_stride = 4;                  // scan path: every this many border points (rounded down to a power of two)
+                                       //   are fitted first; the points between are halved down to single steps,
+                                       //   each taken midway between its two neighbours where they and the next
+                                       //   ones out run straight (within 0.25 mm) and agree in kind, else fitted
+                                       //   too. 1: every point fitted
   int smoothing_iterations = 2;        // along-curve smoothing passes (points re-projected onto the mesh)
   bool refine = true;                  // step 3 (off: curves follow mesh edges, for comparison)
   int threads = 0;                     // threads for the per-face and per-edge passes and the scan fits; 0 = one per
