@@ -2,6 +2,7 @@
 #include "finish_curves.hpp"
 
 #include "feature_common.hpp"
+#include "parallel_blocks.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -12,23 +13,29 @@ namespace tapeline::geometry::feature_steps {
 
 namespace {
 
-// Along-curve smoothing passes, each point moved to the mesh's closest point to its neighbours' average
-// (outlines and open curves' ends stay).
-void smooth_curves(std::vector<RawCurve>& curves, int iterations, const ClosestPointIndex& closest) {
-  for (auto& c : curves) {
-    if (c.type == FeatureCurveType::outline || c.exact) continue;
-    for (int it = 0; it < iterations; ++it) {
-      std::vector<glm::dvec3> next = c.points;
-      const std::size_t n = c.points.size();
-      for (std::size_t i = 0; i < n; ++i) {
-        if (!c.closed && (i == 0 || i + 1 == n)) continue;
-        const auto& a = c.points[(i + n - 1) % n];
-        const auto& b = c.points[(i + 1) % n];
-        next[i] = closest.closest(0.25 * a + 0.5 * c.points[i] + 0.25 * b).point;
-      }
-      c.points = std::move(next);
+// One curve's smoothing passes (see smooth_curves).
+void smooth_curve(RawCurve& c, int iterations, const ClosestPointIndex& closest) {
+  if (c.type == FeatureCurveType::outline || c.exact) return;
+  for (int it = 0; it < iterations; ++it) {
+    std::vector<glm::dvec3> next = c.points;
+    const std::size_t n = c.points.size();
+    for (std::size_t i = 0; i < n; ++i) {
+      if (!c.closed && (i == 0 || i + 1 == n)) continue;
+      const auto& a = c.points[(i + n - 1) % n];
+      const auto& b = c.points[(i + 1) % n];
+      next[i] = closest.closest(0.25 * a + 0.5 * c.points[i] + 0.25 * b).point;
     }
+    c.points = std::move(next);
   }
+}
+
+// Along-curve smoothing passes, each point moved to the mesh's closest point to its neighbours' average
+// (outlines and open curves' ends stay). The curves on `threads` threads (each curve's passes on one: the result
+// does not depend on their number).
+void smooth_curves(std::vector<RawCurve>& curves, int iterations, const ClosestPointIndex& closest, int threads) {
+  detail::parallel_blocks(curves.size(), threads, 1, [&](std::size_t, std::size_t begin, std::size_t end) {
+    for (std::size_t ci = begin; ci < end; ++ci) smooth_curve(curves[ci], iterations, closest);
+  });
 }
 
 // The points of the curves accepted so far, hashed in cells twice the merge distance: a point's neighbours
@@ -130,7 +137,7 @@ void densify_segments(RawCurve& c, double max_mm) {
 
 void finish_curves(std::vector<RawCurve>& curves, const FeatureOptions& o, FeatureCurveSet& set,
                    const ClosestPointIndex* closest) {
-  if (closest) smooth_curves(curves, o.smoothing_iterations, *closest);
+  if (closest) smooth_curves(curves, o.smoothing_iterations, *closest, o.threads);
   for (auto& c : curves)
     if (c.exact) densify_segments(c, o.merge_distance_mm);
   // Outlines first, then exact creases, then longest first; stretches of a curve within merge distance of accepted ones

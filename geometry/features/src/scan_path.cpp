@@ -340,25 +340,29 @@ void extract_scan(const PanelMesh& mesh, const FaceTables& faces, const CreaseEd
   face_neighbours(mesh, faces, o.threads, s);
   average_normals(faces, o.threads, s);
   // The tables the cross-sections read, the closest-point index and the sections' face records (neither needs the
-  // classification: 60 and 45 ms at 1M faces), are built beside the classification and the borders where a second
-  // thread is allowed.
+  // classification: 60-90 and 45-75 ms at 1M faces), are built each on a thread of its own beside the classification
+  // and the borders (110-130 ms) where a second thread is allowed.
   const bool beside = worker_count(faces.normal.size(), o.threads, kFaceBlock) > 1;
   std::optional<ClosestPointIndex> closest;
   std::optional<CrossSection> section;
-  auto build_tables = [&] {
-    closest.emplace(mesh);
-    section.emplace(mesh, faces, s, o);
-  };
-  std::future<void> tables_job;
-  if (beside) tables_job = std::async(std::launch::async, build_tables);
+  auto build_closest = [&] { closest.emplace(mesh); };
+  auto build_section = [&] { section.emplace(mesh, faces, s, o); };
+  std::future<void> closest_job, section_job;
+  if (beside) {
+    closest_job = std::async(std::launch::async, build_closest);
+    section_job = std::async(std::launch::async, build_section);
+  }
   classify_curved(mesh, faces, o, s);
   BorderChains chains = border_chains(mesh, faces, s, o);
 
   // 3. Cross-section re-location of every border point.
-  if (beside)
-    tables_job.get();
-  else
-    build_tables();
+  if (beside) {
+    closest_job.get();
+    section_job.get();
+  } else {
+    build_closest();
+    build_section();
+  }
   const RefinedChains refined = section->refine_chains(chains.borders, *closest);
   std::vector<RawCurve> curves = refined_curves(refined, o);
   // Where the mesh is not noise (creases.on), its sharp lines are the crease step's: the section fit's narrow
