@@ -139,8 +139,8 @@ TEST(FeatureCurves, NoisyScanPanel) {
   ASSERT_TRUE(run);
   EXPECT_LT(run->bound.recall_bound, 0.95) << "the 60k scan now resolves its fillets: assert the acceptance here";
   const auto& m = run->m;
-  EXPECT_GE(m.recall, 0.42);     // this version: 0.443 (5.7 mm edges cannot place R 4-12 fillets to 0.5 mm)
-  EXPECT_GE(m.precision, 0.53);  // this version: 0.565
+  EXPECT_GE(m.recall, 0.42);     // this version: 0.447 (5.7 mm edges cannot place R 4-12 fillets to 0.5 mm)
+  EXPECT_GE(m.precision, 0.53);  // this version: 0.579
 }
 
 // The same design at a laser scan's resolution (1M faces, median edge ~1.4 mm): where a scan of a clay
@@ -171,7 +171,7 @@ TEST(FeatureCurves, NoisyScanPanelAtScanResolution) {
 
 // Half a scan's resolution (500k faces, median edge ~2 mm, a steep wall's faces 6.5 mm long across it): the
 // mesh still comes within the tolerance of all of the truth. No acceptance figure here; this version is at
-// it (0.952 / 0.955, 0.124 mm; seed 5: 0.952 / 0.954); the floors keep it near.
+// it (0.955 / 0.956, 0.124 mm; before fit_stride 0.954 / 0.953, seed 5: 0.952 / 0.954); the floors keep it near.
 TEST(FeatureCurves, NoisyScanPanelAtHalfScanResolution) {
 #ifdef TAPELINE_SANITIZED
   GTEST_SKIP() << "minutes under ASan at -O0; NoisyScanPanel runs the same code at 60k faces there";
