@@ -215,6 +215,29 @@ TEST(FeatureCurves, ScanPathIsTheSameOnAnyNumberOfThreads) {
   expect_same_curves(*one, *many);
 }
 
+// CAD geometry without feature-aligned rows (the generator's irregular scan triangulation, no noise): the exact path
+// takes it (flat is flat), and its fillet boundary chains zig-zag across the faces the tangent lines cut (median turn
+// 22° a vertex; 0.6° on the bundled panel). They are re-located across the fillets by the scan path's section fit.
+// This version 0.554 / 0.691 (the fillet boundaries alone 0.685 precision, before 0.337); before, the chains as they
+// ran, 0.366 / 0.520. What stays low is the crease step's: fillets two 3 mm faces across read as creases (7 m of
+// sharp lines, 0.05 on the truth) and the 25° knee bevelled by the faces across it, found by neither step.
+TEST(FeatureCurves, ExactPathRelocatesFilletBoundariesOnAnIrregularTessellation) {
+#ifdef TAPELINE_SANITIZED
+  GTEST_SKIP() << "a minute under ASan at -O0; the scan tests run the same section fits there";
+#endif
+  const GenerateOptions g{
+      .target_faces = 200000, .seed = 3, .triangulation = Triangulation::scan, .scan_noise_mm = 0.0};
+  auto panel = generate_panel(default_panel_design(), g);
+  ASSERT_TRUE(panel) << panel.error();
+  auto set = extract_feature_curves(panel->mesh);
+  ASSERT_TRUE(set) << set.error();
+  ASSERT_TRUE(set->exact_mesh);
+  const auto m = figures(*set, panel->curves);
+  report("irregular CAD-like panel, 200k faces, no noise", *set, m);
+  EXPECT_GE(m.precision, 0.52);  // this version 0.554 (before 0.366)
+  EXPECT_GE(m.recall, 0.66);     // this version 0.691 (before 0.520)
+}
+
 // FeatureOptions::fit_stride: fitting every fourth border point first and taking the points between midway where
 // their neighbours run straight gives the curves of fitting every point, to the match tolerance. On the 200k scan
 // (median edge ~3 mm), each set against the other as truth, this version: 0.998 / 0.993 of the length within 0.5 mm;

@@ -145,4 +145,28 @@ void prune_spurs(const PanelMesh& mesh, EdgeAdjacency& adj, double max_length_mm
   }
 }
 
+glm::dvec3 chain_tangent(const Chain& c, std::size_t i, double span_mm, const glm::dvec3& edge_direction) {
+  // Walk back and ahead along the chain (round a closed one, at most half of it each way).
+  const std::size_t np = c.points.size();
+  auto walk = [&](bool ahead) {
+    std::size_t at = i;
+    double travelled = 0.0;
+    for (std::size_t steps = 0; travelled < span_mm && steps < (c.closed ? np / 2 : np); ++steps) {
+      std::size_t next = at;
+      if (c.closed)
+        next = ahead ? (at + 1) % np : (at + np - 1) % np;
+      else if (ahead ? at + 1 < np : at > 0)
+        next = ahead ? at + 1 : at - 1;
+      if (next == at) break;
+      travelled += glm::length(c.points[next] - c.points[at]);
+      at = next;
+    }
+    return c.points[at];
+  };
+  glm::dvec3 t = walk(true) - walk(false);
+  t = glm::length(t) > 1e-9 ? glm::normalize(t) : edge_direction;
+  if (glm::dot(t, edge_direction) < 0) t = -t;
+  return t;
+}
+
 }  // namespace tapeline::geometry::feature_steps

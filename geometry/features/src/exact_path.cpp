@@ -5,6 +5,7 @@
 // Supports: non-manifold parts, holes (outline edges), several components. Does not support: fillets whose
 // strips turn less than twice bend_angle_deg; features that do not run along mesh edges (the scan path).
 #include "chains.hpp"
+#include "exact_fillet_refinement.hpp"
 #include "extraction_paths.hpp"
 #include "feature_common.hpp"
 #include "finish_curves.hpp"
@@ -206,6 +207,32 @@ class EdgeClassifier {
   double m_kink_min;         // rad
 };
 
+// Per point of a fillet boundary chain: the direction into the fillet's side (its face whose far vertex bends the
+// more) and the flat side's face normal, for the cross-section fit (exact_fillet_refinement.hpp).
+void add_exact_frames(const PanelMesh& mesh, const FaceTables& faces, const VertexBends& bends, const FeatureOptions& o,
+                      Chain& c) {
+  const double span = o.tangent_span_factor * std::max(o.normal_radius_mm, 0.0);
+  for (std::size_t i = 0; i < c.points.size(); ++i) {
+    const auto e = PanelMesh::EdgeHandle(c.edges[std::min(i, c.edges.size() - 1)]);
+    const auto h = mesh.halfedge_handle(e, 0), ho = mesh.halfedge_handle(e, 1);
+    auto fcurved = mesh.face_handle(h), fflat = mesh.face_handle(ho);
+    const auto s0 = std::size_t(mesh.to_vertex_handle(mesh.next_halfedge_handle(h)).idx());
+    const auto s1 = std::size_t(mesh.to_vertex_handle(mesh.next_halfedge_handle(ho)).idx());
+    if (bends.dev[s1] > bends.dev[s0]) std::swap(fcurved, fflat);
+    const glm::dvec3 a = g(mesh.point(mesh.from_vertex_handle(h))), b = g(mesh.point(mesh.to_vertex_handle(h)));
+    const glm::dvec3 t = chain_tangent(c, i, span, glm::normalize(b - a));
+    const glm::dvec3 n = faces.normal[std::size_t(fflat.idx())];
+    glm::dvec3 u = glm::cross(n, t);
+    glm::dvec3 centroid(0.0);
+    for (auto v : faces.vertices[std::size_t(fcurved.idx())])
+      centroid += g(mesh.point(PanelMesh::VertexHandle(int(v))));
+    if (glm::dot(u, centroid / 3.0 - 0.5 * (a + b)) < 0) u = -u;
+    const double ul = glm::length(u);
+    c.into_curved.push_back(ul > 0 ? u / ul : glm::dvec3(0.0));
+    c.normal.push_back(n);
+  }
+}
+
 }  // namespace
 
 void extract_exact(const PanelMesh& mesh, const FaceTables& faces, const EdgeDihedrals& dihedrals,
@@ -236,9 +263,17 @@ void extract_exact(const PanelMesh& mesh, const FaceTables& faces, const EdgeDih
                                      FeatureCurveType::outline};
   std::vector<RawCurve> raw_curves = crease_curves(mesh, creases, o);  // the crease step's, merged first
   for (int k = 0; k < 2; ++k) prune_spurs(mesh, adj[k], o.min_length_mm);
-  for (int k = 0; k < 3; ++k)
-    for (auto& chain : trace_chains(mesh, adj[k]))
+  for (int k = 0; k < 3; ++k) {
+    std::vector<Chain> chains = trace_chains(mesh, adj[k]);
+    if (k == kFilletBoundary && o.refine && chains_zig_zag(chains)) {
+      // The tessellation does not follow the fillets: their boundaries re-located across them.
+      for (auto& c : chains) add_exact_frames(mesh, faces, bends, o, c);
+      for (auto& c : refine_exact_fillet_boundaries(mesh, faces, chains, o)) raw_curves.push_back(std::move(c));
+      continue;
+    }
+    for (auto& chain : chains)
       raw_curves.push_back({chain.points, chain.closed, types[k], 0.0});  // exact: the mesh's own vertices
+  }
   finish_curves(raw_curves, o, set, nullptr);
 }
 

@@ -24,11 +24,6 @@ namespace tapeline::geometry::feature_steps {
 using detail::parallel_blocks;
 using detail::worker_count;
 
-namespace {
-
-// Curvature below this many times the averaged normals' median roughness is noise.
-constexpr double kNoiseFloorFactor = 3.0;
-
 // Face centroids and longest edges, the median edge (a sample of each face's first edge), the radius.
 void scan_face_geometry(const PanelMesh& mesh, const FaceTables& faces, const FeatureOptions& o, ScanTables& s) {
   const std::size_t nf = faces.normal.size();
@@ -57,6 +52,11 @@ void scan_face_geometry(const PanelMesh& mesh, const FaceTables& faces, const Fe
   s.median_edge = median_edge;
   s.rho = o.normal_radius_mm > 0 ? o.normal_radius_mm : 1.2 * median_edge;
 }
+
+namespace {
+
+// Curvature below this many times the averaged normals' median roughness is noise.
+constexpr double kNoiseFloorFactor = 3.0;
 
 // Face neighbours across each edge (-1: none), in the mesh's halfedge order: the walks below use them.
 void face_neighbours(const PanelMesh& mesh, const FaceTables& faces, int threads, ScanTables& s) {
@@ -267,29 +267,8 @@ void add_frames(const PanelMesh& mesh, const ScanTables& s, const FeatureOptions
     PanelMesh::FaceHandle fcurved = mesh.face_handle(h), fflat = mesh.opposite_face_handle(h);
     if (!curved[std::size_t(fcurved.idx())]) std::swap(fcurved, fflat);
     const glm::dvec3 a = g(mesh.point(mesh.from_vertex_handle(h))), b = g(mesh.point(mesh.to_vertex_handle(h)));
-    // The chain's direction over about ±2 normal radii, not its own (zig-zagging) mesh edge's: walk
-    // back and ahead along the chain (round a closed one, at most half of it each way).
-    const std::size_t np = c.points.size();
-    const double span = o.tangent_span_factor * rho;
-    auto walk = [&](bool ahead) {
-      std::size_t at = i;
-      double travelled = 0.0;
-      for (std::size_t steps = 0; travelled < span && steps < (c.closed ? np / 2 : np); ++steps) {
-        std::size_t next = at;
-        if (c.closed)
-          next = ahead ? (at + 1) % np : (at + np - 1) % np;
-        else if (ahead ? at + 1 < np : at > 0)
-          next = ahead ? at + 1 : at - 1;
-        if (next == at) break;
-        travelled += glm::length(c.points[next] - c.points[at]);
-        at = next;
-      }
-      return c.points[at];
-    };
-    glm::dvec3 t = walk(true) - walk(false);
-    const glm::dvec3 te = glm::normalize(b - a);
-    t = glm::length(t) > 1e-9 ? glm::normalize(t) : te;
-    if (glm::dot(t, te) < 0) t = -t;
+    // The chain's direction over about ±2 normal radii, not its own (zig-zagging) mesh edge's.
+    const glm::dvec3 t = chain_tangent(c, i, o.tangent_span_factor * rho, glm::normalize(b - a));
     const glm::dvec3 n = sn[std::size_t(fflat.idx())];
     glm::dvec3 u = glm::cross(n, t);
     if (glm::dot(u, fc[std::size_t(fcurved.idx())] - 0.5 * (a + b)) < 0) u = -u;

@@ -23,4 +23,7 @@ struct ScanTables {
   double rho = 0.0;                                // the normal averaging radius, mm
 };
 
+// Face centroids and longest edges, the median edge (a sample of each face's first edge) and the averaging radius.
+void scan_face_geometry(const PanelMesh& mesh, const FaceTables& faces, const FeatureOptions& o, ScanTables& s);
+
 }  // namespace tapeline::geometry::feature_steps

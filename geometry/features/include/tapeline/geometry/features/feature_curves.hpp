@@ -42,8 +42,10 @@
 // beside itself: a straight wall one face wide). A crease's kink must stand out from its surroundings and bend
 // by kink_min_deg, and a
 // fillet side bend tighter than `max_fillet_radius_mm` (a finely faceted cone's ray edges kink by a degree).
-// Spurs shorter than min_length_mm are pruned before chaining. The per-face and per-edge passes run on
-// `threads` threads; the result does not depend on their number.
+// Spurs shorter than min_length_mm are pruned before chaining. Where the fillet boundary chains zig-zag (median
+// turn per vertex 15° or more: a tessellation without rows along the fillets, as a remeshed export), they are
+// re-located across the fillets by the scan path's section fit (step 3 above; its sharp readings dropped). The
+// per-face and per-edge passes run on `threads` threads; the result does not depend on their number.
 // Supports: any triangle mesh (non-manifold parts, holes, several components); no features at all (an
 // empty set); single triangles.
 // Does not support: classification of convex vs concave (not needed for snapping); on the exact path, fillets
