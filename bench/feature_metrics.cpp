@@ -23,6 +23,7 @@ int main(int argc, char** argv) {
       {"sharp_width_mm", &FeatureOptions::sharp_width_mm}, {"min_length_mm", &FeatureOptions::min_length_mm},
       {"profile_half_width_mm", &FeatureOptions::profile_half_width_mm},
       {"profile_bin_mm", &FeatureOptions::profile_bin_mm}, {"bridge_gap_mm", &FeatureOptions::bridge_gap_mm},
+      {"bridge_gap_edges", &FeatureOptions::bridge_gap_edges},
       {"merge_distance_mm", &FeatureOptions::merge_distance_mm}, {"spike_mm", &FeatureOptions::spike_mm},
       {"corner_angle_deg", &FeatureOptions::corner_angle_deg}, {"bend_angle_deg", &FeatureOptions::bend_angle_deg},
       {"curvature_jump", &FeatureOptions::curvature_jump},

@@ -226,11 +226,12 @@ set_tests_properties(cli.sketch_choose_no_such_stroke PROPERTIES PASS_REGULAR_EX
 add_test(NAME cli.sketch_offset_of_a_connection COMMAND ${cli} sketch ${panel_args} --strokes ${sketch_data}/hood_loop.json
   --offset 2:5 --out ${TAPELINE_TEST_OUTPUT_DIR}/sketch_offset)
 set_tests_properties(cli.sketch_offset_of_a_connection PROPERTIES PASS_REGULAR_EXPRESSION "--offset 2: stroke 2: a connection has no offset distance")
-# Without --curves the sketch extracts the panel's feature curves itself.
+# Without --curves the sketch extracts the panel's feature curves itself. (The side, left or right, is the extracted
+# curve's: its direction is the chain's, which the extraction does not fix.)
 add_test(NAME cli.sketch_extracts_curves COMMAND ${cli} sketch --mesh ${CMAKE_SOURCE_DIR}/assets/panel/panel.ply
   --strokes ${sketch_data}/hood_loop.json --out ${TAPELINE_TEST_OUTPUT_DIR}/sketch_extracted)
 set_tests_properties(cli.sketch_extracts_curves PROPERTIES
-  PASS_REGULAR_EXPRESSION "stroke 0: offset 12.1 mm right of feature [0-9]+.*stroke 2: connection.*loop of 4 curves")
+  PASS_REGULAR_EXPRESSION "stroke 0: offset 12.1 mm (left|right) of feature [0-9]+.*stroke 2: connection.*loop of 4 curves")
 
 # The review app, headless through the replay front-end (lavapipe, validation on).
 add_executable(app_tests

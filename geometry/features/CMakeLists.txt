@@ -4,6 +4,7 @@ add_library(tapeline_geometry_features
   src/face_tables.cpp
   src/exact_fillet_refinement.cpp
   src/exact_path.cpp
+  src/join_facing_ends.cpp
   src/scan_path.cpp
   src/cross_section.cpp
   src/section_fit.cpp

@@ -137,6 +137,33 @@ TEST(FeatureCurvesCgal, SmoothShapesHaveNoSharpLines) {
   }
 }
 
+// Fandisk read in metres (1450 mm across, ~20 mm edges): the exact path's per-edge rule misses an edge or two along
+// its boundaries between curved surfaces; pieces whose ends face each other across up to two median edges
+// (bridge_gap_edges) join. This version: 51 fillet boundary pieces, 4,094 mm; before 64 pieces, 3,793 mm (median
+// piece 38 -> 55 mm; the gaps left are three edges or more).
+TEST(FeatureCurvesCgal, FandiskFilletBoundariesJoinAcrossMissedEdges) {
+  auto loaded = load_mesh((fs::path(test::kCgalMeshes) / "fandisk.off").string(), {.unit = MeshUnit::m});
+  ASSERT_TRUE(loaded) << loaded.error();
+  auto set = extract_feature_curves(loaded->mesh);
+  ASSERT_TRUE(set) << set.error();
+  ASSERT_TRUE(set->exact_mesh);
+  std::size_t pieces = 0;
+  double length = 0.0;
+  for (const auto& c : set->curves)
+    if (c.type == FeatureCurveType::fillet_boundary) {
+      ++pieces;
+      length += c.length_mm;
+    }
+  std::printf("fandisk in metres: %zu fillet boundary pieces, %.0f mm\n", pieces, length);
+  EXPECT_LE(pieces, 55u);
+  EXPECT_GE(length, 4000.0);
+  auto unjoined = extract_feature_curves(loaded->mesh, {.bridge_gap_edges = 0.0});
+  ASSERT_TRUE(unjoined);
+  std::size_t unjoined_pieces = 0;
+  for (const auto& c : unjoined->curves) unjoined_pieces += c.type == FeatureCurveType::fillet_boundary;
+  EXPECT_GT(unjoined_pieces, pieces);
+}
+
 // Any folder of meshes, for tuning: TAPELINE_SURVEY_DIR=/path ./geometry_tests --gtest_filter='*Survey'.
 TEST(FeatureCurvesCgal, Survey) {
   const char* dir = std::getenv("TAPELINE_SURVEY_DIR");

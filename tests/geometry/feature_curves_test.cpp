@@ -43,9 +43,9 @@ void report(const char* what, const FeatureCurveSet& set, const test::MatchFigur
 }
 
 // The bundled CAD-like panel. Acceptance (issue 5): precision and recall >= 0.95, mean <= 0.1 mm (this
-// version: 0.968 / 0.982, 0.001 mm: the exact path's points are mesh vertices, which the generator puts on
-// the feature lines). Every truth curve is mostly found, the walls' boundaries in the rounded corners (cones meeting
-// tori, 36-40% of each step's length) included.
+// version: 0.973 / 0.992, 0.001 mm; 0.968 / 0.982 before fillet boundary pieces joined across missed edges: the exact
+// path's points are mesh vertices, which the generator puts on the feature lines). Every truth curve is mostly found,
+// the walls' boundaries in the rounded corners (cones meeting tori, 36-40% of each step's length) included.
 TEST(FeatureCurves, BundledCadPanelAgainstGroundTruth) {
   PanelMesh mesh;
   ASSERT_TRUE(load_mesh_into((fs::path(test::kSourceDir) / "assets/panel/panel.ply").string(), mesh));

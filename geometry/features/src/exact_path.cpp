@@ -9,6 +9,7 @@
 #include "extraction_paths.hpp"
 #include "feature_common.hpp"
 #include "finish_curves.hpp"
+#include "join_facing_ends.hpp"
 #include "parallel_blocks.hpp"
 
 #include <algorithm>
@@ -271,8 +272,15 @@ void extract_exact(const PanelMesh& mesh, const FaceTables& faces, const EdgeDih
       for (auto& c : refine_exact_fillet_boundaries(mesh, faces, chains, o)) raw_curves.push_back(std::move(c));
       continue;
     }
+    std::vector<RawCurve> pieces;
     for (auto& chain : chains)
-      raw_curves.push_back({chain.points, chain.closed, types[k], 0.0});  // exact: the mesh's own vertices
+      pieces.push_back({chain.points, chain.closed, types[k], 0.0});  // exact: the mesh's own vertices
+    if (k == kFilletBoundary) {
+      // The per-edge rule misses an edge or two along some boundaries: pieces facing each other across that join.
+      const double edge = median_edge_length(mesh, faces);
+      pieces = join_facing_ends(std::move(pieces), std::max(o.bridge_gap_mm, o.bridge_gap_edges * edge), 2.0 * edge);
+    }
+    for (auto& c : pieces) raw_curves.push_back(std::move(c));
   }
   finish_curves(raw_curves, o, set, nullptr);
 }

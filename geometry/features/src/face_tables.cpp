@@ -106,4 +106,18 @@ EdgeDihedrals edge_dihedrals(const PanelMesh& mesh, const FaceTables& faces, con
   return out;
 }
 
+double median_edge_length(const PanelMesh& mesh, const FaceTables& faces) {
+  const std::size_t nf = faces.normal.size();
+  auto point = [&](std::size_t i, std::size_t k) {
+    return g(mesh.point(PanelMesh::VertexHandle(int(faces.vertices[i][k]))));
+  };
+  std::vector<double> edge_lengths;
+  for (std::size_t i = 0; i < nf && edge_lengths.size() < 200'000; ++i)
+    if (!mesh.status(PanelMesh::FaceHandle(int(i))).deleted())
+      edge_lengths.push_back(glm::length(point(i, 1) - point(i, 0)));
+  std::nth_element(edge_lengths.begin(), edge_lengths.begin() + std::ptrdiff_t(edge_lengths.size() / 2),
+                   edge_lengths.end());
+  return edge_lengths.empty() ? 1.0 : edge_lengths[edge_lengths.size() / 2];
+}
+
 }  // namespace tapeline::geometry::feature_steps

@@ -43,4 +43,7 @@ constexpr double kFlatToRoundingDeg = 0.01;
 
 EdgeDihedrals edge_dihedrals(const PanelMesh& mesh, const FaceTables& faces, const FeatureOptions& o);
 
+// The median edge length (a sample of the first 200,000 live faces' first edges; 1 for a mesh without faces), mm.
+double median_edge_length(const PanelMesh& mesh, const FaceTables& faces);
+
 }  // namespace tapeline::geometry::feature_steps

@@ -41,14 +41,7 @@ void scan_face_geometry(const PanelMesh& mesh, const FaceTables& faces, const Fe
       fl[i] = std::max({glm::length(p[1] - p[0]), glm::length(p[2] - p[1]), glm::length(p[0] - p[2])});
     }
   });
-  // The median edge from the first live faces' first edges.
-  std::vector<double> edge_lengths;
-  for (std::size_t i = 0; i < nf && edge_lengths.size() < 200'000; ++i)
-    if (!mesh.status(PanelMesh::FaceHandle(int(i))).deleted())
-      edge_lengths.push_back(glm::length(point(i, 1) - point(i, 0)));
-  std::nth_element(edge_lengths.begin(), edge_lengths.begin() + std::ptrdiff_t(edge_lengths.size() / 2),
-                   edge_lengths.end());
-  const double median_edge = edge_lengths.empty() ? 1.0 : edge_lengths[edge_lengths.size() / 2];
+  const double median_edge = median_edge_length(mesh, faces);
   s.median_edge = median_edge;
   s.rho = o.normal_radius_mm > 0 ? o.normal_radius_mm : 1.2 * median_edge;
 }

@@ -42,7 +42,8 @@
 // beside itself: a straight wall one face wide). A crease's kink must stand out from its surroundings and bend
 // by kink_min_deg, and a
 // fillet side bend tighter than `max_fillet_radius_mm` (a finely faceted cone's ray edges kink by a degree).
-// Spurs shorter than min_length_mm are pruned before chaining. Where the fillet boundary chains zig-zag (median
+// Spurs shorter than min_length_mm are pruned before chaining; fillet boundary pieces whose ends face each other
+// across a gap of bridge_gap_mm or bridge_gap_edges median edges join. Where the fillet boundary chains zig-zag (median
 // turn per vertex 15° or more: a tessellation without rows along the fillets, as a remeshed export), they are
 // re-located across the fillets by the scan path's section fit (step 3 above; its sharp readings dropped). The
 // per-face and per-edge passes run on `threads` threads; the result does not depend on their number.
@@ -142,7 +143,11 @@ struct FeatureOptions {
   double profile_half_width_mm = 0.0;  // cross-section window each side, mm; 0 = 4 × normal_radius_mm
   double profile_bin_mm = 0.25;        // cross-section profile bin, mm
   double min_length_mm = 8.0;          // shorter curves are dropped, mm
-  double bridge_gap_mm = 3.0;          // chain ends closer than this (and pointing at each other) join, mm
+  double bridge_gap_mm = 3.0;          // chain ends closer than this (and pointing at each other) join: the scan
+                                       //   path's far boundaries and plateau crossings, the exact path's fillet
+                                       //   boundary pieces, mm
+  double bridge_gap_edges = 2.0;       // exact path: ... or this many median edge lengths (relative to the mesh),
+                                       //   whichever is more
   double merge_distance_mm = 0.5;      // curves running within this of each other are one curve, mm
   double corner_angle_deg = 50.0;      // chains split where they turn more than this within `corner_span_mm`
   double corner_span_mm = 3.0;         // mm
