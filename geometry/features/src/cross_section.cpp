@@ -146,10 +146,11 @@ void CrossSection::gather_window(Scratch& sc, const glm::dvec3& p, const glm::dv
           in_window[kept] = i;
           section[kept] = {s, h, r.area};
           section_faces[kept] = r.face;
-          const bool in_cylinder =
-              (d2 <= 2.0 * W * W) & (std::abs(h) <= W + kWindowSlackMm) & (d2 - h * h <= in_plane2);
-          kept +=
-              std::size_t(in_cylinder & (along_t <= along) & (std::abs(s) < W) & (s >= -flat_mm) & (std::abs(h) <= W));
+          // (Without branches: int, not bool, so that & is the plain bitwise and.)
+          const int in_cylinder =
+              int(d2 <= 2.0 * W * W) & int(std::abs(h) <= W + kWindowSlackMm) & int(d2 - h * h <= in_plane2);
+          const int inside = int(along_t <= along) & int(std::abs(s) < W) & int(s >= -flat_mm) & int(std::abs(h) <= W);
+          kept += std::size_t(in_cylinder & inside);
         }
       }
   in_window.resize(kept);
