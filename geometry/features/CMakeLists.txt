@@ -2,6 +2,7 @@
 add_library(tapeline_geometry_features
   src/extract_feature_curves.cpp
   src/face_tables.cpp
+  src/exact_fillet_refinement.cpp
   src/exact_path.cpp
   src/join_facing_ends.cpp
   src/scan_path.cpp

@@ -215,16 +215,15 @@ TEST(FeatureCurves, ScanPathIsTheSameOnAnyNumberOfThreads) {
   expect_same_curves(*one, *many);
 }
 
-// CAD geometry without feature-aligned rows (the generator's irregular scan triangulation, no noise): flat is flat,
-// but the exact path's fillet boundary chains zig-zag across the faces the tangent lines cut (median turn 22° a
-// vertex; 0.6° on the bundled panel), so the scan path takes the mesh (its crease step still runs). This version
-// 0.572 / 0.675 (1M faces: 0.949 / 0.906); the exact path, as before, 0.366 / 0.520 (1M: 0.614 / 0.630); its chains
-// re-located by the section fit instead 0.554 / 0.691 (1M: 0.834 / 0.822). What stays low is the crease step's:
-// fillets two 3 mm faces across read as creases, and the 25° knee, bevelled by the faces across it, found by neither
-// step.
-TEST(FeatureCurves, IrregularCadTessellationTakesTheScanPath) {
+// CAD geometry without feature-aligned rows (the generator's irregular scan triangulation, no noise): the exact path
+// takes it (flat is flat), and its fillet boundary chains zig-zag across the faces the tangent lines cut (median turn
+// 22° a vertex; 0.6° on the bundled panel). They are re-located across the fillets by the scan path's section fit.
+// This version 0.554 / 0.691 (the fillet boundaries alone 0.685 precision, before 0.337); before, the chains as they
+// ran, 0.366 / 0.520. What stays low is the crease step's: fillets two 3 mm faces across read as creases (7 m of
+// sharp lines, 0.05 on the truth) and the 25° knee bevelled by the faces across it, found by neither step.
+TEST(FeatureCurves, ExactPathRelocatesFilletBoundariesOnAnIrregularTessellation) {
 #ifdef TAPELINE_SANITIZED
-  GTEST_SKIP() << "a minute under ASan at -O0; the scan tests run the same path there";
+  GTEST_SKIP() << "a minute under ASan at -O0; the scan tests run the same section fits there";
 #endif
   const GenerateOptions g{
       .target_faces = 200000, .seed = 3, .triangulation = Triangulation::scan, .scan_noise_mm = 0.0};
@@ -232,15 +231,11 @@ TEST(FeatureCurves, IrregularCadTessellationTakesTheScanPath) {
   ASSERT_TRUE(panel) << panel.error();
   auto set = extract_feature_curves(panel->mesh);
   ASSERT_TRUE(set) << set.error();
-  EXPECT_FALSE(set->exact_mesh);
+  ASSERT_TRUE(set->exact_mesh);
   const auto m = figures(*set, panel->curves);
   report("irregular CAD-like panel, 200k faces, no noise", *set, m);
-  EXPECT_GE(m.precision, 0.54);  // this version 0.572 (before 0.366)
-  EXPECT_GE(m.recall, 0.64);     // this version 0.675 (before 0.520)
-  // Asked for, the exact path still runs.
-  auto exact = extract_feature_curves(panel->mesh, {.mode = FeatureMode::exact});
-  ASSERT_TRUE(exact);
-  EXPECT_TRUE(exact->exact_mesh);
+  EXPECT_GE(m.precision, 0.52);  // this version 0.554 (before 0.366)
+  EXPECT_GE(m.recall, 0.66);     // this version 0.691 (before 0.520)
 }
 
 // FeatureOptions::fit_stride: fitting every fourth border point first and taking the points between midway where

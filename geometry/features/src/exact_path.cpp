@@ -5,6 +5,7 @@
 // Supports: non-manifold parts, holes (outline edges), several components. Does not support: fillets whose
 // strips turn less than twice bend_angle_deg; features that do not run along mesh edges (the scan path).
 #include "chains.hpp"
+#include "exact_fillet_refinement.hpp"
 #include "extraction_paths.hpp"
 #include "feature_common.hpp"
 #include "finish_curves.hpp"
@@ -207,32 +208,36 @@ class EdgeClassifier {
   double m_kink_min;         // rad
 };
 
-// A chain following the mesh's rows turns by a degree or two per vertex (the generator's feature-aligned panel: median
-// 0.6°, CGAL's fandisk 0.5°, blade 0°); one cutting across the faces by tens of degrees (the generator's panel
-// tessellated irregularly: 17-27° at 60k-1M faces; CGAL's fandisk_large 51°, anchor_dense 26°, patch-20 33°).
-constexpr double kZigZagDeg = 15.0;
-// Fewer chain vertices than this say nothing of the tessellation (CGAL's patch-20: 20, a few short chains).
-constexpr std::size_t kZigZagVertices = 100;
-
-// Whether the fillet boundary chains zig-zag: their median turn per vertex is kZigZagDeg or more, over at least
-// kZigZagVertices chain vertices (the tessellation does not follow the fillets).
-bool chains_zig_zag(const std::vector<Chain>& chains) {
-  std::vector<double> turns;  // rad
-  for (const auto& c : chains)
-    for (std::size_t i = 1; i + 1 < c.points.size(); ++i) {
-      const glm::dvec3 a = c.points[i] - c.points[i - 1], b = c.points[i + 1] - c.points[i];
-      const double la = glm::length(a), lb = glm::length(b);
-      if (la > 0 && lb > 0) turns.push_back(std::acos(std::clamp(glm::dot(a, b) / (la * lb), -1.0, 1.0)));
-    }
-  if (turns.size() < kZigZagVertices) return false;
-  std::nth_element(turns.begin(), turns.begin() + std::ptrdiff_t(turns.size() / 2), turns.end());
-  return turns[turns.size() / 2] >= kZigZagDeg * kPi / 180.0;
+// Per point of a fillet boundary chain: the direction into the fillet's side (its face whose far vertex bends the
+// more) and the flat side's face normal, for the cross-section fit (exact_fillet_refinement.hpp).
+void add_exact_frames(const PanelMesh& mesh, const FaceTables& faces, const VertexBends& bends, const FeatureOptions& o,
+                      Chain& c) {
+  const double span = o.tangent_span_factor * std::max(o.normal_radius_mm, 0.0);
+  for (std::size_t i = 0; i < c.points.size(); ++i) {
+    const auto e = PanelMesh::EdgeHandle(c.edges[std::min(i, c.edges.size() - 1)]);
+    const auto h = mesh.halfedge_handle(e, 0), ho = mesh.halfedge_handle(e, 1);
+    auto fcurved = mesh.face_handle(h), fflat = mesh.face_handle(ho);
+    const auto s0 = std::size_t(mesh.to_vertex_handle(mesh.next_halfedge_handle(h)).idx());
+    const auto s1 = std::size_t(mesh.to_vertex_handle(mesh.next_halfedge_handle(ho)).idx());
+    if (bends.dev[s1] > bends.dev[s0]) std::swap(fcurved, fflat);
+    const glm::dvec3 a = g(mesh.point(mesh.from_vertex_handle(h))), b = g(mesh.point(mesh.to_vertex_handle(h)));
+    const glm::dvec3 t = chain_tangent(c, i, span, glm::normalize(b - a));
+    const glm::dvec3 n = faces.normal[std::size_t(fflat.idx())];
+    glm::dvec3 u = glm::cross(n, t);
+    glm::dvec3 centroid(0.0);
+    for (auto v : faces.vertices[std::size_t(fcurved.idx())])
+      centroid += g(mesh.point(PanelMesh::VertexHandle(int(v))));
+    if (glm::dot(u, centroid / 3.0 - 0.5 * (a + b)) < 0) u = -u;
+    const double ul = glm::length(u);
+    c.into_curved.push_back(ul > 0 ? u / ul : glm::dvec3(0.0));
+    c.normal.push_back(n);
+  }
 }
 
 }  // namespace
 
-bool extract_exact(const PanelMesh& mesh, const FaceTables& faces, const EdgeDihedrals& dihedrals,
-                   const CreaseEdges& creases, const FeatureOptions& o, bool decline_zig_zag, FeatureCurveSet& set) {
+void extract_exact(const PanelMesh& mesh, const FaceTables& faces, const EdgeDihedrals& dihedrals,
+                   const CreaseEdges& creases, const FeatureOptions& o, FeatureCurveSet& set) {
   const std::size_t ne = mesh.n_edges();
   const VertexBends bends = vertex_bends(mesh, faces, o.bend_angle_deg * kPi / 180.0);
   // Each edge's kind, in parallel; then the chains' adjacency in edge order.
@@ -261,8 +266,12 @@ bool extract_exact(const PanelMesh& mesh, const FaceTables& faces, const EdgeDih
   for (int k = 0; k < 2; ++k) prune_spurs(mesh, adj[k], o.min_length_mm);
   for (int k = 0; k < 3; ++k) {
     std::vector<Chain> chains = trace_chains(mesh, adj[k]);
-    // A tessellation that does not follow its fillets: the scan path, which assumes none, takes the mesh.
-    if (k == kFilletBoundary && decline_zig_zag && chains_zig_zag(chains)) return false;
+    if (k == kFilletBoundary && o.refine && chains_zig_zag(chains)) {
+      // The tessellation does not follow the fillets: their boundaries re-located across them.
+      for (auto& c : chains) add_exact_frames(mesh, faces, bends, o, c);
+      for (auto& c : refine_exact_fillet_boundaries(mesh, faces, chains, o)) raw_curves.push_back(std::move(c));
+      continue;
+    }
     std::vector<RawCurve> pieces;
     for (auto& chain : chains)
       pieces.push_back({chain.points, chain.closed, types[k], 0.0});  // exact: the mesh's own vertices
@@ -274,7 +283,6 @@ bool extract_exact(const PanelMesh& mesh, const FaceTables& faces, const EdgeDih
     for (auto& c : pieces) raw_curves.push_back(std::move(c));
   }
   finish_curves(raw_curves, o, set, nullptr);
-  return true;
 }
 
 }  // namespace tapeline::geometry::feature_steps

@@ -47,11 +47,10 @@ tl::expected<FeatureCurveSet, std::string> extract_feature_curves(const PanelMes
   // Creases by dihedral angle, on any tessellation, for both paths (not on a noisy scan).
   const bool noisy = !set.exact_mesh && feature_steps::noisy_scan(dihedrals, o);
   const feature_steps::CreaseEdges creases = feature_steps::crease_edges(mesh, dihedrals, o, noisy);
-  // An exact mesh whose tessellation does not follow its fillets goes to the scan path (its crease step still runs).
-  if (set.exact_mesh &&
-      !feature_steps::extract_exact(mesh, faces, dihedrals, creases, o, o.mode == FeatureMode::automatic, set))
-    set.exact_mesh = false;
-  if (!set.exact_mesh) feature_steps::extract_scan(mesh, faces, creases, o, set);
+  if (set.exact_mesh)
+    feature_steps::extract_exact(mesh, faces, dihedrals, creases, o, set);
+  else
+    feature_steps::extract_scan(mesh, faces, creases, o, set);
   set.extract_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
   return set;
 }

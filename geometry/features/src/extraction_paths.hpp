@@ -8,11 +8,9 @@
 namespace tapeline::geometry::feature_steps {
 
 // CAD-like meshes: features are chains of mesh edges (bent-vertex rule, fillet sides by turn per width).
-// Edges in `creases` are the crease step's (crease_chains.hpp): no fillet boundaries. With decline_zig_zag, returns
-// false, `set` as it was, where the fillet boundary chains zig-zag across the faces (a tessellation that does not
-// follow its fillets, as a remeshed export's): the scan path takes such a mesh.
-bool extract_exact(const PanelMesh& mesh, const FaceTables& faces, const EdgeDihedrals& dihedrals,
-                   const CreaseEdges& creases, const FeatureOptions& o, bool decline_zig_zag, FeatureCurveSet& set);
+// Edges in `creases` are the crease step's (crease_chains.hpp): no fillet boundaries.
+void extract_exact(const PanelMesh& mesh, const FaceTables& faces, const EdgeDihedrals& dihedrals,
+                   const CreaseEdges& creases, const FeatureOptions& o, FeatureCurveSet& set);
 
 // Noisy, irregular meshes: averaged normals, curved/flat borders, cross-section re-location.
 // The crease step's curves join the clean-up (merged first: a crease is typed sharp).

@@ -44,8 +44,8 @@
 // fillet side bend tighter than `max_fillet_radius_mm` (a finely faceted cone's ray edges kink by a degree).
 // Spurs shorter than min_length_mm are pruned before chaining; fillet boundary pieces whose ends face each other
 // across a gap of bridge_gap_mm or bridge_gap_edges median edges join. Where the fillet boundary chains zig-zag (median
-// turn per vertex 15° or more: a tessellation without rows along the fillets, as a remeshed export), the scan path
-// takes the mesh instead (FeatureMode::automatic; its crease step still runs). The
+// turn per vertex 15° or more: a tessellation without rows along the fillets, as a remeshed export), they are
+// re-located across the fillets by the scan path's section fit (step 3 above; its sharp readings dropped). The
 // per-face and per-edge passes run on `threads` threads; the result does not depend on their number.
 // Supports: any triangle mesh (non-manifold parts, holes, several components); no features at all (an
 // empty set); single triangles.
