@@ -145,23 +145,24 @@ void prune_spurs(const PanelMesh& mesh, EdgeAdjacency& adj, double max_length_mm
   }
 }
 
-glm::dvec3 chain_tangent(const Chain& c, std::size_t i, double span_mm, const glm::dvec3& edge_direction) {
+glm::dvec3 chain_tangent(const std::vector<glm::dvec3>& points, bool closed, std::size_t i, double span_mm,
+                         const glm::dvec3& edge_direction) {
   // Walk back and ahead along the chain (round a closed one, at most half of it each way).
-  const std::size_t np = c.points.size();
+  const std::size_t np = points.size();
   auto walk = [&](bool ahead) {
     std::size_t at = i;
     double travelled = 0.0;
-    for (std::size_t steps = 0; travelled < span_mm && steps < (c.closed ? np / 2 : np); ++steps) {
+    for (std::size_t steps = 0; travelled < span_mm && steps < (closed ? np / 2 : np); ++steps) {
       std::size_t next = at;
-      if (c.closed)
+      if (closed)
         next = ahead ? (at + 1) % np : (at + np - 1) % np;
       else if (ahead ? at + 1 < np : at > 0)
         next = ahead ? at + 1 : at - 1;
       if (next == at) break;
-      travelled += glm::length(c.points[next] - c.points[at]);
+      travelled += glm::length(points[next] - points[at]);
       at = next;
     }
-    return c.points[at];
+    return points[at];
   };
   glm::dvec3 t = walk(true) - walk(false);
   t = glm::length(t) > 1e-9 ? glm::normalize(t) : edge_direction;

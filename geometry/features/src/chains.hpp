@@ -33,9 +33,10 @@ Chain resample_chain(const Chain& c, double spacing);
 // and junctions); the rest are closed loops.
 std::vector<Chain> trace_chains(const PanelMesh& mesh, EdgeAdjacency& adj);
 
-// The chain's direction at point i over about ±span_mm of it (not its own, zig-zagging, mesh edge's), unit, the
+// A chain's direction at point i over about ±span_mm of it (not its own, zig-zagging, mesh edge's), unit, the
 // way edge_direction (unit) points; edge_direction where the chain is too short to tell.
-glm::dvec3 chain_tangent(const Chain& c, std::size_t i, double span_mm, const glm::dvec3& edge_direction);
+glm::dvec3 chain_tangent(const std::vector<glm::dvec3>& points, bool closed, std::size_t i, double span_mm,
+                         const glm::dvec3& edge_direction);
 
 // Spurs: a branch that leaves a junction and ends within max_length_mm would become a fragment shorter than
 // min_length once chains split at the junction, and would split the curve it hangs off for nothing. They are

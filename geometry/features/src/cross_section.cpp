@@ -121,12 +121,7 @@ void CrossSection::gather_window(Scratch& sc, const glm::dvec3& p, const glm::dv
   const glm::ivec3 a = grid.at(glm::max(centre - half, p - glm::dvec3(W))),
                    b = grid.at(glm::min(centre + half, p + glm::dvec3(W)));
   std::size_t in_box = 0;
-  for (int z = a.z; z <= b.z; ++z)
-    for (int y = a.y; y <= b.y; ++y)
-      for (int x = a.x; x <= b.x; ++x) {
-        const std::size_t k = grid.id(x, y, z);
-        in_box += m_cell_start[k + 1] - m_cell_start[k];
-      }
+  grid.for_each_cell(a, b, [&](std::size_t k) { in_box += m_cell_start[k + 1] - m_cell_start[k]; });
   // Each face is written at the lists' end and kept only when inside (no branch).
   auto& in_window = sc.in_window;
   auto& section = sc.section;
@@ -135,24 +130,21 @@ void CrossSection::gather_window(Scratch& sc, const glm::dvec3& p, const glm::dv
   section.resize(in_box);
   section_faces.resize(in_box);
   std::size_t kept = 0;
-  for (int z = a.z; z <= b.z; ++z)
-    for (int y = a.y; y <= b.y; ++y)
-      for (int x = a.x; x <= b.x; ++x) {
-        const std::size_t k = grid.id(x, y, z);
-        for (auto i = m_cell_start[k]; i < m_cell_start[k + 1]; ++i) {
-          const FaceRecord& r = m_records[i];
-          const glm::dvec3 d = r.centroid - p;
-          const double d2 = glm::dot(d, d), s = glm::dot(d, u), h = glm::dot(d, n), along_t = std::abs(glm::dot(d, t));
-          in_window[kept] = i;
-          section[kept] = {s, h, r.area};
-          section_faces[kept] = r.face;
-          // (Without branches: int, not bool, so that & is the plain bitwise and.)
-          const int in_cylinder =
-              int(d2 <= 2.0 * W * W) & int(std::abs(h) <= W + kWindowSlackMm) & int(d2 - h * h <= in_plane2);
-          const int inside = int(along_t <= along) & int(std::abs(s) < W) & int(s >= -flat_mm) & int(std::abs(h) <= W);
-          kept += std::size_t(in_cylinder & inside);
-        }
-      }
+  grid.for_each_cell(a, b, [&](std::size_t k) {
+    for (auto i = m_cell_start[k]; i < m_cell_start[k + 1]; ++i) {
+      const FaceRecord& r = m_records[i];
+      const glm::dvec3 d = r.centroid - p;
+      const double d2 = glm::dot(d, d), s = glm::dot(d, u), h = glm::dot(d, n), along_t = std::abs(glm::dot(d, t));
+      in_window[kept] = i;
+      section[kept] = {s, h, r.area};
+      section_faces[kept] = r.face;
+      // (Without branches: int, not bool, so that & is the plain bitwise and.)
+      const int in_cylinder =
+          int(d2 <= 2.0 * W * W) & int(std::abs(h) <= W + kWindowSlackMm) & int(d2 - h * h <= in_plane2);
+      const int inside = int(along_t <= along) & int(std::abs(s) < W) & int(s >= -flat_mm) & int(std::abs(h) <= W);
+      kept += std::size_t(in_cylinder & inside);
+    }
+  });
   in_window.resize(kept);
   section.resize(kept);
   section_faces.resize(kept);
@@ -161,17 +153,13 @@ void CrossSection::gather_window(Scratch& sc, const glm::dvec3& p, const glm::dv
   const double reach = std::min(W, m_longest_edge);
   const glm::ivec3 la = grid.at(p - glm::dvec3(reach)), lb = grid.at(p + glm::dvec3(reach));
   double local_face_mm = 0.0;
-  for (int z = la.z; z <= lb.z; ++z)
-    for (int y = la.y; y <= lb.y; ++y)
-      for (int x = la.x; x <= lb.x; ++x) {
-        const std::size_t k = grid.id(x, y, z);
-        for (auto i = m_cell_start[k]; i < m_cell_start[k + 1]; ++i) {
-          const FaceRecord& r = m_records[i];
-          const glm::dvec3 d = r.centroid - p;
-          local_face_mm =
-              std::max(local_face_mm, glm::dot(d, d) <= r.longest_edge * r.longest_edge ? r.longest_edge : 0.0);
-        }
-      }
+  grid.for_each_cell(la, lb, [&](std::size_t k) {
+    for (auto i = m_cell_start[k]; i < m_cell_start[k + 1]; ++i) {
+      const FaceRecord& r = m_records[i];
+      const glm::dvec3 d = r.centroid - p;
+      local_face_mm = std::max(local_face_mm, glm::dot(d, d) <= r.longest_edge * r.longest_edge ? r.longest_edge : 0.0);
+    }
+  });
   sc.local_face_mm = local_face_mm;
 }
 

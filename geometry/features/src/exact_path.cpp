@@ -221,7 +221,7 @@ void add_exact_frames(const PanelMesh& mesh, const FaceTables& faces, const Vert
     const auto s1 = std::size_t(mesh.to_vertex_handle(mesh.next_halfedge_handle(ho)).idx());
     if (bends.dev[s1] > bends.dev[s0]) std::swap(fcurved, fflat);
     const glm::dvec3 a = g(mesh.point(mesh.from_vertex_handle(h))), b = g(mesh.point(mesh.to_vertex_handle(h)));
-    const glm::dvec3 t = chain_tangent(c, i, span, glm::normalize(b - a));
+    const glm::dvec3 t = chain_tangent(c.points, c.closed, i, span, glm::normalize(b - a));
     const glm::dvec3 n = faces.normal[std::size_t(fflat.idx())];
     glm::dvec3 u = glm::cross(n, t);
     glm::dvec3 centroid(0.0);

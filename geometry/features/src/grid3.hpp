@@ -26,6 +26,13 @@ struct Grid3 {
   [[nodiscard]] std::size_t id(int x, int y, int z) const {
     return (std::size_t(z) * std::size_t(ny) + std::size_t(y)) * std::size_t(nx) + std::size_t(x);
   }
+  // f(cell id) for the cells a..b (inclusive), z slowest, x fastest.
+  template <typename F>
+  void for_each_cell(const glm::ivec3& a, const glm::ivec3& b, F&& f) const {
+    for (int z = a.z; z <= b.z; ++z)
+      for (int y = a.y; y <= b.y; ++y)
+        for (int x = a.x; x <= b.x; ++x) f(id(x, y, z));
+  }
   template <typename Box>
   void build(std::size_t n, const glm::dvec3& bmin, const glm::dvec3& bmax, double c, Box&& box) {
     lo = bmin;
@@ -39,10 +46,7 @@ struct Grid3 {
     auto each = [&](std::size_t i, auto&& f) {
       glm::dvec3 a, b;
       box(i, a, b);
-      const glm::ivec3 ca = at(a), cb = at(b);
-      for (int z = ca.z; z <= cb.z; ++z)
-        for (int y = ca.y; y <= cb.y; ++y)
-          for (int x = ca.x; x <= cb.x; ++x) f(id(x, y, z));
+      for_each_cell(at(a), at(b), f);
     };
     for (std::size_t i = 0; i < n; ++i) each(i, [&](std::size_t k) { ++start[k + 1]; });
     for (std::size_t k = 1; k < start.size(); ++k) start[k] += start[k - 1];

@@ -23,12 +23,10 @@ struct End {
 
 // End e's direction away from its piece over span_mm.
 glm::dvec3 outward(const RawCurve& c, bool back, double span_mm) {
-  Chain chain;
-  chain.points = c.points;
   const std::size_t i = back ? c.points.size() - 1 : 0, j = back ? i - 1 : 1;
   const glm::dvec3 edge = c.points[i] - c.points[j];
   const double l = glm::length(edge);
-  return chain_tangent(chain, i, span_mm, l > 0 ? edge / l : glm::dvec3(1.0, 0.0, 0.0));
+  return chain_tangent(c.points, false, i, span_mm, l > 0 ? edge / l : glm::dvec3(1.0, 0.0, 0.0));
 }
 
 }  // namespace

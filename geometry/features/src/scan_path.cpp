@@ -261,7 +261,7 @@ void add_frames(const PanelMesh& mesh, const ScanTables& s, const FeatureOptions
     if (!curved[std::size_t(fcurved.idx())]) std::swap(fcurved, fflat);
     const glm::dvec3 a = g(mesh.point(mesh.from_vertex_handle(h))), b = g(mesh.point(mesh.to_vertex_handle(h)));
     // The chain's direction over about ±2 normal radii, not its own (zig-zagging) mesh edge's.
-    const glm::dvec3 t = chain_tangent(c, i, o.tangent_span_factor * rho, glm::normalize(b - a));
+    const glm::dvec3 t = chain_tangent(c.points, c.closed, i, o.tangent_span_factor * rho, glm::normalize(b - a));
     const glm::dvec3 n = sn[std::size_t(fflat.idx())];
     glm::dvec3 u = glm::cross(n, t);
     if (glm::dot(u, fc[std::size_t(fcurved.idx())] - 0.5 * (a + b)) < 0) u = -u;
