@@ -57,7 +57,9 @@ struct alignas(64) CrossSectionScratch {
   std::vector<glm::dvec3> vsection;                       // (s, h, 1) of the section faces' vertices (on the surface)
   std::vector<uint32_t> vertex_stamp;                     // per mesh vertex: the vertex_round it was last listed in
   uint32_t vertex_round = 0;
-  double local_face_mm = 0.0;                  // the longest edge of the faces around the gathered point, mm
+  double local_face_mm = 0.0;  // the longest edge of the faces around local_face_at, mm
+  glm::dvec3 local_face_at{0.0};
+  bool local_face_valid = false;
   const ClosestPointIndex* closest = nullptr;  // the mesh's: the fitted points are placed on it
 };
 using Scratch = CrossSectionScratch;
@@ -118,8 +120,18 @@ void CrossSection::gather_window(Scratch& sc, const glm::dvec3& p, const glm::dv
   const double s_lo = std::max(-flat_mm, -W), s_mid = 0.5 * (W + s_lo), s_half = 0.5 * (W - s_lo);
   const glm::dvec3 centre = p + s_mid * u;
   const glm::dvec3 half = s_half * glm::abs(u) + along * glm::abs(t) + W * glm::abs(n) + glm::dvec3(kWindowSlackMm);
-  const glm::ivec3 a = grid.at(glm::max(centre - half, p - glm::dvec3(W))),
-                   b = grid.at(glm::min(centre + half, p + glm::dvec3(W)));
+  glm::ivec3 a = grid.at(glm::max(centre - half, p - glm::dvec3(W))),
+             b = grid.at(glm::min(centre + half, p + glm::dvec3(W)));
+  // The longest edge of the faces whose centroid lies within their own longest edge of p (once per p: the second,
+  // re-aligned window at a point reads it again): such a face lies in the box p ± (the mesh's longest edge), capped
+  // at the box p ± W that bounded the cylinder. Taken in the same pass over the cells of both boxes (on a coarse
+  // mesh that is the whole p ± W; a second pass over it cost the real scans 5-10 %).
+  const bool local = !(sc.local_face_valid && sc.local_face_at == p);
+  if (local) {
+    const double reach = std::min(W, m_longest_edge);
+    a = glm::min(a, grid.at(p - glm::dvec3(reach)));
+    b = glm::max(b, grid.at(p + glm::dvec3(reach)));
+  }
   std::size_t in_box = 0;
   grid.for_each_cell(a, b, [&](std::size_t k) { in_box += m_cell_start[k + 1] - m_cell_start[k]; });
   // Each face is written at the lists' end and kept only when inside (no branch).
@@ -130,6 +142,7 @@ void CrossSection::gather_window(Scratch& sc, const glm::dvec3& p, const glm::dv
   section.resize(in_box);
   section_faces.resize(in_box);
   std::size_t kept = 0;
+  double local_face_mm = 0.0;
   grid.for_each_cell(a, b, [&](std::size_t k) {
     for (auto i = m_cell_start[k]; i < m_cell_start[k + 1]; ++i) {
       const FaceRecord& r = m_records[i];
@@ -143,24 +156,17 @@ void CrossSection::gather_window(Scratch& sc, const glm::dvec3& p, const glm::dv
           int(d2 <= 2.0 * W * W) & int(std::abs(h) <= W + kWindowSlackMm) & int(d2 - h * h <= in_plane2);
       const int inside = int(along_t <= along) & int(std::abs(s) < W) & int(s >= -flat_mm) & int(std::abs(h) <= W);
       kept += std::size_t(in_cylinder & inside);
+      local_face_mm = std::max(local_face_mm, d2 <= r.longest_edge * r.longest_edge ? r.longest_edge : 0.0);
     }
   });
   in_window.resize(kept);
   section.resize(kept);
   section_faces.resize(kept);
-  // The longest edge of the faces whose centroid lies within their own longest edge of p: such a face lies in the
-  // box p ± (the mesh's longest edge), capped at the box p ± W that bounded the cylinder.
-  const double reach = std::min(W, m_longest_edge);
-  const glm::ivec3 la = grid.at(p - glm::dvec3(reach)), lb = grid.at(p + glm::dvec3(reach));
-  double local_face_mm = 0.0;
-  grid.for_each_cell(la, lb, [&](std::size_t k) {
-    for (auto i = m_cell_start[k]; i < m_cell_start[k + 1]; ++i) {
-      const FaceRecord& r = m_records[i];
-      const glm::dvec3 d = r.centroid - p;
-      local_face_mm = std::max(local_face_mm, glm::dot(d, d) <= r.longest_edge * r.longest_edge ? r.longest_edge : 0.0);
-    }
-  });
-  sc.local_face_mm = local_face_mm;
+  if (local) {
+    sc.local_face_mm = local_face_mm;
+    sc.local_face_at = p;
+    sc.local_face_valid = true;
+  }
 }
 
 // The binned profile of sin θ over the window's faces with its prefix sums (bin centre s_j), for the
